@@ -1,0 +1,194 @@
+"""Typed configuration: pydantic models validated once at the boundary, loaded from YAML.
+
+Every default lives in ``configs/``; these models only declare types and allowed ranges, so a
+bad value is reported with its file, its field and what is allowed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal, TypeVar
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from fdd.errors import ConfigError
+from fdd.sim.clock import substeps
+
+PositiveFloat = Annotated[float, Field(gt=0)]
+NonNegativeFloat = Annotated[float, Field(ge=0)]
+M = TypeVar("M", bound=BaseModel)
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class PhysicsConfig(_Strict):
+    timestep: Annotated[float, Field(gt=0, le=0.02)]
+
+
+class RatesConfig(_Strict):
+    encoder_hz: PositiveFloat
+    control_hz: PositiveFloat
+    lidar_hz: PositiveFloat
+
+
+class RobotConfig(_Strict):
+    mjcf: str
+    max_wheel_speed: PositiveFloat
+    max_wheel_accel: PositiveFloat
+
+
+class BoxObstacle(_Strict):
+    shape: Literal["box"]
+    size: tuple[PositiveFloat, PositiveFloat]
+    pos: tuple[float, float]
+    yaw: float = 0.0
+
+
+class CylinderObstacle(_Strict):
+    shape: Literal["cylinder"]
+    radius: PositiveFloat
+    pos: tuple[float, float]
+
+
+Obstacle = Annotated[BoxObstacle | CylinderObstacle, Field(discriminator="shape")]
+
+
+class RandomLayoutConfig(_Strict):
+    clearance: NonNegativeFloat
+    start_clearance: NonNegativeFloat
+    max_tries: Annotated[int, Field(ge=1)]
+
+
+class RoomConfig(_Strict):
+    size: tuple[PositiveFloat, PositiveFloat]
+    wall_thickness: PositiveFloat
+    wall_height: PositiveFloat
+    obstacle_height: PositiveFloat
+    start_pose: tuple[float, float, float]
+    layout_seed: Annotated[int, Field(ge=0)] | None
+    obstacles: list[Obstacle]
+    random_layout: RandomLayoutConfig
+
+    @model_validator(mode="after")
+    def _start_inside(self) -> RoomConfig:
+        x, y, _ = self.start_pose
+        if abs(x) >= self.size[0] / 2 or abs(y) >= self.size[1] / 2:
+            raise ValueError(
+                f"start_pose must lie inside the room |x| < {self.size[0] / 2}, "
+                f"|y| < {self.size[1] / 2}; got ({x}, {y})"
+            )
+        return self
+
+
+class MapConfig(_Strict):
+    resolution: Annotated[float, Field(gt=0, le=0.5)]
+
+
+class LidarConfig(_Strict):
+    n_beams: Annotated[int, Field(ge=8, le=100_000)]
+    n_logged: Annotated[int, Field(ge=1)]
+    range_min: NonNegativeFloat
+    range_max: PositiveFloat
+    r_inf: PositiveFloat
+    noise_std: NonNegativeFloat
+
+    @model_validator(mode="after")
+    def _consistent(self) -> LidarConfig:
+        if self.n_logged > self.n_beams:
+            raise ValueError(f"n_logged must be <= n_beams ({self.n_beams}); got {self.n_logged}")
+        if self.range_min >= self.range_max:
+            raise ValueError(
+                f"range_min must be < range_max ({self.range_max}); got {self.range_min}"
+            )
+        if self.r_inf <= self.range_max:
+            raise ValueError(f"r_inf must be > range_max ({self.range_max}); got {self.r_inf}")
+        return self
+
+
+class ImuConfig(_Strict):
+    acc_noise_std: NonNegativeFloat
+    gyro_noise_std: NonNegativeFloat
+
+
+class PreviewConfig(_Strict):
+    speed: PositiveFloat
+    turn_rate: PositiveFloat
+    safe_distance: PositiveFloat
+    front_half_angle: Annotated[float, Field(gt=0, lt=3.1416)]
+    open_range: PositiveFloat
+
+
+class SimConfig(_Strict):
+    physics: PhysicsConfig
+    rates: RatesConfig
+    robot: RobotConfig
+    room: RoomConfig
+    map: MapConfig
+    lidar: LidarConfig
+    imu: ImuConfig
+    preview: PreviewConfig
+
+    @model_validator(mode="after")
+    def _whole_steps(self) -> SimConfig:
+        for name in ("encoder_hz", "control_hz", "lidar_hz"):
+            hz = getattr(self.rates, name)
+            try:
+                substeps(1.0 / hz, self.physics.timestep)
+            except ValueError as exc:
+                raise ValueError(f"rates.{name}: {exc}") from None
+        return self
+
+
+def _format_error(path: Path, exc: ValidationError) -> str:
+    err = exc.errors()[0]
+    field = ".".join(str(p) for p in err["loc"]) or "<root>"
+    more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
+    got = "" if err["type"] == "missing" else f"; got {err.get('input')!r}"
+    msg = err["msg"].removeprefix("Value error, ")
+    return f"{path}: {field}: {msg}{got}{more}"
+
+
+def read_yaml(path: Path) -> dict[str, Any]:
+    """Parse a YAML mapping, turning every failure into a one-line ConfigError."""
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark else ""
+        raise ConfigError(f"{path}: not valid YAML{where}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: must be a YAML mapping of sections")
+    return data
+
+
+def load_model(model: type[M], path: Path, overrides: dict | None = None) -> M:
+    """Validate a YAML file (plus optional nested overrides) against ``model``."""
+    data = _merge(read_yaml(path), overrides or {})
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(_format_error(path, exc)) from None
+
+
+def load_sim_config(path: Path | None = None, overrides: dict | None = None) -> SimConfig:
+    """Load ``configs/sim.yaml`` (or ``path``), with optional nested overrides."""
+    from fdd.paths import DEFAULT_SIM_CONFIG
+
+    return load_model(SimConfig, Path(path) if path else DEFAULT_SIM_CONFIG, overrides)
+
+
+def _merge(base: dict, overrides: dict) -> dict:
+    out = dict(base)
+    for key, value in overrides.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out

@@ -1,0 +1,78 @@
+"""Multi-rate timing in whole physics steps, so the loop never tests float time with ``%``."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def substeps(outer_dt: float, inner_dt: float) -> int:
+    """Number of ``inner_dt`` steps in one ``outer_dt`` period; raise unless it is whole.
+
+    Parameters
+    ----------
+    outer_dt, inner_dt : float
+        Periods in s, ``outer_dt >= inner_dt > 0``.
+    """
+    if inner_dt <= 0 or outer_dt <= 0:
+        raise ValueError(f"periods must be > 0; got {outer_dt} and {inner_dt}")
+    ratio = outer_dt / inner_dt
+    n = round(ratio)
+    if n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):
+        raise ValueError(
+            f"a period of {outer_dt:g} s is not a whole number of {inner_dt:g} s physics steps"
+        )
+    return n
+
+
+@dataclass(frozen=True)
+class Tick:
+    """One event instant: physics steps to advance first, then which loops fire."""
+
+    steps: int
+    encoder: bool
+    control: bool
+    lidar: bool
+
+
+@dataclass(frozen=True)
+class EventClock:
+    """Schedules encoder, control and LiDAR ticks on the physics step grid."""
+
+    dt: float
+    encoder_every: int
+    control_every: int
+    lidar_every: int
+
+    @classmethod
+    def from_rates(
+        cls, dt: float, encoder_hz: float, control_hz: float, lidar_hz: float
+    ) -> EventClock:
+        return cls(
+            dt=dt,
+            encoder_every=substeps(1.0 / encoder_hz, dt),
+            control_every=substeps(1.0 / control_hz, dt),
+            lidar_every=substeps(1.0 / lidar_hz, dt),
+        )
+
+    def n_steps(self, duration: float) -> int:
+        """Physics steps in ``duration`` s, rounded down to a whole LiDAR period."""
+        n_scans = math.floor(duration / (self.lidar_every * self.dt) + 1e-9)
+        return n_scans * self.lidar_every
+
+    def ticks(self, n_steps: int) -> Iterator[Tick]:
+        """Event ticks from step 0 (every loop fires, nothing to step) to ``n_steps``, in order."""
+        periods = (self.encoder_every, self.control_every, self.lidar_every)
+        steps = np.unique(np.concatenate([np.arange(0, n_steps + 1, p) for p in periods]))
+        previous = 0
+        for step in steps.tolist():
+            yield Tick(
+                steps=step - previous,
+                encoder=step % self.encoder_every == 0,
+                control=step % self.control_every == 0,
+                lidar=step % self.lidar_every == 0,
+            )
+            previous = step

@@ -1,0 +1,175 @@
+"""The Stretch base as a robot: handles into the model, diff-drive commands, encoders, odometry.
+
+This module answers "what is the state"; deciding what to command is the caller's job.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from fdd.sim.world import ROBOT_PREFIX
+
+
+@dataclass(frozen=True)
+class RobotHandles:
+    """Indices into MjModel/MjData arrays, looked up once by name."""
+
+    base_body: int
+    free_qpos: int  # first of 7 qpos (x y z qw qx qy qz)
+    free_qvel: int  # first of 6 qvel
+    wheel_qpos: np.ndarray  # (2,) left, right
+    wheel_qvel: np.ndarray  # (2,)
+    actuators: np.ndarray  # (2,) left, right velocity actuators, ctrl in rad/s
+    lidar_site: int
+    imu_site: int
+    acc_adr: int  # sensordata slice start of the accelerometer (3 values)
+    gyro_adr: int
+    geoms: np.ndarray  # every robot geom id
+    wheel_radius: float  # m, from the wheel geoms
+    wheel_separation: float  # m, between the wheel centres
+
+    @classmethod
+    def from_model(cls, m: mujoco.MjModel, prefix: str = ROBOT_PREFIX) -> RobotHandles:
+        def jnt(name: str) -> mujoco._structs._MjModelJointViews:
+            return m.joint(prefix + name)
+
+        base = m.body(prefix + "base_link").id
+        wheels = [jnt("left_wheel"), jnt("right_wheel")]
+        wheel_geoms = [m.geom(prefix + "left_wheel"), m.geom(prefix + "right_wheel")]
+        radius = float(wheel_geoms[0].size[0])
+        if not np.isclose(radius, wheel_geoms[1].size[0]):
+            raise ValueError("left and right wheel radii differ in the robot MJCF")
+        y = [m.body(prefix + n).pos[1] for n in ("left_wheel", "right_wheel")]
+        robot_geoms = np.flatnonzero(np.isin(m.geom_bodyid, _subtree(m, base)))
+        return cls(
+            base_body=base,
+            free_qpos=int(jnt("base_free").qposadr[0]),
+            free_qvel=int(jnt("base_free").dofadr[0]),
+            wheel_qpos=np.array([int(w.qposadr[0]) for w in wheels]),
+            wheel_qvel=np.array([int(w.dofadr[0]) for w in wheels]),
+            actuators=np.array(
+                [m.actuator(prefix + "left_wheel").id, m.actuator(prefix + "right_wheel").id]
+            ),
+            lidar_site=m.site(prefix + "laser").id,
+            imu_site=m.site(prefix + "imu").id,
+            acc_adr=int(m.sensor(prefix + "imu_acc").adr[0]),
+            gyro_adr=int(m.sensor(prefix + "imu_gyro").adr[0]),
+            geoms=robot_geoms,
+            wheel_radius=radius,
+            wheel_separation=float(abs(y[0] - y[1])),
+        )
+
+
+def _subtree(m: mujoco.MjModel, root: int) -> np.ndarray:
+    ids = np.arange(m.nbody)
+    inside = ids == root
+    for b in ids[1:]:  # parents always precede children in MuJoCo's body order
+        inside[b] |= inside[m.body_parentid[b]]
+    return ids[inside]
+
+
+def yaw_from_quat(q: np.ndarray) -> float:
+    """Yaw (rad) of a MuJoCo quaternion (w, x, y, z)."""
+    w, x, y, z = q
+    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+def ground_truth_pose(d: mujoco.MjData, h: RobotHandles) -> np.ndarray:
+    """Simulator pose (x m, y m, yaw rad) of base_link in the world frame."""
+    q = d.qpos[h.free_qpos : h.free_qpos + 7]
+    return np.array([q[0], q[1], yaw_from_quat(q[3:7])])
+
+
+def tilt(d: mujoco.MjData, h: RobotHandles) -> float:
+    """Angle (rad) between base_link's z axis and the world's vertical."""
+    zz = d.xmat[h.base_body][8]
+    return float(np.arccos(np.clip(zz, -1.0, 1.0)))
+
+
+def place_robot(m: mujoco.MjModel, d: mujoco.MjData, h: RobotHandles, pose) -> None:
+    """Put the base at rest on the floor at ``pose`` (x, y, yaw) and refresh derived state."""
+    x, y, yaw = pose
+    a = h.free_qpos
+    d.qpos[a : a + 7] = [x, y, 0.0, np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
+    d.qvel[h.free_qvel : h.free_qvel + 6] = 0.0
+    d.qvel[h.wheel_qvel] = 0.0
+    d.ctrl[h.actuators] = 0.0
+    mujoco.mj_forward(m, d)
+
+
+class DiffDrive:
+    """Body command (v, w) to wheel-rate targets, within Stretch's per-wheel limits.
+
+    A wheel speed above ``max_wheel_speed`` scales both wheels down together, which keeps the
+    commanded curvature; each wheel's speed then ramps toward its target at no more than
+    ``max_wheel_accel``, as the base's motion profile does.
+    """
+
+    def __init__(self, h: RobotHandles, max_wheel_speed: float, max_wheel_accel: float):
+        self._h = h
+        self._half_track = h.wheel_separation / 2
+        self._vmax = max_wheel_speed
+        self._amax = max_wheel_accel
+        self.reset()
+
+    def reset(self) -> None:
+        """Stop: zero targets and ramp state."""
+        self.target = np.zeros(2)  # m/s, left and right wheel surface speed
+        self.current = np.zeros(2)  # m/s, the ramped speed sent to the actuators
+
+    def command(self, v: float, w: float) -> np.ndarray:
+        """Set the target from body speed v (m/s) and yaw rate w (rad/s); return it (m/s)."""
+        wheels = np.array([v - w * self._half_track, v + w * self._half_track])
+        peak = np.max(np.abs(wheels))
+        if peak > self._vmax:
+            wheels *= self._vmax / peak
+        self.target = wheels
+        return wheels
+
+    def apply(self, d: mujoco.MjData, dt: float) -> None:
+        """Ramp toward the target over ``dt`` s and write wheel rates (rad/s) to ``d.ctrl``."""
+        step = self._amax * dt
+        self.current = self.current + np.clip(self.target - self.current, -step, step)
+        d.ctrl[self._h.actuators] = self.current / self._h.wheel_radius
+
+
+class WheelOdometry:
+    """odom -> base_link integrated from wheel encoder increments, as a diff-drive controller does.
+
+    The odom frame is the pose at ``reset``; arcs are integrated exactly.
+    """
+
+    def __init__(self, wheel_radius: float, wheel_separation: float):
+        self._r = wheel_radius
+        self._b = wheel_separation
+        self.pose = np.zeros(3)  # x m, y m, yaw rad in the odom frame (yaw unwrapped)
+        self.velocity = np.zeros(2)  # v m/s, w rad/s over the last increment
+        self._last: np.ndarray | None = None
+
+    def reset(self, wheel_angles: np.ndarray) -> None:
+        self.pose = np.zeros(3)
+        self.velocity = np.zeros(2)
+        self._last = np.array(wheel_angles, dtype=float)
+
+    def update(self, wheel_angles: np.ndarray, dt: float) -> np.ndarray:
+        """Integrate encoder angles (rad, left and right) read ``dt`` s after the last ones."""
+        if self._last is None:
+            raise RuntimeError("WheelOdometry.update called before reset")
+        dl, dr = (np.asarray(wheel_angles) - self._last) * self._r
+        self._last = np.array(wheel_angles, dtype=float)
+        ds = (dl + dr) / 2
+        dth = (dr - dl) / self._b
+        x, y, th = self.pose
+        if abs(dth) > 1e-9:
+            rho = ds / dth
+            x += rho * (np.sin(th + dth) - np.sin(th))
+            y -= rho * (np.cos(th + dth) - np.cos(th))
+        else:
+            x += ds * np.cos(th + dth / 2)
+            y += ds * np.sin(th + dth / 2)
+        self.pose = np.array([x, y, th + dth])
+        self.velocity = np.array([ds / dt, dth / dt])
+        return self.pose

@@ -1,0 +1,88 @@
+"""Build the MuJoCo world (room + attached Stretch base) and its occupancy grid from one layout."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from fdd.config import SimConfig
+from fdd.paths import robot_asset
+from fdd.sim.layout import Box, RoomLayout, make_layout
+from fdd.sim.occupancy import OccupancyGrid, rasterize
+
+ROBOT_PREFIX = "robot/"
+WORLD_GROUP = 0  # walls and obstacles: the only group the LiDAR casts against
+FLOOR_GROUP = 2
+
+_WALL_RGBA = (0.85, 0.82, 0.75, 1.0)
+_OBSTACLE_RGBA = (0.55, 0.35, 0.2, 1.0)
+
+
+def _yaw_quat(yaw: float) -> list[float]:
+    return [float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2))]
+
+
+def build_spec(cfg: SimConfig, layout: RoomLayout) -> mujoco.MjSpec:
+    """The room of ``layout`` with the robot MJCF attached under the prefix ``robot/``."""
+    spec = mujoco.MjSpec()
+    spec.modelname = "fdd_room"
+    spec.option.timestep = cfg.physics.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    world = spec.worldbody
+    xmin, ymin, xmax, ymax = layout.bounds
+    world.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[(xmax - xmin) / 2 + 1, (ymax - ymin) / 2 + 1, 0.1],
+        group=FLOOR_GROUP,
+        rgba=[0.6, 0.6, 0.62, 1.0],
+    )
+    world.add_light(pos=[0, 0, 4], dir=[0, 0, -1])
+    for i, wall in enumerate(layout.walls):
+        _add_shape(world, f"wall_{i}", wall, _WALL_RGBA)
+    for i, shape in enumerate(layout.obstacles):
+        _add_shape(world, f"obstacle_{i}", shape, _OBSTACLE_RGBA)
+    robot = mujoco.MjSpec.from_file(str(robot_asset(cfg.robot.mjcf)))
+    spec.attach(robot, prefix=ROBOT_PREFIX, frame=world.add_frame())
+    return spec
+
+
+def _add_shape(world: mujoco.MjsBody, name: str, shape, rgba) -> None:
+    if isinstance(shape, Box):
+        world.add_geom(
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[shape.half[0], shape.half[1], shape.height / 2],
+            pos=[shape.center[0], shape.center[1], shape.height / 2],
+            quat=_yaw_quat(shape.yaw),
+            group=WORLD_GROUP,
+            rgba=list(rgba),
+        )
+    else:
+        world.add_geom(
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[shape.radius, shape.height / 2, 0.0],
+            pos=[shape.center[0], shape.center[1], shape.height / 2],
+            group=WORLD_GROUP,
+            rgba=list(rgba),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class World:
+    """A compiled model with the layout and grid it was built from."""
+
+    config: SimConfig
+    layout: RoomLayout
+    grid: OccupancyGrid
+    model: mujoco.MjModel
+
+
+def make_world(cfg: SimConfig, layout_seed: int | None = None) -> World:
+    """Compile the world; ``layout_seed`` overrides ``room.layout_seed`` for this world."""
+    layout = make_layout(cfg.room, layout_seed)
+    model = build_spec(cfg, layout).compile()
+    return World(cfg, layout, rasterize(layout, cfg.map.resolution), model)
