@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fdd.navigation.wander import wander_command
+from fdd.navigation.wander import Wander
 from fdd.sim.simulator import Simulator
 from fdd.sim.world import World
 
@@ -27,6 +27,7 @@ class DriveTrace:
     scan_yaw: float  # rad, laser yaw of the last scan in the world
     angles: np.ndarray  # (n_beams,) rad, beam angles in the laser frame
     max_tilt: float  # rad
+    collided: bool  # a robot geom touched a wall or obstacle at some scan
 
     @property
     def path_length(self) -> float:
@@ -39,10 +40,11 @@ def drive_preview(world: World, duration: float, seed: int) -> DriveTrace:
     sim = Simulator(world)
     sim.reset()
     lidar_rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
-    bearings = sim.lidar.angles + np.pi  # the Stretch laser frame is yawed 180 deg
+    wander = Wander(sim.lidar.angles + np.pi, world.config.preview)  # laser yawed 180 deg
     t, gt, odom = [], [], []
     ranges = np.empty(0)
     max_tilt = 0.0
+    collided = False
     for tick in sim.clock.ticks(sim.clock.n_steps(duration)):
         sim.advance(tick)
         if tick.lidar:
@@ -51,8 +53,9 @@ def drive_preview(world: World, duration: float, seed: int) -> DriveTrace:
             gt.append(sim.ground_truth())
             odom.append(sim.odometry.pose.copy())
             max_tilt = max(max_tilt, sim.tilt())
+            collided |= sim.touches_world()
         if tick.control:
-            sim.drive.command(*wander_command(ranges, bearings, world.config.preview))
+            sim.drive.command(*wander.command(ranges))
     pos, rot = sim.lidar.origin(sim.data)
     return DriveTrace(
         t=np.asarray(t),
@@ -63,4 +66,5 @@ def drive_preview(world: World, duration: float, seed: int) -> DriveTrace:
         scan_yaw=float(np.arctan2(rot[1, 0], rot[0, 0])),
         angles=sim.lidar.angles,
         max_tilt=max_tilt,
+        collided=collided,
     )

@@ -11,21 +11,28 @@ from fdd.angles import wrap_angle
 from fdd.config import PreviewConfig
 
 
-def wander_command(
-    ranges: np.ndarray, bearings: np.ndarray, cfg: PreviewConfig
-) -> tuple[float, float]:
-    """Body command (v m/s, w rad/s) from one scan.
+class Wander:
+    """Body commands from single scans; beam sectors are fixed, so they are computed once.
 
     Parameters
     ----------
-    ranges : (N,) float array, m; invalid beams hold a value beyond the sensor's range.
     bearings : (N,) float array, rad; beam directions in the base frame (0 = ahead).
     """
-    b = wrap_angle(bearings)
-    clear_ahead = float(ranges[np.abs(b) < cfg.front_half_angle].min())
-    capped = np.minimum(ranges, cfg.open_range)
-    left = capped[(b > 0) & (b < np.pi / 2)].mean()
-    right = capped[(b < 0) & (b > -np.pi / 2)].mean()
-    if clear_ahead < cfg.safe_distance:
-        return 0.0, cfg.turn_rate if left >= right else -cfg.turn_rate
-    return cfg.speed, cfg.turn_rate * float(left - right) / (2 * cfg.open_range)
+
+    def __init__(self, bearings: np.ndarray, cfg: PreviewConfig):
+        b = wrap_angle(bearings)
+        self.cfg = cfg
+        self._ahead = np.abs(b) < cfg.front_half_angle
+        self._left = (b > 0) & (b < np.pi / 2)
+        self._right = (b < 0) & (b > -np.pi / 2)
+
+    def command(self, ranges: np.ndarray) -> tuple[float, float]:
+        """(v m/s, w rad/s) from ranges (N,) in m; invalid beams hold a value beyond range."""
+        cfg = self.cfg
+        clear_ahead = float(ranges[self._ahead].min())
+        capped = np.minimum(ranges, cfg.open_range)
+        left = float(capped[self._left].mean())
+        right = float(capped[self._right].mean())
+        if clear_ahead < cfg.safe_distance:
+            return 0.0, cfg.turn_rate if left >= right else -cfg.turn_rate
+        return cfg.speed, cfg.turn_rate * (left - right) / (2 * cfg.open_range)

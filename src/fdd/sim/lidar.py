@@ -1,4 +1,7 @@
-"""A 2D 360-degree LiDAR: one ``mj_multiRay`` per scan against the room's geoms only.
+"""A 2D 360-degree LiDAR: one ``mj_multiRay`` per scan into the room's walls and obstacles.
+
+Rays are cast in the world's ray model (walls and obstacles only, see ``build_ray_spec``), so
+the robot and floor can never be hit and cost nothing.
 
 Beam ``i`` of ``N`` points at ``theta_i = -pi + 2*pi*i/N`` in the laser frame (x forward of the
 laser, which is yawed 180 deg on Stretch, so theta = 0 looks behind the robot). Returns outside
@@ -14,7 +17,7 @@ import numpy as np
 
 from fdd.config import LidarConfig
 from fdd.sim.robot import RobotHandles
-from fdd.sim.world import WORLD_GROUP
+from fdd.sim.world import World
 
 
 def beam_angles(n_beams: int) -> np.ndarray:
@@ -30,10 +33,12 @@ def logged_indices(n_beams: int, n_logged: int) -> np.ndarray:
 class Lidar:
     """Casts scans from the robot's ``laser`` site; knows nothing about faults."""
 
-    def __init__(self, m: mujoco.MjModel, h: RobotHandles, cfg: LidarConfig):
-        self._m = m
+    def __init__(self, world: World, h: RobotHandles, cfg: LidarConfig):
+        self._m = world.model
+        self._rays = world.ray_model
+        self._ray_data = mujoco.MjData(world.ray_model)
+        mujoco.mj_forward(self._rays, self._ray_data)  # static geoms: poses computed once
         self._site = h.lidar_site
-        self._base = h.base_body
         self.cfg = cfg
         self.angles = beam_angles(cfg.n_beams)
         self.logged = logged_indices(cfg.n_beams, cfg.n_logged)
@@ -41,8 +46,6 @@ class Lidar:
         self._local = np.stack(
             [np.cos(self.angles), np.sin(self.angles), np.zeros(cfg.n_beams)], axis=1
         )
-        self._group = np.zeros(6, dtype=np.uint8)
-        self._group[WORLD_GROUP] = 1
         self._dirs = np.empty(3 * cfg.n_beams)
         self._dist = np.empty(cfg.n_beams)
         self._geomid = np.empty(cfg.n_beams, dtype=np.int32)
@@ -54,19 +57,20 @@ class Lidar:
     def scan(self, d: mujoco.MjData, rng: np.random.Generator | None = None) -> np.ndarray:
         """Raw ranges (n_beams,) in m, with baseline noise on valid returns when ``rng`` is given.
 
-        Kinematics are refreshed first: after ``mj_step`` the site pose is one step stale.
+        ``d`` is the robot model's data; its kinematics are refreshed first, since after
+        ``mj_step`` the site pose is one step stale.
         """
         mujoco.mj_kinematics(self._m, d)
         pos, rot = self.origin(d)
         np.matmul(self._local, rot.T, out=self._dirs.reshape(-1, 3))
         mujoco.mj_multiRay(
-            self._m,
-            d,
+            self._rays,
+            self._ray_data,
             pos,
             self._dirs,
-            self._group,
+            None,
             1,
-            self._base,
+            -1,
             self._geomid,
             self._dist,
             None,

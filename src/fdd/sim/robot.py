@@ -5,12 +5,13 @@ This module answers "what is the state"; deciding what to command is the caller'
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from fdd.sim.world import ROBOT_PREFIX
+from fdd.sim.world import ROBOT_PREFIX, WORLD_GROUP
 
 
 @dataclass(frozen=True)
@@ -28,6 +29,7 @@ class RobotHandles:
     acc_adr: int  # sensordata slice start of the accelerometer (3 values)
     gyro_adr: int
     geoms: np.ndarray  # every robot geom id
+    is_robot_geom: np.ndarray  # (ngeom,) bool
     wheel_radius: float  # m, from the wheel geoms
     wheel_separation: float  # m, between the wheel centres
 
@@ -58,6 +60,7 @@ class RobotHandles:
             acc_adr=int(m.sensor(prefix + "imu_acc").adr[0]),
             gyro_adr=int(m.sensor(prefix + "imu_gyro").adr[0]),
             geoms=robot_geoms,
+            is_robot_geom=np.isin(np.arange(m.ngeom), robot_geoms),
             wheel_radius=radius,
             wheel_separation=float(abs(y[0] - y[1])),
         )
@@ -89,6 +92,16 @@ def tilt(d: mujoco.MjData, h: RobotHandles) -> float:
     return float(np.arccos(np.clip(zz, -1.0, 1.0)))
 
 
+def touches_world(m: mujoco.MjModel, d: mujoco.MjData, h: RobotHandles) -> bool:
+    """Whether any robot geom is in contact with a wall or obstacle (a collision)."""
+    if d.ncon == 0:
+        return False
+    g1, g2 = d.contact.geom1[: d.ncon], d.contact.geom2[: d.ncon]
+    robot1, robot2 = h.is_robot_geom[g1], h.is_robot_geom[g2]
+    other = np.where(robot1, g2, g1)[robot1 ^ robot2]
+    return bool(np.any(m.geom_group[other] == WORLD_GROUP))
+
+
 def place_robot(m: mujoco.MjModel, d: mujoco.MjData, h: RobotHandles, pose) -> None:
     """Put the base at rest on the floor at ``pose`` (x, y, yaw) and refresh derived state."""
     x, y, yaw = pose
@@ -117,23 +130,25 @@ class DiffDrive:
 
     def reset(self) -> None:
         """Stop: zero targets and ramp state."""
-        self.target = np.zeros(2)  # m/s, left and right wheel surface speed
-        self.current = np.zeros(2)  # m/s, the ramped speed sent to the actuators
+        self.target = (0.0, 0.0)  # m/s, left and right wheel surface speed
+        self.current = (0.0, 0.0)  # m/s, the ramped speed sent to the actuators
 
     def command(self, v: float, w: float) -> np.ndarray:
         """Set the target from body speed v (m/s) and yaw rate w (rad/s); return it (m/s)."""
-        wheels = np.array([v - w * self._half_track, v + w * self._half_track])
-        peak = np.max(np.abs(wheels))
-        if peak > self._vmax:
-            wheels *= self._vmax / peak
-        self.target = wheels
-        return wheels
+        left, right = v - w * self._half_track, v + w * self._half_track
+        peak = max(abs(left), abs(right))
+        scale = self._vmax / peak if peak > self._vmax else 1.0
+        self.target = (left * scale, right * scale)
+        return np.array(self.target)
 
     def apply(self, d: mujoco.MjData, dt: float) -> None:
         """Ramp toward the target over ``dt`` s and write wheel rates (rad/s) to ``d.ctrl``."""
         step = self._amax * dt
-        self.current = self.current + np.clip(self.target - self.current, -step, step)
-        d.ctrl[self._h.actuators] = self.current / self._h.wheel_radius
+        self.current = tuple(
+            c + min(max(t - c, -step), step) for c, t in zip(self.current, self.target, strict=True)
+        )
+        r = self._h.wheel_radius
+        d.ctrl[self._h.actuators] = (self.current[0] / r, self.current[1] / r)
 
 
 class WheelOdometry:
@@ -147,29 +162,31 @@ class WheelOdometry:
         self._b = wheel_separation
         self.pose = np.zeros(3)  # x m, y m, yaw rad in the odom frame (yaw unwrapped)
         self.velocity = np.zeros(2)  # v m/s, w rad/s over the last increment
-        self._last: np.ndarray | None = None
+        self._last: tuple[float, float] | None = None
 
     def reset(self, wheel_angles: np.ndarray) -> None:
         self.pose = np.zeros(3)
         self.velocity = np.zeros(2)
-        self._last = np.array(wheel_angles, dtype=float)
+        self._last = (float(wheel_angles[0]), float(wheel_angles[1]))
 
     def update(self, wheel_angles: np.ndarray, dt: float) -> np.ndarray:
         """Integrate encoder angles (rad, left and right) read ``dt`` s after the last ones."""
         if self._last is None:
             raise RuntimeError("WheelOdometry.update called before reset")
-        dl, dr = (np.asarray(wheel_angles) - self._last) * self._r
-        self._last = np.array(wheel_angles, dtype=float)
+        left, right = float(wheel_angles[0]), float(wheel_angles[1])
+        dl = (left - self._last[0]) * self._r
+        dr = (right - self._last[1]) * self._r
+        self._last = (left, right)
         ds = (dl + dr) / 2
         dth = (dr - dl) / self._b
         x, y, th = self.pose
         if abs(dth) > 1e-9:
             rho = ds / dth
-            x += rho * (np.sin(th + dth) - np.sin(th))
-            y -= rho * (np.cos(th + dth) - np.cos(th))
+            x += rho * (math.sin(th + dth) - math.sin(th))
+            y -= rho * (math.cos(th + dth) - math.cos(th))
         else:
-            x += ds * np.cos(th + dth / 2)
-            y += ds * np.sin(th + dth / 2)
+            x += ds * math.cos(th + dth / 2)
+            y += ds * math.sin(th + dth / 2)
         self.pose = np.array([x, y, th + dth])
         self.velocity = np.array([ds / dt, dth / dt])
         return self.pose

@@ -18,6 +18,7 @@ from fdd.sim.robot import (
     ground_truth_pose,
     place_robot,
     tilt,
+    touches_world,
 )
 from fdd.sim.world import World
 
@@ -36,7 +37,7 @@ class Simulator:
         )
         self.drive = DiffDrive(self.handles, cfg.robot.max_wheel_speed, cfg.robot.max_wheel_accel)
         self.odometry = WheelOdometry(self.handles.wheel_radius, self.handles.wheel_separation)
-        self.lidar = Lidar(world.model, self.handles, cfg.lidar)
+        self.lidar = Lidar(world, self.handles, cfg.lidar)
         self.imu = Imu(self.handles, cfg.imu)
         self.step = 0
         self._ready = False
@@ -65,6 +66,10 @@ class Simulator:
     def tilt(self) -> float:
         """Angle (rad) between base_link's z axis and the vertical."""
         return tilt(self.data, self.handles)
+
+    def touches_world(self) -> bool:
+        """Whether the robot is in contact with a wall or obstacle."""
+        return touches_world(self.model, self.data, self.handles)
 
     def advance(self, tick: Tick) -> None:
         """Step physics to ``tick``; on encoder ticks update odometry and the wheel ramp.

@@ -13,7 +13,7 @@ from fdd.sim.layout import Box, RoomLayout, make_layout
 from fdd.sim.occupancy import OccupancyGrid, rasterize
 
 ROBOT_PREFIX = "robot/"
-WORLD_GROUP = 0  # walls and obstacles: the only group the LiDAR casts against
+WORLD_GROUP = 0  # walls and obstacles (the robot is group 1, the floor group 2)
 FLOOR_GROUP = 2
 
 _WALL_RGBA = (0.85, 0.82, 0.75, 1.0)
@@ -40,13 +40,29 @@ def build_spec(cfg: SimConfig, layout: RoomLayout) -> mujoco.MjSpec:
         rgba=[0.6, 0.6, 0.62, 1.0],
     )
     world.add_light(pos=[0, 0, 4], dir=[0, 0, -1])
+    _add_room(world, layout)
+    robot = mujoco.MjSpec.from_file(str(robot_asset(cfg.robot.mjcf)))
+    spec.attach(robot, prefix=ROBOT_PREFIX, frame=world.add_frame())
+    return spec
+
+
+def build_ray_spec(layout: RoomLayout) -> mujoco.MjSpec:
+    """Walls and obstacles alone: the scene the LiDAR casts into.
+
+    ``mj_multiRay`` pays for every geom in its model, even those its group filter drops, so
+    a model without the robot and floor halves the cost of a scan.
+    """
+    spec = mujoco.MjSpec()
+    spec.modelname = "fdd_room_rays"
+    _add_room(spec.worldbody, layout)
+    return spec
+
+
+def _add_room(world: mujoco.MjsBody, layout: RoomLayout) -> None:
     for i, wall in enumerate(layout.walls):
         _add_shape(world, f"wall_{i}", wall, _WALL_RGBA)
     for i, shape in enumerate(layout.obstacles):
         _add_shape(world, f"obstacle_{i}", shape, _OBSTACLE_RGBA)
-    robot = mujoco.MjSpec.from_file(str(robot_asset(cfg.robot.mjcf)))
-    spec.attach(robot, prefix=ROBOT_PREFIX, frame=world.add_frame())
-    return spec
 
 
 def _add_shape(world: mujoco.MjsBody, name: str, shape, rgba) -> None:
@@ -73,16 +89,18 @@ def _add_shape(world: mujoco.MjsBody, name: str, shape, rgba) -> None:
 
 @dataclass(frozen=True, eq=False)
 class World:
-    """A compiled model with the layout and grid it was built from."""
+    """A compiled model, its ray-casting scene, and the layout and grid they were built from."""
 
     config: SimConfig
     layout: RoomLayout
     grid: OccupancyGrid
     model: mujoco.MjModel
+    ray_model: mujoco.MjModel  # walls and obstacles only, in the same world frame
 
 
 def make_world(cfg: SimConfig, layout_seed: int | None = None) -> World:
     """Compile the world; ``layout_seed`` overrides ``room.layout_seed`` for this world."""
     layout = make_layout(cfg.room, layout_seed)
     model = build_spec(cfg, layout).compile()
-    return World(cfg, layout, rasterize(layout, cfg.map.resolution), model)
+    ray_model = build_ray_spec(layout).compile()
+    return World(cfg, layout, rasterize(layout, cfg.map.resolution), model, ray_model)

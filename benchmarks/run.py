@@ -1,0 +1,70 @@
+"""`make bench`: run the benchmarks and rewrite their sections of docs/benchmarks.md.
+
+Usage: python benchmarks/run.py [NAME ...]   (default: every benchmark)
+
+Each benchmark returns Markdown; its section in docs/benchmarks.md sits between
+``<!-- bench:NAME -->`` markers, so running one benchmark leaves the others' results intact.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import re
+import sys
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core per process, as batch workers run
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+import bench_sim
+
+from fdd.atomic import atomic_path
+
+BENCHMARKS = {"sim": bench_sim.run}
+DOC = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
+HEADER = """# Benchmarks
+
+Written by `make bench` (`python benchmarks/run.py [NAME ...]`); every figure below is the
+output of that command on the machine named in its section. Targets are DESIGN section 7.
+"""
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
+
+
+def update(doc: str, name: str, body: str) -> str:
+    block = f"<!-- bench:{name} -->\n{body.strip()}\n<!-- /bench:{name} -->"
+    pattern = re.compile(rf"<!-- bench:{name} -->.*?<!-- /bench:{name} -->", re.S)
+    if pattern.search(doc):
+        return pattern.sub(lambda _: block, doc)
+    return doc.rstrip() + "\n\n" + block + "\n"
+
+
+def main(names: list[str]) -> None:
+    unknown = sorted(set(names) - set(BENCHMARKS))
+    if unknown:
+        sys.exit(f"unknown benchmark(s) {unknown}; known: {sorted(BENCHMARKS)}")
+    doc = DOC.read_text() if DOC.exists() else HEADER
+    for name in names or list(BENCHMARKS):
+        print(f"running benchmark {name} ...", file=sys.stderr)
+        body = BENCHMARKS[name](machine())
+        print(body)
+        doc = update(doc, name, body)
+    with atomic_path(DOC) as tmp:
+        tmp.write_text(doc)
+    print(f"wrote {DOC}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

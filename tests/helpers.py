@@ -1,0 +1,16 @@
+"""Shared test checks."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+
+def assert_deterministic(fn: Callable[[int], dict[str, np.ndarray]], seed: int = 0) -> None:
+    """``fn(seed)`` gives identical arrays for the same seed and different ones for another."""
+    first, again, other = fn(seed), fn(seed), fn(seed + 1)
+    assert first.keys() == again.keys()
+    for key in first:
+        np.testing.assert_array_equal(first[key], again[key], err_msg=key)
+    assert any(not np.array_equal(first[k], other[k]) for k in first), "seed has no effect"
