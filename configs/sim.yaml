@@ -51,3 +51,53 @@ preview:                    # the reactive wander drive behind `fdd preview`
   safe_distance: 0.7        # m; closer than this ahead and the robot turns in place
   front_half_angle: 0.6     # rad; half-width of the sector watched ahead
   open_range: 3.0           # m; ranges are capped here when judging which side is more open
+
+amcl:                       # nav2_amcl semantics and defaults (= stretch_nav2); reference/amcl_nav.md
+  min_particles: 500
+  max_particles: 2000
+  pf_err: 0.05              # KLD bound on the error
+  pf_z: 0.99                # used literally, as nav2 does
+  kld_bin: [0.5, 0.5, 0.17453292520]  # m, m, rad (10 deg) histogram bins for KLD and clusters
+  update_min_d: 0.25        # m; per odom axis
+  update_min_a: 0.2         # rad
+  resample_interval: 1
+  recovery_alpha_slow: 0.0  # 0/0: no random-pose injection (nav2 default); 0.001/0.1 enables it
+  recovery_alpha_fast: 0.0
+  motion_model: nav2_diff   # nav2_diff (sqrt of the variances) | ros1_diff (ROS1 "diff", no sqrt)
+  alphas: [0.2, 0.2, 0.2, 0.2]
+  max_beams: 60             # nav2 step rule: (n - 1) // (max_beams - 1)
+  z_hit: 0.5
+  z_rand: 0.5
+  sigma_hit: 0.2            # m
+  laser_likelihood_max_dist: 2.0  # m; distance-field cap
+  laser_max_range: 100.0    # m; the scan's range_max wins when smaller
+  laser_min_range: -1.0     # m; <= 0: the scan's range_min
+  initial_cov: [0.25, 0.25, 0.0685]  # m^2, m^2, rad^2 around the true start pose
+
+navigation:                 # stretch_nav2 / nav2 values; reference/amcl_nav.md sections 5 and 7
+  robot_radius: 0.22        # m; cells closer to an obstacle are lethal
+  inflation_radius: 0.55    # m
+  cost_scaling_factor: 3.0  # 1/m; cost = 252 exp(-k (d - robot_radius)) in the inflation band
+  neutral_cost: 50          # planner cost of a free cell (GlobalPlanner)
+  cost_factor: 3.0          # planner cost per unit of costmap cost
+  replan_hz: 1.0
+  max_linear: 0.26          # m/s
+  max_angular: 1.0          # rad/s
+  lookahead: 0.6            # m
+  rotate_to_heading: 0.785  # rad; turn in place above this heading error
+  regulated_min_radius: 0.9 # m; slow down on tighter curves
+  approach_distance: 0.6    # m; slow down when the goal is this close
+  min_approach_speed: 0.05  # m/s
+  goal_tolerance: 0.25      # m
+  progress_distance: 0.5    # m that must be covered ...
+  progress_time: 10.0       # ... within this many s, or recovery starts
+  recovery_spin: 1.57       # rad turned in place, then ...
+  recovery_backup: 0.15     # m driven backwards, then the next goal
+  recovery_speed: 0.1       # m/s backing up; spins run at max_angular / 2
+  n_goals: 3                # random reachable goals per run, visited in a loop
+  goal_clearance: 0.55      # m from any obstacle
+  goal_separation: 1.5      # m between goals and from the start
+
+episode:
+  stuck_time: 60.0          # s; no progress_distance of real motion for this long ends the run
+  stop_on_collision: false  # true: the first contact with a wall or obstacle ends the run

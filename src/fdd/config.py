@@ -121,6 +121,77 @@ class PreviewConfig(_Strict):
     open_range: PositiveFloat
 
 
+class AmclConfig(_Strict):
+    min_particles: Annotated[int, Field(ge=1)]
+    max_particles: Annotated[int, Field(ge=1, le=100_000)]
+    pf_err: Annotated[float, Field(gt=0, lt=1)]
+    pf_z: PositiveFloat
+    kld_bin: tuple[PositiveFloat, PositiveFloat, PositiveFloat]
+    update_min_d: NonNegativeFloat
+    update_min_a: NonNegativeFloat
+    resample_interval: Annotated[int, Field(ge=1)]
+    recovery_alpha_slow: Annotated[float, Field(ge=0, le=1)]
+    recovery_alpha_fast: Annotated[float, Field(ge=0, le=1)]
+    motion_model: Literal["nav2_diff", "ros1_diff"]
+    alphas: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat, NonNegativeFloat]
+    max_beams: Annotated[int, Field(ge=2)]
+    z_hit: Annotated[float, Field(ge=0, le=1)]
+    z_rand: Annotated[float, Field(ge=0, le=1)]
+    sigma_hit: PositiveFloat
+    laser_likelihood_max_dist: PositiveFloat
+    laser_max_range: float
+    laser_min_range: float
+    initial_cov: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat]
+
+    @model_validator(mode="after")
+    def _consistent(self) -> AmclConfig:
+        if self.min_particles > self.max_particles:
+            raise ValueError(
+                f"min_particles must be <= max_particles ({self.max_particles}); "
+                f"got {self.min_particles}"
+            )
+        return self
+
+
+class NavigationConfig(_Strict):
+    robot_radius: PositiveFloat
+    inflation_radius: PositiveFloat
+    cost_scaling_factor: PositiveFloat
+    neutral_cost: PositiveFloat
+    cost_factor: NonNegativeFloat
+    replan_hz: PositiveFloat
+    max_linear: PositiveFloat
+    max_angular: PositiveFloat
+    lookahead: PositiveFloat
+    rotate_to_heading: Annotated[float, Field(gt=0, le=3.1416)]
+    regulated_min_radius: NonNegativeFloat
+    approach_distance: NonNegativeFloat
+    min_approach_speed: NonNegativeFloat
+    goal_tolerance: PositiveFloat
+    progress_distance: PositiveFloat
+    progress_time: PositiveFloat
+    recovery_spin: NonNegativeFloat
+    recovery_backup: NonNegativeFloat
+    recovery_speed: PositiveFloat
+    n_goals: Annotated[int, Field(ge=1, le=50)]
+    goal_clearance: NonNegativeFloat
+    goal_separation: NonNegativeFloat
+
+    @model_validator(mode="after")
+    def _consistent(self) -> NavigationConfig:
+        if self.inflation_radius < self.robot_radius:
+            raise ValueError(
+                f"inflation_radius must be >= robot_radius ({self.robot_radius}); "
+                f"got {self.inflation_radius}"
+            )
+        return self
+
+
+class EpisodeConfig(_Strict):
+    stuck_time: PositiveFloat
+    stop_on_collision: bool
+
+
 class SimConfig(_Strict):
     physics: PhysicsConfig
     rates: RatesConfig
@@ -130,6 +201,9 @@ class SimConfig(_Strict):
     lidar: LidarConfig
     imu: ImuConfig
     preview: PreviewConfig
+    amcl: AmclConfig
+    navigation: NavigationConfig
+    episode: EpisodeConfig
 
     @model_validator(mode="after")
     def _whole_steps(self) -> SimConfig:
@@ -139,6 +213,10 @@ class SimConfig(_Strict):
                 substeps(1.0 / hz, self.physics.timestep)
             except ValueError as exc:
                 raise ValueError(f"rates.{name}: {exc}") from None
+        try:
+            substeps(1.0 / self.navigation.replan_hz, 1.0 / self.rates.control_hz)
+        except ValueError as exc:
+            raise ValueError(f"navigation.replan_hz: {exc} (control period)") from None
         return self
 
 

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fdd.angles import wrap_angle
+from fdd.se2 import wrap_angle
 from fdd.sim.robot import DiffDrive, RobotHandles, WheelOdometry, yaw_from_quat
 from fdd.sim.simulator import Simulator
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fdd.angles import wrap_angle
+from fdd.se2 import wrap_angle
 from fdd.config import PreviewConfig
 
 

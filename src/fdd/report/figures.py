@@ -8,16 +8,8 @@ import numpy as np
 
 from fdd.atomic import atomic_path
 from fdd.preview import DriveTrace
+from fdd.se2 import compose_many
 from fdd.sim.world import World
-
-
-def _odom_in_world(odom: np.ndarray, start) -> np.ndarray:
-    """Odometry poses (n, 3) composed with the start pose: where odometry thinks the robot is."""
-    x0, y0, th0 = start
-    c, s = np.cos(th0), np.sin(th0)
-    return np.column_stack(
-        [x0 + c * odom[:, 0] - s * odom[:, 1], y0 + s * odom[:, 0] + c * odom[:, 1]]
-    )
 
 
 def plot_drive(world: World, trace: DriveTrace, path: Path, title: str = "") -> Path:
@@ -39,7 +31,7 @@ def plot_drive(world: World, trace: DriveTrace, path: Path, title: str = "") -> 
     ax.imshow(grid.occupied, origin="lower", extent=extent, cmap="Greys", vmin=0, vmax=1.4)
     gt = trace.ground_truth
     ax.plot(gt[:, 0], gt[:, 1], color="tab:blue", lw=1.4, label="ground truth")
-    od = _odom_in_world(trace.odometry, world.layout.start_pose)
+    od = compose_many(world.layout.start_pose, trace.odometry)  # odom frame = start pose
     ax.plot(od[:, 0], od[:, 1], color="tab:orange", lw=1.0, ls="--", label="wheel odometry")
     valid = trace.scan <= world.config.lidar.range_max
     bearing = trace.scan_yaw + trace.angles[valid]

@@ -23,7 +23,7 @@ def substeps(outer_dt: float, inner_dt: float) -> int:
     n = round(ratio)
     if n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):
         raise ValueError(
-            f"a period of {outer_dt:g} s is not a whole number of {inner_dt:g} s physics steps"
+            f"a period of {outer_dt:g} s is not a whole number of {inner_dt:g} s steps"
         )
     return n
 

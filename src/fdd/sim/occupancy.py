@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from fdd.sim.layout import RoomLayout
 
@@ -50,6 +51,15 @@ class OccupancyGrid:
         rc = np.asarray(rc)
         h, w = self.shape
         return (rc[..., 0] >= 0) & (rc[..., 0] < h) & (rc[..., 1] >= 0) & (rc[..., 1] < w)
+
+
+def distance_field(grid: OccupancyGrid, max_dist: float = np.inf) -> np.ndarray:
+    """Distance (H, W) in m from each cell centre to the nearest occupied cell's, capped."""
+    occupied = grid.occupied
+    if not occupied.any():
+        return np.full(grid.shape, max_dist, dtype=float)
+    dist = ndimage.distance_transform_edt(~occupied) * grid.resolution
+    return np.minimum(dist, max_dist)
 
 
 def rasterize(layout: RoomLayout, resolution: float) -> OccupancyGrid:

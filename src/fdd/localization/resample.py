@@ -1,0 +1,124 @@
+"""KLD-sampling resampling and cluster statistics of a particle set (nav2 pf.c semantics)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+
+def kld_limit(k, pf_err: float, pf_z: float, n_min: int, n_max: int) -> np.ndarray:
+    """Particles needed for ``k`` occupied histogram bins (Fox 2003), clipped to [n_min, n_max].
+
+    ``pf_z`` is used literally, as nav2 does; ``k <= 1`` asks for ``n_max`` as in pf.c.
+    """
+    k = np.asarray(k, dtype=float)
+    km1 = np.maximum(k - 1.0, 1.0)
+    b = 2.0 / (9.0 * km1)
+    n = np.ceil(km1 / (2.0 * pf_err) * (1.0 - b + np.sqrt(b) * pf_z) ** 3)
+    return np.where(k <= 1, n_max, np.clip(n, n_min, n_max)).astype(np.int64)
+
+
+def bin_keys(poses: np.ndarray, bins) -> np.ndarray:
+    """Integer histogram keys (N, 3) of poses (x m, y m, yaw rad; yaw not wrapped, as pf_kdtree)."""
+    return np.floor(poses / np.asarray(bins)).astype(np.int64)
+
+
+def _first_occurrences(keys: np.ndarray) -> np.ndarray:
+    """Boolean (N,): True where a row's key appears for the first time in sequence order."""
+    span = keys.max(axis=0) - keys.min(axis=0) + 1
+    flat = np.ravel_multi_index((keys - keys.min(axis=0)).T, span)
+    _, first = np.unique(flat, return_index=True)
+    is_first = np.zeros(len(keys), dtype=bool)
+    is_first[first] = True
+    return is_first
+
+
+def kld_resample(
+    poses: np.ndarray,
+    weights: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    bins,
+    pf_err: float,
+    pf_z: float,
+    n_min: int,
+    n_max: int,
+    w_diff: float = 0.0,
+    random_poses: Callable[[int], np.ndarray] | None = None,
+) -> np.ndarray:
+    """Draw a new set: multinomial draws (with probability ``w_diff`` a random pose instead),
+    stopping at the first count exceeding the KLD limit of the bins filled so far.
+
+    Draws are made all at once and the sequential stopping rule of pf.c is applied to them,
+    which gives the same set as drawing one at a time.
+    """
+    cdf = np.cumsum(weights)
+    idx = np.minimum(np.searchsorted(cdf, rng.random(n_max) * cdf[-1], side="right"), len(cdf) - 1)
+    drawn = poses[idx]
+    if w_diff > 0.0 and random_poses is not None:
+        inject = rng.random(n_max) < w_diff
+        if inject.any():
+            drawn[inject] = random_poses(int(inject.sum()))
+    k = np.cumsum(_first_occurrences(bin_keys(drawn, bins)))
+    over = np.arange(1, n_max + 1) > kld_limit(k, pf_err, pf_z, n_min, n_max)
+    n = int(np.argmax(over)) + 1 if over.any() else n_max
+    return drawn[:n]
+
+
+@dataclass(frozen=True)
+class SetStats:
+    """What AMCL publishes and logs about a weighted particle set."""
+
+    best_pose: np.ndarray  # (3,) mean of the heaviest cluster (yaw from summed sin/cos)
+    n_clusters: int
+    mean: np.ndarray  # (3,) weighted mean, circular in yaw
+    std: np.ndarray  # (3,) population std of x, y; circular std of yaw (rad)
+    cov_xx: float
+    cov_xy: float
+    cov_yy: float
+    cov_yaw: float  # -2 ln |sum w e^(i yaw)|, as pf_cluster_stats
+
+
+def set_stats(poses: np.ndarray, weights: np.ndarray, bins) -> SetStats:
+    """Clusters (bins connected in their 26-neighbourhood) and whole-set statistics."""
+    w = weights / weights.sum()
+    keys = bin_keys(poses, bins)
+    lo = keys.min(axis=0)
+    occupied = np.zeros(keys.max(axis=0) - lo + 1, dtype=bool)
+    local = tuple((keys - lo).T)
+    occupied[local] = True
+    labels, n_clusters = ndimage.label(occupied, structure=np.ones((3, 3, 3), dtype=bool))
+    member = labels[local] - 1
+    cluster_w = np.bincount(member, weights=w, minlength=n_clusters)
+    best = member == int(np.argmax(cluster_w))
+    cos, sin = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+
+    def mean_pose(mask):
+        wm = w[mask]
+        return np.array(
+            [
+                wm @ poses[mask, 0] / wm.sum(),
+                wm @ poses[mask, 1] / wm.sum(),
+                np.arctan2(wm @ sin[mask], wm @ cos[mask]),
+            ]
+        )
+
+    everything = np.ones(len(w), dtype=bool)
+    mean = mean_pose(everything)
+    dx, dy = poses[:, 0] - mean[0], poses[:, 1] - mean[1]
+    cov_xx, cov_xy, cov_yy = float(w @ (dx * dx)), float(w @ (dx * dy)), float(w @ (dy * dy))
+    resultant = min(float(np.hypot(w @ cos, w @ sin)), 1.0)
+    cov_yaw = -2.0 * np.log(max(resultant, 1e-300))
+    return SetStats(
+        best_pose=mean_pose(best),
+        n_clusters=int(n_clusters),
+        mean=mean,
+        std=np.sqrt([cov_xx, cov_yy, cov_yaw]),
+        cov_xx=cov_xx,
+        cov_xy=cov_xy,
+        cov_yy=cov_yy,
+        cov_yaw=float(cov_yaw),
+    )
