@@ -124,28 +124,32 @@ def run_episode(
 
     n_steps = sim.clock.n_steps(duration)
     n_rows = n_steps // sim.clock.lidar_every + 1
-    cols: dict[str, np.ndarray] = {c: np.zeros(n_rows) for c in _FLOAT_COLUMNS}
-    cols.update({c: np.zeros(n_rows, dtype=np.int64) for c in _INT_COLUMNS})
-    cols.update({c: np.zeros(n_rows, dtype=bool) for c in _BOOL_COLUMNS})
-    cols.update({c: np.empty(n_rows, dtype=object) for c in _STR_COLUMNS})
-    cols["ranges"] = np.zeros((n_rows, cfg.lidar.n_logged), dtype=np.float32)
+    floats = np.zeros((n_rows, len(_FLOAT_COLUMNS)))
+    ints = np.zeros((n_rows, len(_INT_COLUMNS)), dtype=np.int64)
+    bools = np.zeros((n_rows, len(_BOOL_COLUMNS)), dtype=bool)
+    strs = np.empty((n_rows, len(_STR_COLUMNS)), dtype=object)
+    ranges = np.zeros((n_rows, cfg.lidar.n_logged), dtype=np.float32)
     labels: list[tuple[str, ...]] = []
+    wl, wr = (int(i) for i in h.wheel_qvel)
 
     row = 0
     cmd = (0.0, 0.0)
-    tf = np.zeros(3)
     stuck_ref, stuck_t = start[:2].copy(), 0.0
     end_reason = "time_limit"
     for tick in sim.clock.ticks(n_steps):
         sim.advance(tick)
+        if not (tick.lidar or tick.control):
+            continue
         t = sim.time
-        tf = fault.odometry(sim.odometry.pose.copy(), t)
+        odom = sim.odometry.pose
+        tf = fault.odometry(odom, t)
         if tick.lidar:
             raw = sim.lidar.scan(sim.data, rngs["lidar"])
             scan = fault.scan(raw, sim.lidar.angles, t)
             est = amcl.update(tf, scan)
+        map_pose = amcl.map_pose(tf)
         if tick.control:
-            cmd = nav.step(amcl.map_pose(tf), t)
+            cmd = nav.step(map_pose, t)
             sim.drive.command(*cmd)
         if not tick.lidar:
             continue
@@ -153,63 +157,25 @@ def run_episode(
         lab = fault.label(t)
         collision = sim.touches_world()
         acc, gyro = sim.imu.read(sim.data, rngs["imu"])
-        map_pose = amcl.map_pose(tf)
         st = est.stats
-        values = {
-            "t": t,
-            "gt_x": gt[0],
-            "gt_y": gt[1],
-            "gt_yaw": gt[2],
-            "odom_x": sim.odometry.pose[0],
-            "odom_y": sim.odometry.pose[1],
-            "odom_yaw": sim.odometry.pose[2],
-            "tf_x": tf[0],
-            "tf_y": tf[1],
-            "tf_yaw": tf[2],
-            "amcl_x": est.pose[0],
-            "amcl_y": est.pose[1],
-            "amcl_yaw": est.pose[2],
-            "amcl_cov_xx": st.cov_xx,
-            "amcl_cov_xy": st.cov_xy,
-            "amcl_cov_yy": st.cov_yy,
-            "amcl_cov_yaw": st.cov_yaw,
-            "amcl_cov_trace": est.cov_trace,
-            "map_x": map_pose[0],
-            "map_y": map_pose[1],
-            "map_yaw": map_pose[2],
-            "particle_mean_x": st.mean[0],
-            "particle_mean_y": st.mean[1],
-            "particle_mean_yaw": st.mean[2],
-            "particle_std_x": st.std[0],
-            "particle_std_y": st.std[1],
-            "particle_std_yaw": st.std[2],
-            "n_eff": est.n_eff,
-            "cmd_v": cmd[0],
-            "cmd_w": cmd[1],
-            "cmd_wheel_left": sim.drive.target[0],
-            "cmd_wheel_right": sim.drive.target[1],
-            "wheel_rate_left": sim.data.qvel[h.wheel_qvel[0]],
-            "wheel_rate_right": sim.data.qvel[h.wheel_qvel[1]],
-            "imu_acc_x": acc[0],
-            "imu_acc_y": acc[1],
-            "imu_acc_z": acc[2],
-            "imu_gyro_z": gyro[2],
-            "fault_magnitude": lab.magnitude,
-            "goal_x": nav.goal[0],
-            "goal_y": nav.goal[1],
-            "particle_count": est.particle_count,
-            "n_clusters": st.n_clusters,
-            "goal_index": nav.status.goal_index,
-            "goals_reached": nav.status.goals_reached,
-            "amcl_updated": est.updated,
-            "fault_active": lab.label != NORMAL,
-            "collision": collision,
-            "label": lab.label,
-            "nav_state": nav.status.mode,
-        }
-        for name, value in values.items():
-            cols[name][row] = value
-        cols["ranges"][row] = sim.lidar.downsample(scan)
+        goal = nav.goal
+        qvel = sim.data.qvel
+        floats[row] = (
+            t, *gt, *odom, *tf, *est.pose,
+            st.cov_xx, st.cov_xy, st.cov_yy, st.cov_yaw, est.cov_trace,
+            *map_pose, *st.mean, *st.std, est.n_eff,
+            *cmd, *sim.drive.target, qvel[wl], qvel[wr],
+            *acc, gyro[2], lab.magnitude, *goal,
+        )  # fmt: skip
+        ints[row] = (
+            est.particle_count,
+            st.n_clusters,
+            nav.status.goal_index,
+            nav.status.goals_reached,
+        )
+        bools[row] = (est.updated, lab.label != NORMAL, collision)
+        strs[row] = (lab.label, nav.status.mode)
+        ranges[row] = sim.lidar.downsample(scan)
         labels.append(lab.labels)
         row += 1
         if collision and cfg.episode.stop_on_collision:
@@ -221,8 +187,17 @@ def run_episode(
             end_reason = "stuck"
             break
 
+    columns: dict[str, np.ndarray] = {}
+    for block, names in (
+        (floats, _FLOAT_COLUMNS),
+        (ints, _INT_COLUMNS),
+        (bools, _BOOL_COLUMNS),
+        (strs, _STR_COLUMNS),
+    ):
+        columns.update({name: block[:row, i].copy() for i, name in enumerate(names)})
+    columns["ranges"] = ranges[:row]
     return EpisodeResult(
-        columns={k: v[:row] for k, v in cols.items()},
+        columns=columns,
         labels=labels,
         end_reason=end_reason,
         goals=goals,

@@ -29,7 +29,7 @@ class RobotHandles:
     acc_adr: int  # sensordata slice start of the accelerometer (3 values)
     gyro_adr: int
     geoms: np.ndarray  # every robot geom id
-    is_robot_geom: np.ndarray  # (ngeom,) bool
+    hits_world: np.ndarray  # (ngeom, ngeom) bool: a contact between the pair is a collision
     wheel_radius: float  # m, from the wheel geoms
     wheel_separation: float  # m, between the wheel centres
 
@@ -60,10 +60,16 @@ class RobotHandles:
             acc_adr=int(m.sensor(prefix + "imu_acc").adr[0]),
             gyro_adr=int(m.sensor(prefix + "imu_gyro").adr[0]),
             geoms=robot_geoms,
-            is_robot_geom=np.isin(np.arange(m.ngeom), robot_geoms),
+            hits_world=_collision_pairs(m, robot_geoms),
             wheel_radius=radius,
             wheel_separation=float(abs(y[0] - y[1])),
         )
+
+
+def _collision_pairs(m: mujoco.MjModel, robot_geoms: np.ndarray) -> np.ndarray:
+    robot = np.isin(np.arange(m.ngeom), robot_geoms)
+    world = (m.geom_group == WORLD_GROUP) & ~robot
+    return (robot[:, None] & world[None, :]) | (world[:, None] & robot[None, :])
 
 
 def _subtree(m: mujoco.MjModel, root: int) -> np.ndarray:
@@ -92,14 +98,12 @@ def tilt(d: mujoco.MjData, h: RobotHandles) -> float:
     return float(np.arccos(np.clip(zz, -1.0, 1.0)))
 
 
-def touches_world(m: mujoco.MjModel, d: mujoco.MjData, h: RobotHandles) -> bool:
+def touches_world(d: mujoco.MjData, h: RobotHandles) -> bool:
     """Whether any robot geom is in contact with a wall or obstacle (a collision)."""
     if d.ncon == 0:
         return False
-    g1, g2 = d.contact.geom1[: d.ncon], d.contact.geom2[: d.ncon]
-    robot1, robot2 = h.is_robot_geom[g1], h.is_robot_geom[g2]
-    other = np.where(robot1, g2, g1)[robot1 ^ robot2]
-    return bool(np.any(m.geom_group[other] == WORLD_GROUP))
+    pairs = d.contact.geom[: d.ncon]
+    return bool(h.hits_world[pairs[:, 0], pairs[:, 1]].any())
 
 
 def place_robot(m: mujoco.MjModel, d: mujoco.MjData, h: RobotHandles, pose) -> None:
@@ -126,6 +130,7 @@ class DiffDrive:
         self._half_track = h.wheel_separation / 2
         self._vmax = max_wheel_speed
         self._amax = max_wheel_accel
+        self._left, self._right = (int(a) for a in h.actuators)
         self.reset()
 
     def reset(self) -> None:
@@ -144,11 +149,11 @@ class DiffDrive:
     def apply(self, d: mujoco.MjData, dt: float) -> None:
         """Ramp toward the target over ``dt`` s and write wheel rates (rad/s) to ``d.ctrl``."""
         step = self._amax * dt
-        self.current = tuple(
-            c + min(max(t - c, -step), step) for c, t in zip(self.current, self.target, strict=True)
-        )
+        (cl, cr), (tl, tr) = self.current, self.target
+        self.current = (cl + min(max(tl - cl, -step), step), cr + min(max(tr - cr, -step), step))
         r = self._h.wheel_radius
-        d.ctrl[self._h.actuators] = (self.current[0] / r, self.current[1] / r)
+        d.ctrl[self._left] = self.current[0] / r
+        d.ctrl[self._right] = self.current[1] / r
 
 
 class WheelOdometry:

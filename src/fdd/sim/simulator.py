@@ -39,6 +39,7 @@ class Simulator:
         self.odometry = WheelOdometry(self.handles.wheel_radius, self.handles.wheel_separation)
         self.lidar = Lidar(world, self.handles, cfg.lidar)
         self.imu = Imu(self.handles, cfg.imu)
+        self._wheel_l, self._wheel_r = (int(i) for i in self.handles.wheel_qpos)
         self.step = 0
         self._ready = False
 
@@ -55,9 +56,10 @@ class Simulator:
     def time(self) -> float:
         return self.step * self.clock.dt
 
-    def wheel_angles(self) -> np.ndarray:
+    def wheel_angles(self) -> tuple[float, float]:
         """Encoder readings (rad), left and right."""
-        return self.data.qpos[self.handles.wheel_qpos].copy()
+        q = self.data.qpos
+        return float(q[self._wheel_l]), float(q[self._wheel_r])
 
     def ground_truth(self) -> np.ndarray:
         """Pose (x, y, yaw) of base_link in the world frame."""
@@ -69,7 +71,7 @@ class Simulator:
 
     def touches_world(self) -> bool:
         """Whether the robot is in contact with a wall or obstacle."""
-        return touches_world(self.model, self.data, self.handles)
+        return touches_world(self.data, self.handles)
 
     def advance(self, tick: Tick) -> None:
         """Step physics to ``tick``; on encoder ticks update odometry and the wheel ramp.

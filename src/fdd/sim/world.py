@@ -40,7 +40,10 @@ def build_spec(cfg: SimConfig, layout: RoomLayout) -> mujoco.MjSpec:
         rgba=[0.6, 0.6, 0.62, 1.0],
     )
     world.add_light(pos=[0, 0, 4], dir=[0, 0, -1])
-    _add_room(world, layout)
+    for i, wall in enumerate(layout.walls):
+        _add_shape(world, f"wall_{i}", wall, _WALL_RGBA)
+    for i, shape in enumerate(layout.obstacles):
+        _add_shape(world, f"obstacle_{i}", shape, _OBSTACLE_RGBA)
     robot = mujoco.MjSpec.from_file(str(robot_asset(cfg.robot.mjcf)))
     spec.attach(robot, prefix=ROBOT_PREFIX, frame=world.add_frame())
     return spec
@@ -50,19 +53,29 @@ def build_ray_spec(layout: RoomLayout) -> mujoco.MjSpec:
     """Walls and obstacles alone: the scene the LiDAR casts into.
 
     ``mj_multiRay`` pays for every geom in its model, even those its group filter drops, so
-    a model without the robot and floor halves the cost of a scan.
+    the robot and floor are left out; each wall is the plane of its inner face, facing into
+    the room (a ray-plane test is cheaper than a ray-box test, and from inside the room the
+    two give the same distance).
     """
     spec = mujoco.MjSpec()
     spec.modelname = "fdd_room_rays"
-    _add_room(spec.worldbody, layout)
+    for i, wall in enumerate(layout.walls):
+        normal = -np.sign(wall.center) * (np.abs(wall.center) > 0)
+        face = np.asarray(wall.center) + normal * np.asarray(wall.half)
+        quat = np.zeros(4)
+        mujoco.mju_quatZ2Vec(quat, np.array([normal[0], normal[1], 0.0]))
+        spec.worldbody.add_geom(
+            name=f"wall_{i}",
+            type=mujoco.mjtGeom.mjGEOM_PLANE,
+            size=[wall.half[0] + wall.half[1], wall.half[0] + wall.half[1], 0.1],
+            pos=[float(face[0]), float(face[1]), wall.height / 2],
+            quat=quat.tolist(),
+        )
+    for i, shape in enumerate(layout.obstacles):
+        _add_shape(spec.worldbody, f"obstacle_{i}", shape, _OBSTACLE_RGBA)
     return spec
 
 
-def _add_room(world: mujoco.MjsBody, layout: RoomLayout) -> None:
-    for i, wall in enumerate(layout.walls):
-        _add_shape(world, f"wall_{i}", wall, _WALL_RGBA)
-    for i, shape in enumerate(layout.obstacles):
-        _add_shape(world, f"obstacle_{i}", shape, _OBSTACLE_RGBA)
 
 
 def _add_shape(world: mujoco.MjsBody, name: str, shape, rgba) -> None:
