@@ -1,4 +1,4 @@
-"""Physics and LiDAR speed on one core: scan cost, physics alone, physics + 10 Hz scans."""
+"""Simulation speed on one core: scans, physics, physics + scans, and the whole closed loop."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 
 from fdd.config import load_sim_config
-from fdd.preview import drive_preview
+from fdd.episode import run_episode
 from fdd.sim.simulator import Simulator
 from fdd.sim.world import make_world
 
@@ -39,6 +39,39 @@ def _physics_and_scans(world, with_scans: bool) -> None:
             sim.lidar.scan(sim.data, rng)
 
 
+def _breakdown(world) -> str:
+    """Where one closed-loop run spends its time, by cProfile's cumulative time per part."""
+    import cProfile
+    import pstats
+
+    profiler = cProfile.Profile()
+    profiler.runcall(run_episode, world, SIM_SECONDS, 0)
+    stats = pstats.Stats(profiler).stats
+    parts = {
+        "mj_multiRay": "mj_multiRay",
+        "mj_step": "mj_step",
+        "AMCL update": "update' of amcl",
+        "navigator step": "step' of navigator",
+        "odometry update": "update' of robot",
+    }
+    cumulative = {}
+    for (file, _, name), (_, _, _, ct, _) in stats.items():
+        key = f"{name}' of {file.rsplit('/', 1)[-1].removesuffix('.py')}"
+        for label, pattern in parts.items():
+            if pattern in key or pattern == name:
+                cumulative[label] = cumulative.get(label, 0.0) + ct
+    total = sum(ct for (_, _, name), (_, _, _, ct, _) in stats.items() if name == "run_episode")
+    seconds = {label: cumulative.get(label, 0.0) for label in parts}
+    rows = "\n".join(f"| {k} | {v:.2f} s | {v / total:.0%} |" for k, v in seconds.items())
+    return f"""Where a closed-loop run's time goes (one {SIM_SECONDS:.0f} s run under cProfile,
+which inflates the Python parts; total {total:.2f} s):
+
+| part | cumulative | share |
+|---|---|---|
+{rows}
+"""
+
+
 def run(machine: str) -> str:
     world = make_world(load_sim_config())
     sim = Simulator(world)
@@ -47,9 +80,13 @@ def run(machine: str) -> str:
     scan_s = _best(lambda: [sim.lidar.scan(sim.data) for _ in range(n_scans)]) / n_scans
     physics_s = _best(lambda: _physics_and_scans(world, with_scans=False))
     combined_s = _best(lambda: _physics_and_scans(world, with_scans=True))
-    preview_s = _best(lambda: drive_preview(world, SIM_SECONDS, 0))
+    episode_s = _best(lambda: run_episode(world, SIM_SECONDS, 0))
     rows = [
-        ("one 2000-beam scan (`mj_multiRay`, ray model of 7 geoms)", f"{scan_s * 1e3:.3f} ms", ""),
+        (
+            "one 2000-beam scan (`mj_multiRay` into the 7-geom ray model)",
+            f"{scan_s * 1e3:.3f} ms",
+            "",
+        ),
         (
             f"physics alone, {SIM_SECONDS:.0f} s at dt {world.model.opt.timestep} s",
             f"{physics_s:.2f} s wall",
@@ -61,18 +98,20 @@ def run(machine: str) -> str:
             f"**{SIM_SECONDS / combined_s:.0f}x**",
         ),
         (
-            "`fdd preview` loop (+ 50 Hz encoders, odometry, 20 Hz wander control)",
-            f"{preview_s:.2f} s wall",
-            f"{SIM_SECONDS / preview_s:.0f}x",
+            "closed loop (`run_episode`: + 50 Hz odometry, AMCL, 20 Hz navigator, logging)",
+            f"{episode_s:.2f} s wall",
+            f"**{SIM_SECONDS / episode_s:.0f}x**",
         ),
     ]
     table = "\n".join(f"| {a} | {b} | {c} |" for a, b, c in rows)
     return f"""## Simulation: physics and LiDAR (`python benchmarks/run.py sim`)
 
-One process, `OMP_NUM_THREADS=1`, best of {REPEATS}; {machine}. Target (DESIGN section 7):
-physics + ray casting about 200x real time per core.
+One process, `OMP_NUM_THREADS=1`, best of {REPEATS}; {machine}. Targets (DESIGN section 7):
+physics + ray casting about 200x real time per core; the whole closed loop >= 150x. Timings
+on this shared virtual machine vary by up to 30 % between runs of the same command.
 
 | what | time | real-time factor |
 |---|---|---|
 {table}
-"""
+
+{_breakdown(world)}"""

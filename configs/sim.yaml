@@ -45,13 +45,6 @@ imu:
   acc_noise_std: 0.02       # m/s^2 per axis
   gyro_noise_std: 0.002     # rad/s per axis
 
-preview:                    # the reactive wander drive behind `fdd preview`
-  speed: 0.2                # m/s cruise
-  turn_rate: 0.8            # rad/s when turning away from an obstacle
-  safe_distance: 0.7        # m; closer than this ahead and the robot turns in place
-  front_half_angle: 0.6     # rad; half-width of the sector watched ahead
-  open_range: 3.0           # m; ranges are capped here when judging which side is more open
-
 amcl:                       # nav2_amcl semantics and defaults (= stretch_nav2); reference/amcl_nav.md
   min_particles: 500
   max_particles: 2000

@@ -1,9 +1,6 @@
-import numpy as np
 from typer.testing import CliRunner
 
 from fdd.cli import app
-from fdd.preview import drive_preview
-from tests.helpers import assert_deterministic
 
 runner = CliRunner()
 
@@ -31,18 +28,3 @@ def test_preview_rejects_bad_duration(tmp_path):
     result = runner.invoke(app, ["preview", "--duration", "-3"])
     assert result.exit_code == 2
     assert "--duration" in result.output
-
-
-def test_preview_drive_is_deterministic(world):
-    def run(seed):
-        trace = drive_preview(world, 4.0, seed)
-        return {"gt": trace.ground_truth, "odom": trace.odometry, "scan": trace.scan}
-
-    assert_deterministic(run)
-
-
-def test_preview_wanders_without_collision(world):
-    trace = drive_preview(world, 60.0, 0)
-    assert trace.path_length > 6.0
-    assert not trace.collided
-    assert np.all(np.isfinite(trace.ground_truth))

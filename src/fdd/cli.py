@@ -60,31 +60,34 @@ def _fail(exc: FddError) -> typer.Exit:
 def preview(
     out: Annotated[Path, typer.Option(help="PNG to write.")] = Path("demo/preview.png"),
     duration: Annotated[
-        float, typer.Option(min=0.1, max=3600.0, help="Simulated seconds to drive.")
-    ] = 30.0,
-    seed: Annotated[int, typer.Option(min=0, help="Seed of the sensor noise.")] = 0,
+        float, typer.Option(min=0.1, max=3600.0, help="Simulated seconds to run.")
+    ] = 60.0,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of the run's random streams.")] = 0,
     layout_seed: Annotated[
         int | None,
         typer.Option(min=0, help="Draw obstacle poses from this seed (default: the config's)."),
     ] = None,
     config: ConfigOption = None,
 ) -> None:
-    """Drive the robot around its room with a reactive wander and plot path and scan."""
+    """Run one fault-free navigated episode and plot its paths, goals and last scan."""
     from fdd.config import load_sim_config
-    from fdd.preview import drive_preview
-    from fdd.report.figures import plot_drive
+    from fdd.episode import run_episode
+    from fdd.report.figures import plot_episode
     from fdd.sim.world import make_world
 
     try:
         world = make_world(load_sim_config(config), layout_seed)
+        with err.status(f"simulating {duration:g} s ..."):
+            result = run_episode(world, duration, seed)
     except FddError as exc:
         raise _fail(exc) from None
-    with err.status(f"driving {duration:g} s ..."):
-        trace = drive_preview(world, duration, seed)
-    plot_drive(world, trace, out)
+    plot_episode(world, result, out)
+    c = result.columns
+    err_m = math.dist((c["map_x"][-1], c["map_y"][-1]), (c["gt_x"][-1], c["gt_y"][-1]))
     err.print(
-        f"drove {trace.t[-1]:.1f} s, path {trace.path_length:.2f} m, "
-        f"max tilt {math.degrees(trace.max_tilt):.2f} deg",
+        f"simulated {c['t'][-1]:.1f} s: {result.goals_reached} goals reached, "
+        f"{result.goals_abandoned} abandoned, {int(c['collision'].sum())} scans in contact, "
+        f"final AMCL error {err_m:.3f} m; end: {result.end_reason}",
         highlight=False,
     )
     print(out)

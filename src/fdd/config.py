@@ -113,14 +113,6 @@ class ImuConfig(_Strict):
     gyro_noise_std: NonNegativeFloat
 
 
-class PreviewConfig(_Strict):
-    speed: PositiveFloat
-    turn_rate: PositiveFloat
-    safe_distance: PositiveFloat
-    front_half_angle: Annotated[float, Field(gt=0, lt=3.1416)]
-    open_range: PositiveFloat
-
-
 class AmclConfig(_Strict):
     min_particles: Annotated[int, Field(ge=1)]
     max_particles: Annotated[int, Field(ge=1, le=100_000)]
@@ -200,7 +192,6 @@ class SimConfig(_Strict):
     map: MapConfig
     lidar: LidarConfig
     imu: ImuConfig
-    preview: PreviewConfig
     amcl: AmclConfig
     navigation: NavigationConfig
     episode: EpisodeConfig

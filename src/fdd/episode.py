@@ -20,7 +20,7 @@ from fdd.navigation.costmap import inflate
 from fdd.navigation.navigator import Navigator, sample_goals
 from fdd.navigation.planner import Planner
 from fdd.seeding import run_streams
-from fdd.sim.robot import yaw_from_quat
+from fdd.sim.robot import laser_pose
 from fdd.sim.simulator import Simulator
 from fdd.sim.world import World
 
@@ -101,15 +101,10 @@ def run_episode(
     sim = Simulator(world)
     sim.reset()
     h = sim.handles
-    laser = (
-        float(world.model.site_pos[h.lidar_site][0]),
-        float(world.model.site_pos[h.lidar_site][1]),
-        yaw_from_quat(world.model.site_quat[h.lidar_site]),
-    )
     amcl = Amcl.for_map(
         cfg.amcl,
         world.grid,
-        laser,
+        laser_pose(world.model, h),
         sim.lidar.angles,
         cfg.lidar.range_min,
         cfg.lidar.range_max,

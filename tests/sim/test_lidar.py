@@ -2,8 +2,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from fdd.se2 import wrap_angle as wrap
 from fdd.config import BoxObstacle, load_sim_config
+from fdd.se2 import wrap_angle as wrap
 from fdd.sim.layout import Box
 from fdd.sim.lidar import Lidar, beam_angles, logged_indices
 from fdd.sim.robot import RobotHandles, place_robot

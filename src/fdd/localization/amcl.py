@@ -115,9 +115,7 @@ class Amcl:
         """Draw ``max_particles`` around ``pose`` (map frame) with diagonal covariance ``cov``."""
         cov = np.asarray(self.cfg.initial_cov if cov is None else cov, dtype=float)
         n = self.cfg.max_particles
-        self.particles = np.asarray(pose, dtype=float) + self.rng.normal(size=(n, 3)) * np.sqrt(
-            cov
-        )
+        self.particles = np.asarray(pose, dtype=float) + self.rng.normal(size=(n, 3)) * np.sqrt(cov)
         self.weights = np.full(n, 1.0 / n)
         self._odom_at_update = None
         self._updates = 0

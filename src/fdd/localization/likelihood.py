@@ -11,31 +11,31 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from fdd.sim.occupancy import OccupancyGrid, distance_field
 
 
 @dataclass(frozen=True, eq=False)
 class LikelihoodField:
-    """Per-cell ``pz^3`` of a beam endpoint, flat, plus two sentinels after the last cell.
+    """Per-cell ``pz^3`` of a beam endpoint in a flat table with an off-map border.
 
-    ``table[H*W]`` is an endpoint off the map (``z = max_dist``) and ``table[H*W + 1]`` a
-    skipped beam (0), so one gather handles every case.
+    The table is the map padded by one cell of off-map sentinels (scored as
+    ``z = max_dist``, as nav2 scores endpoints off the map); endpoints are clipped into the
+    padded map, so every endpoint outside the map lands on a sentinel and one gather scores
+    every beam without a bounds mask.
     """
 
-    table: np.ndarray  # (H*W + 2,) float32
-    origin: tuple[float, float]
+    table: np.ndarray  # ((H + 2) * (W + 2),) float32, row-major, padded by one cell
+    origin: tuple[float, float]  # m, world position of the map's cell (0, 0) lower-left corner
     resolution: float
-    shape: tuple[int, int]
+    shape: tuple[int, int]  # (H, W) of the map, without the border
     range_max: float  # m; beams at or beyond are skipped
     range_min: float  # m; beams at or below are treated as range_max (skipped)
 
     @property
-    def off_map(self) -> int:
-        return self.shape[0] * self.shape[1]
-
-    @property
-    def skipped(self) -> int:
-        return self.off_map + 1
+    def off_map(self) -> float:
+        """The score of an endpoint off the map."""
+        return float(self.table[0])
 
     @classmethod
     def build(
@@ -52,9 +52,13 @@ class LikelihoodField:
         def pz(z):
             return z_hit * np.exp(-(z**2) / (2 * sigma_hit**2)) + z_rand / range_max
 
-        z = distance_field(grid, max_dist).ravel()
-        table = np.concatenate([pz(z) ** 3, [pz(max_dist) ** 3, 0.0]]).astype(np.float32)
+        z = np.pad(distance_field(grid, max_dist), 1, constant_values=max_dist)
+        table = (pz(z) ** 3).astype(np.float32).ravel()
         return cls(table, grid.origin, grid.resolution, grid.shape, range_max, range_min)
+
+    def cell_value(self, row: int, col: int) -> float:
+        """The table entry of map cell (row, col)."""
+        return float(self.table[(row + 1) * (self.shape[1] + 2) + col + 1])
 
     def weight_factors(
         self,
@@ -72,20 +76,30 @@ class LikelihoodField:
         ranges : (M,) float, m; the beams used.
         bearings : (M,) float, rad; their angles in the laser frame.
         """
-        skip = (ranges >= self.range_max) | (ranges <= self.range_min) | ~np.isfinite(ranges)
-        r = np.where(skip, 0.0, ranges)
-        rc = (r * np.cos(bearings)).astype(np.float32)
-        rs = (r * np.sin(bearings)).astype(np.float32)
-        c, s = np.cos(poses[:, 2] + laser[2]), np.sin(poses[:, 2] + laser[2])
-        cb, sb = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-        lx = poses[:, 0] + cb * laser[0] - sb * laser[1] - self.origin[0]
-        ly = poses[:, 1] + sb * laser[0] + cb * laser[1] - self.origin[1]
+        use = (ranges < self.range_max) & (ranges > self.range_min) & np.isfinite(ranges)
+        r, b = ranges[use], bearings[use]
+        if len(r) == 0:
+            return np.ones(len(poses))
+        rc = (r * np.cos(b)).astype(np.float32)
+        rs = (r * np.sin(b)).astype(np.float32)
+        yaw = poses[:, 2]
+        cb, sb = np.cos(yaw), np.sin(yaw)
         inv = 1.0 / self.resolution
-        c32, s32 = c.astype(np.float32)[:, None], s.astype(np.float32)[:, None]
-        col = np.floor(((lx.astype(np.float32)[:, None] + c32 * rc - s32 * rs) * inv))
-        row = np.floor(((ly.astype(np.float32)[:, None] + s32 * rc + c32 * rs) * inv))
         h, w = self.shape
-        inside = (row >= 0) & (row < h) & (col >= 0) & (col < w)
-        idx = np.where(inside, row * w + col, self.off_map).astype(np.int64)
-        idx[:, skip] = self.skipped
+        # Laser origins in padded-cell units (+1 for the border), then endpoints (N, M).
+        lx = (poses[:, 0] + cb * laser[0] - sb * laser[1] - self.origin[0]) * inv + 1.0
+        ly = (poses[:, 1] + sb * laser[0] + cb * laser[1] - self.origin[1]) * inv + 1.0
+        c = (np.cos(yaw + laser[2]) * inv).astype(np.float32)[:, None]
+        s = (np.sin(yaw + laser[2]) * inv).astype(np.float32)[:, None]
+        col = c * rc
+        col -= s * rs
+        col += lx.astype(np.float32)[:, None]
+        row = s * rc
+        row += c * rs
+        row += ly.astype(np.float32)[:, None]
+        np.clip(col, 0, w + 1, out=col)
+        np.clip(row, 0, h + 1, out=row)
+        idx = row.astype(np.int32)  # truncation is floor: both are >= 0 after the clip
+        idx *= w + 2
+        idx += col.astype(np.int32)
         return 1.0 + self.table[idx].sum(axis=1, dtype=np.float64)

@@ -60,9 +60,7 @@ class DiffMotionModel:
             return tuple(math.sqrt(v) for v in terms)
         return terms
 
-    def sample(
-        self, poses: np.ndarray, old, new, rng: np.random.Generator
-    ) -> np.ndarray:
+    def sample(self, poses: np.ndarray, old, new, rng: np.random.Generator) -> np.ndarray:
         """Move every particle (N, 3) by the odometry step old -> new plus sampled noise."""
         delta = OdometryDelta.between(old, new)
         s1, st, s2 = self.stds(delta)

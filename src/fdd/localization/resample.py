@@ -26,14 +26,28 @@ def bin_keys(poses: np.ndarray, bins) -> np.ndarray:
     return np.floor(poses / np.asarray(bins)).astype(np.int64)
 
 
+def _flat_keys(keys: np.ndarray) -> tuple[np.ndarray, tuple[int, int, int]]:
+    """Row-major indices (N,) of keys (N, 3) in their bounding box, and the box's shape."""
+    local = keys - keys.min(axis=0)
+    nx, ny, nz = (int(v) + 1 for v in local.max(axis=0))
+    return (local[:, 0] * ny + local[:, 1]) * nz + local[:, 2], (nx, ny, nz)
+
+
 def _first_occurrences(keys: np.ndarray) -> np.ndarray:
     """Boolean (N,): True where a row's key appears for the first time in sequence order."""
-    span = keys.max(axis=0) - keys.min(axis=0) + 1
-    flat = np.ravel_multi_index((keys - keys.min(axis=0)).T, span)
-    _, first = np.unique(flat, return_index=True)
-    is_first = np.zeros(len(keys), dtype=bool)
-    is_first[first] = True
-    return is_first
+    flat, shape = _flat_keys(keys)
+    order = np.arange(len(flat))
+    first = np.full(shape[0] * shape[1] * shape[2], len(flat))
+    np.minimum.at(first, flat, order)
+    return first[flat] == order
+
+
+def _multinomial(cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Indices i with cdf[i-1] <= u < cdf[i], in the order of ``u`` (sorted lookups are faster)."""
+    order = np.argsort(u)
+    idx = np.empty(len(u), dtype=np.int64)
+    idx[order] = np.searchsorted(cdf, u[order], side="right")
+    return np.minimum(idx, len(cdf) - 1)
 
 
 def kld_resample(
@@ -56,8 +70,7 @@ def kld_resample(
     which gives the same set as drawing one at a time.
     """
     cdf = np.cumsum(weights)
-    idx = np.minimum(np.searchsorted(cdf, rng.random(n_max) * cdf[-1], side="right"), len(cdf) - 1)
-    drawn = poses[idx]
+    drawn = poses[_multinomial(cdf, rng.random(n_max) * cdf[-1])]
     if w_diff > 0.0 and random_poses is not None:
         inject = rng.random(n_max) < w_diff
         if inject.any():
@@ -85,13 +98,11 @@ class SetStats:
 def set_stats(poses: np.ndarray, weights: np.ndarray, bins) -> SetStats:
     """Clusters (bins connected in their 26-neighbourhood) and whole-set statistics."""
     w = weights / weights.sum()
-    keys = bin_keys(poses, bins)
-    lo = keys.min(axis=0)
-    occupied = np.zeros(keys.max(axis=0) - lo + 1, dtype=bool)
-    local = tuple((keys - lo).T)
-    occupied[local] = True
+    flat, shape = _flat_keys(bin_keys(poses, bins))
+    occupied = np.zeros(shape, dtype=bool)
+    occupied.ravel()[flat] = True
     labels, n_clusters = ndimage.label(occupied, structure=np.ones((3, 3, 3), dtype=bool))
-    member = labels[local] - 1
+    member = labels.ravel()[flat] - 1
     cluster_w = np.bincount(member, weights=w, minlength=n_clusters)
     best = member == int(np.argmax(cluster_w))
     cos, sin = np.cos(poses[:, 2]), np.sin(poses[:, 2])

@@ -27,7 +27,7 @@ class Costmap:
 
 
 def inflate(grid: OccupancyGrid, cfg: NavigationConfig) -> Costmap:
-    """nav2 inflation: 252 exp(-k (d - r_robot)) from the robot radius out to the inflation radius."""
+    """nav2 inflation: 252 exp(-k (d - r_robot)) from the robot radius to the inflation radius."""
     d = distance_field(grid)
     decay = MAX_INFLATED * np.exp(-cfg.cost_scaling_factor * (d - cfg.robot_radius))
     cost = np.where(d <= cfg.inflation_radius, decay, 0.0)

@@ -52,8 +52,7 @@ class Planner:
         goal = grid.world_to_cell(np.asarray(goal_xy, dtype=float))
         if not grid.in_bounds(goal) or self.costmap.cost[goal[0], goal[1]] >= INSCRIBED:
             raise ValueError(f"goal {tuple(goal_xy)} is not in free space")
-        h, w = grid.shape
-        goal_index = int(goal[0] * w + goal[1])
+        goal_index = int(goal[0] * grid.shape[1] + goal[1])
         dist, predecessors = dijkstra(
             self._graph, directed=True, indices=goal_index, return_predecessors=True
         )

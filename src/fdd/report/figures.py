@@ -7,18 +7,22 @@ from pathlib import Path
 import numpy as np
 
 from fdd.atomic import atomic_path
-from fdd.preview import DriveTrace
-from fdd.se2 import compose_many
+from fdd.episode import EpisodeResult
+from fdd.se2 import compose, compose_many
+from fdd.sim.lidar import beam_angles, logged_indices
+from fdd.sim.robot import RobotHandles, laser_pose
 from fdd.sim.world import World
 
 
-def plot_drive(world: World, trace: DriveTrace, path: Path, title: str = "") -> Path:
-    """Room, ground-truth and odometry paths and the last LiDAR scan, written atomically as PNG."""
+def plot_episode(world: World, result: EpisodeResult, path: Path, title: str = "") -> Path:
+    """Room, goals, ground-truth / odometry / AMCL paths and the last logged scan, as PNG."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    cfg = world.config
+    c = result.columns
     grid = world.grid
     h, w = grid.shape
     extent = (
@@ -27,27 +31,42 @@ def plot_drive(world: World, trace: DriveTrace, path: Path, title: str = "") -> 
         grid.origin[1],
         grid.origin[1] + h * grid.resolution,
     )
-    fig, ax = plt.subplots(figsize=(6.4, 8.0), dpi=110)
+    fig, ax = plt.subplots(figsize=(6.6, 8.0), dpi=110)
     ax.imshow(grid.occupied, origin="lower", extent=extent, cmap="Greys", vmin=0, vmax=1.4)
-    gt = trace.ground_truth
-    ax.plot(gt[:, 0], gt[:, 1], color="tab:blue", lw=1.4, label="ground truth")
-    od = compose_many(world.layout.start_pose, trace.odometry)  # odom frame = start pose
-    ax.plot(od[:, 0], od[:, 1], color="tab:orange", lw=1.0, ls="--", label="wheel odometry")
-    valid = trace.scan <= world.config.lidar.range_max
-    bearing = trace.scan_yaw + trace.angles[valid]
-    ends = trace.scan_origin[:2] + trace.scan[valid, None] * np.column_stack(
-        [np.cos(bearing), np.sin(bearing)]
+    ax.plot(c["gt_x"], c["gt_y"], color="tab:blue", lw=1.6, label="ground truth")
+    odom_poses = np.column_stack([c["odom_x"], c["odom_y"], c["odom_yaw"]])
+    odom = compose_many(world.layout.start_pose, odom_poses)  # the odom frame is the start pose
+    ax.plot(odom[:, 0], odom[:, 1], color="tab:orange", lw=1.0, ls="--", label="wheel odometry")
+    ax.plot(c["map_x"], c["map_y"], color="tab:purple", lw=1.2, ls=":", label="AMCL map pose")
+    for i, (gx, gy) in enumerate(result.goals):
+        ax.plot(gx, gy, marker="*", ms=14, color="gold", mec="k", label="goals" if i == 0 else None)
+        ax.annotate(str(i + 1), (gx, gy), xytext=(6, 6), textcoords="offset points", fontsize=8)
+    laser = compose(
+        (c["gt_x"][-1], c["gt_y"][-1], c["gt_yaw"][-1]),
+        laser_pose(world.model, RobotHandles.from_model(world.model)),
     )
-    ax.scatter(ends[:, 0], ends[:, 1], s=1.5, color="tab:red", label="last scan (2000 beams)")
-    ax.plot(*gt[0, :2], "o", color="tab:green", label="start")
-    x, y, yaw = gt[-1]
-    ax.arrow(x, y, 0.3 * np.cos(yaw), 0.3 * np.sin(yaw), width=0.03, color="k", label="robot")
+    angles = beam_angles(cfg.lidar.n_beams)[logged_indices(cfg.lidar.n_beams, cfg.lidar.n_logged)]
+    ranges = c["ranges"][-1].astype(float)
+    valid = ranges <= cfg.lidar.range_max
+    bearing = laser[2] + angles[valid]
+    ax.scatter(
+        laser[0] + ranges[valid] * np.cos(bearing),
+        laser[1] + ranges[valid] * np.sin(bearing),
+        s=2,
+        color="tab:red",
+        label=f"last scan ({cfg.lidar.n_logged} logged beams)",
+    )
+    ax.plot(c["gt_x"][0], c["gt_y"][0], "o", color="tab:green", label="start")
+    x, y, yaw = c["gt_x"][-1], c["gt_y"][-1], c["gt_yaw"][-1]
+    ax.arrow(x, y, 0.3 * np.cos(yaw), 0.3 * np.sin(yaw), width=0.03, color="k")
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(title or f"{trace.t[-1]:.0f} s drive")
+    ax.set_title(
+        title or f"{c['t'][-1]:.0f} s run, seed {result.seed}: {result.goals_reached} goals reached"
+    )
     ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
     fig.tight_layout()
     with atomic_path(path) as tmp:

@@ -86,6 +86,12 @@ def yaw_from_quat(q: np.ndarray) -> float:
     return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
 
 
+def laser_pose(m: mujoco.MjModel, h: RobotHandles) -> tuple[float, float, float]:
+    """Pose (x m, y m, yaw rad) of the LiDAR frame in base_link, from the robot description."""
+    x, y, _ = m.site_pos[h.lidar_site]
+    return float(x), float(y), yaw_from_quat(m.site_quat[h.lidar_site])
+
+
 def ground_truth_pose(d: mujoco.MjData, h: RobotHandles) -> np.ndarray:
     """Simulator pose (x m, y m, yaw rad) of base_link in the world frame."""
     q = d.qpos[h.free_qpos : h.free_qpos + 7]

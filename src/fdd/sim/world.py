@@ -76,8 +76,6 @@ def build_ray_spec(layout: RoomLayout) -> mujoco.MjSpec:
     return spec
 
 
-
-
 def _add_shape(world: mujoco.MjsBody, name: str, shape, rgba) -> None:
     if isinstance(shape, Box):
         world.add_geom(

@@ -1,0 +1,67 @@
+import numpy as np
+import pytest
+
+from fdd.episode import NORMAL, run_episode
+from fdd.se2 import wrap_angle
+from fdd.sim.world import make_world
+from tests.helpers import assert_deterministic
+
+DESIGN_COLUMNS = (
+    "t label fault_active fault_magnitude ranges gt_x gt_y gt_yaw odom_x odom_y odom_yaw "
+    "tf_x tf_y tf_yaw amcl_x amcl_y amcl_yaw amcl_cov_trace particle_count particle_mean_x "
+    "particle_mean_y particle_mean_yaw particle_std_x particle_std_y particle_std_yaw n_eff "
+    "n_clusters amcl_updated cmd_v cmd_w cmd_wheel_left cmd_wheel_right wheel_rate_left "
+    "wheel_rate_right imu_acc_x imu_acc_y imu_acc_z imu_gyro_z nav_state"
+).split()
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_amcl_tracks_a_navigated_run(world, seed):
+    result = run_episode(world, 120.0, seed)
+    c = result.columns
+    # The pose the navigator drives on: map -> odom composed with odom -> base_link.
+    err = np.hypot(c["map_x"] - c["gt_x"], c["map_y"] - c["gt_y"])
+    yaw = np.abs(wrap_angle(c["map_yaw"] - c["gt_yaw"]))
+    assert err.mean() <= 0.10
+    assert yaw.mean() <= 0.05
+    # The published amcl_pose itself, at the scans where the filter ran.
+    up = c["amcl_updated"]
+    assert np.hypot(c["amcl_x"][up] - c["gt_x"][up], c["amcl_y"][up] - c["gt_y"][up]).mean() <= 0.10
+    assert up.sum() > 40  # about one update per 0.25 m driven
+
+
+def test_navigator_reaches_goals_without_collision(cfg):
+    reached = abandoned = 0
+    for seed in range(20):
+        result = run_episode(make_world(cfg, layout_seed=seed), 250.0, seed)
+        assert not result.columns["collision"].any(), f"seed {seed} collided"
+        assert result.end_reason == "time_limit"
+        reached += result.goals_reached
+        abandoned += result.goals_abandoned
+    assert reached / (reached + abandoned) >= 0.9
+    assert reached >= 20 * 5  # every run keeps cycling through its goals
+
+
+def test_columns_follow_the_data_contract(world, cfg):
+    result = run_episode(world, 10.0, 0)
+    c = result.columns
+    assert result.n_rows == 101  # 10 Hz including t = 0
+    for name in DESIGN_COLUMNS:
+        assert name in c, name
+        assert len(c[name]) == result.n_rows
+    assert c["ranges"].shape == (101, cfg.lidar.n_logged) and c["ranges"].dtype == np.float32
+    np.testing.assert_allclose(np.diff(c["t"]), 0.1)
+    assert set(c["label"]) == {NORMAL} and not c["fault_active"].any()
+    assert all(labels == () for labels in result.labels)
+    np.testing.assert_allclose(c["tf_x"], c["odom_x"])  # no fault: TF is the wheel odometry
+    for name, values in c.items():
+        if values.dtype.kind == "f":
+            assert np.all(np.isfinite(values)), name
+
+
+def test_same_seed_same_run(world):
+    def run(seed):
+        c = run_episode(world, 8.0, seed).columns
+        return {k: v for k, v in c.items() if v.dtype != object}
+
+    assert_deterministic(run)
