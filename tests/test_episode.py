@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from fdd.episode import NORMAL, run_episode
+from fdd.episode import run_episode
+from fdd.faults.base import NORMAL
 from fdd.se2 import wrap_angle
 from fdd.sim.world import make_world
 from tests.helpers import assert_deterministic

@@ -63,25 +63,30 @@ def preview(
         float, typer.Option(min=0.1, max=3600.0, help="Simulated seconds to run.")
     ] = 60.0,
     seed: Annotated[int, typer.Option(min=0, help="Seed of the run's random streams.")] = 0,
+    fault: Annotated[
+        str,
+        typer.Option(help="Scenario name in configs/scenarios/, or a scenario YAML file."),
+    ] = "normal",
     layout_seed: Annotated[
         int | None,
         typer.Option(min=0, help="Draw obstacle poses from this seed (default: the config's)."),
     ] = None,
     config: ConfigOption = None,
 ) -> None:
-    """Run one fault-free navigated episode and plot its paths, goals and last scan."""
-    from fdd.config import load_sim_config
+    """Run one navigated episode of a fault scenario and plot its paths, goals and last scan."""
+    from fdd.config import load_scenario, load_sim_config
     from fdd.episode import run_episode
     from fdd.report.figures import plot_episode
     from fdd.sim.world import make_world
 
     try:
+        scenario = load_scenario(fault)
         world = make_world(load_sim_config(config), layout_seed)
-        with err.status(f"simulating {duration:g} s ..."):
-            result = run_episode(world, duration, seed)
+        with err.status(f"simulating {duration:g} s of {scenario.name} ..."):
+            result = run_episode(world, duration, seed, scenario)
     except FddError as exc:
         raise _fail(exc) from None
-    plot_episode(world, result, out)
+    plot_episode(world, result, out, scenario.name)
     c = result.columns
     err_m = math.dist((c["map_x"][-1], c["map_y"][-1]), (c["gt_x"][-1], c["gt_y"][-1]))
     err.print(

@@ -6,6 +6,7 @@ bad value is reported with its file, its field and what is allowed.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, TypeVar
 
@@ -212,12 +213,23 @@ class SimConfig(_Strict):
 
 
 def _format_error(path: Path, exc: ValidationError) -> str:
-    err = exc.errors()[0]
-    field = ".".join(str(p) for p in err["loc"]) or "<root>"
-    more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
+    """One line: the file, the field, what is allowed and what came in.
+
+    Of several errors the most telling is shown: for a value that may be a number or a
+    range, "low <= high" says more than "not a number".
+    """
+    errors = exc.errors()
+    err = min(errors, key=lambda e: e["type"].endswith(("_type", "_parsing")))
+    field = ".".join(str(p) for p in err["loc"] if not _is_union_branch(p)) or "<root>"
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
     got = "" if err["type"] == "missing" else f"; got {err.get('input')!r}"
     msg = err["msg"].removeprefix("Value error, ")
     return f"{path}: {field}: {msg}{got}{more}"
+
+
+def _is_union_branch(part) -> bool:
+    """Pydantic names the tried member of a plain union in the location: drop it."""
+    return isinstance(part, str) and (part in ("float", "int", "str") or part[:1].isupper())
 
 
 def read_yaml(path: Path) -> dict[str, Any]:
@@ -239,7 +251,11 @@ def read_yaml(path: Path) -> dict[str, Any]:
 
 def load_model(model: type[M], path: Path, overrides: dict | None = None) -> M:
     """Validate a YAML file (plus optional nested overrides) against ``model``."""
-    data = _merge(read_yaml(path), overrides or {})
+    return validate(model, path, _merge(read_yaml(path), overrides or {}))
+
+
+def validate(model: type[M], path: Path, data: dict) -> M:
+    """Validate parsed data read from ``path``; errors name the file and the field."""
     try:
         return model.model_validate(data)
     except ValidationError as exc:
@@ -261,3 +277,181 @@ def _merge(base: dict, overrides: dict) -> dict:
         else:
             out[key] = value
     return out
+
+
+# --- Fault scenarios (configs/scenarios/*.yaml) ----------------------------------------------
+
+CLASSES = ("Normal", "G_Noise", "Lidar_Offset", "Dropout", "Beam_Loss", "ACC_Fault")
+FAULT_CLASS = {
+    "gaussian_noise": "G_Noise",
+    "radial_offset": "Lidar_Offset",
+    "dropout": "Dropout",
+    "beam_loss": "Beam_Loss",
+    "imu_drift": "ACC_Fault",
+}
+MAGNITUDE_FIELD = {  # the field holding each fault type's magnitude, and its unit
+    "gaussian_noise": ("sigma", "m"),
+    "radial_offset": ("offset", "m"),
+    "dropout": ("probability", ""),
+    "beam_loss": ("percent", "%"),
+    "imu_drift": ("accel", "m/s^2"),
+}
+
+
+class UniformRange(_Strict):
+    """A magnitude drawn per run, uniformly in [low, high], from the run's fault stream."""
+
+    uniform: tuple[float, float]
+
+    @model_validator(mode="after")
+    def _ordered(self) -> UniformRange:
+        if self.uniform[0] > self.uniform[1]:
+            raise ValueError(f"uniform must be [low, high] with low <= high; got {self.uniform}")
+        return self
+
+
+Magnitude = float | UniformRange
+
+
+def _bounds(value: Magnitude) -> tuple[float, float]:
+    return value.uniform if isinstance(value, UniformRange) else (value, value)
+
+
+def _check(name: str, value: Magnitude, lo: float, hi: float, *, open_lo=False, open_hi=False):
+    a, b = _bounds(value)
+    bad_lo = a <= lo if open_lo else a < lo
+    bad_hi = b >= hi if open_hi else b > hi
+    if bad_lo or bad_hi:
+        left, right = "(" if open_lo else "[", ")" if open_hi else "]"
+        raise ValueError(f"{name} must lie in {left}{lo:g}, {hi:g}{right}; got {value}")
+
+
+class ScheduleConfig(_Strict):
+    """``always``, or ``periodic``: OFF ``interval`` s, then ON ``duration`` s, repeated."""
+
+    mode: Literal["always", "periodic"]
+    interval: NonNegativeFloat | None = None
+    duration: PositiveFloat | None = None
+
+    @model_validator(mode="after")
+    def _fields_match_mode(self) -> ScheduleConfig:
+        periodic = self.interval is not None and self.duration is not None
+        if self.mode == "periodic" and not periodic:
+            raise ValueError("a periodic schedule needs interval and duration (s)")
+        if self.mode == "always" and (self.interval is not None or self.duration is not None):
+            raise ValueError("an always schedule takes no interval or duration")
+        return self
+
+
+ALWAYS = ScheduleConfig(mode="always")
+
+
+class _Fault(_Strict):
+    """Fields every fault has: when it exists (onset, duration) and its on/off schedule."""
+
+    onset: NonNegativeFloat = 0.0  # s from the start of the run
+    duration: PositiveFloat | None = None  # s from the onset; None: to the end of the run
+    schedule: ScheduleConfig = ALWAYS
+
+
+class GaussianNoiseFault(_Fault):
+    type: Literal["gaussian_noise"]
+    sigma: Magnitude  # m
+
+    @model_validator(mode="after")
+    def _range(self) -> GaussianNoiseFault:
+        _check("sigma", self.sigma, 0.0, math.inf)
+        return self
+
+
+class RadialOffsetFault(_Fault):
+    type: Literal["radial_offset"]
+    offset: Magnitude  # m, d0 of eq. 5 (+d0 at theta = 0)
+
+
+class DropoutFault(_Fault):
+    type: Literal["dropout"]
+    probability: Magnitude
+
+    @model_validator(mode="after")
+    def _range(self) -> DropoutFault:
+        _check("probability", self.probability, 0.0, 1.0)
+        return self
+
+
+class BeamLossFault(_Fault):
+    type: Literal["beam_loss"]
+    percent: Magnitude  # % of the raw beams in the lost block
+    hold_scans: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]] = (2, 5)
+
+    @model_validator(mode="after")
+    def _range(self) -> BeamLossFault:
+        _check("percent", self.percent, 0.0, 100.0, open_lo=True, open_hi=True)
+        if self.hold_scans[0] > self.hold_scans[1]:
+            raise ValueError(f"hold_scans must be [min, max]; got {self.hold_scans}")
+        return self
+
+
+class ImuDriftFault(_Fault):
+    type: Literal["imu_drift"]
+    accel: Magnitude  # m/s^2, a_x of eq. 6
+    warmup: NonNegativeFloat = 0.2  # s after the onset before the drift starts
+
+
+Fault = Annotated[
+    GaussianNoiseFault | RadialOffsetFault | DropoutFault | BeamLossFault | ImuDriftFault,
+    Field(discriminator="type"),
+]
+
+
+class ScenarioConfig(_Strict):
+    """One fault scenario: its class, its faults, and the default runs and run length."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    name: str
+    description: str
+    class_: Literal[CLASSES] = Field(alias="class")
+    runs: Annotated[int, Field(ge=1)]
+    duration: PositiveFloat  # s per run
+    faults: list[Fault]
+
+    @model_validator(mode="after")
+    def _class_matches(self) -> ScenarioConfig:
+        expected = FAULT_CLASS[self.faults[0].type] if self.faults else "Normal"
+        if self.class_ != expected:
+            raise ValueError(
+                f"class must be {expected!r}, the class of the first listed fault "
+                f"(or Normal when there is none); got {self.class_!r}"
+            )
+        return self
+
+    @property
+    def compound(self) -> bool:
+        return len(self.faults) > 1
+
+
+def scenario_names() -> list[str]:
+    """Scenario names: the file names in ``configs/scenarios`` without ``.yaml``."""
+    from fdd.paths import CONFIG_DIR
+
+    return sorted(p.stem for p in (CONFIG_DIR / "scenarios").glob("*.yaml"))
+
+
+def load_scenario(name_or_path: str | Path) -> ScenarioConfig:
+    """A scenario by name (``configs/scenarios/<name>.yaml``) or by path."""
+    from fdd.paths import CONFIG_DIR
+
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        path = CONFIG_DIR / "scenarios" / f"{name_or_path}.yaml"
+        if not path.is_file():
+            raise ConfigError(
+                f"unknown scenario {str(name_or_path)!r}; known: {', '.join(scenario_names())}"
+            )
+    data = read_yaml(path)
+    if data.setdefault("name", path.stem) != path.stem:
+        raise ConfigError(
+            f"{path}: name: must be the file name {path.stem!r}; got {data['name']!r}"
+        )
+    return validate(ScenarioConfig, path, data)

@@ -2,19 +2,20 @@
 
 ``sim/`` answers "what is the state"; this module decides what happens next and records one
 row per LiDAR scan (DESIGN section 5). Faults enter in exactly one place: a ``FaultModel``
-transforms the raw scan before AMCL sees it and the published odom -> base_link before AMCL
-and the navigator use it, and labels every sample.
+(``fdd.faults``) transforms the raw scan before AMCL sees it and the published
+odom -> base_link before AMCL and the navigator use it, and labels every sample.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 
+from fdd.config import ScenarioConfig
+from fdd.faults.base import NORMAL, FaultModel, NoFault
+from fdd.faults.injector import ScenarioFaults
 from fdd.localization.amcl import Amcl
 from fdd.navigation.costmap import inflate
 from fdd.navigation.navigator import Navigator, sample_goals
@@ -24,44 +25,15 @@ from fdd.sim.robot import laser_pose
 from fdd.sim.simulator import Simulator
 from fdd.sim.world import World
 
-NORMAL = "Normal"
 END_REASONS = ("time_limit", "stuck", "collision")
 
 
-@dataclass(frozen=True)
-class SampleLabel:
-    label: str  # the class of the sample
-    labels: tuple[str, ...]  # every class active at the sample (empty when Normal)
-    magnitude: float  # the active fault's magnitude in its own unit, 0 when Normal
+def fault_model(scenario: ScenarioConfig | None, rng, r_inf: float) -> FaultModel:
+    """The run's fault model: the scenario's faults, or none."""
+    if scenario is None or not scenario.faults:
+        return NoFault()
+    return ScenarioFaults(scenario, rng, r_inf)
 
-
-class FaultModel(Protocol):
-    """What the episode asks of a fault: transform scans and odometry, and label samples."""
-
-    def scan(self, ranges: np.ndarray, angles: np.ndarray, t: float) -> np.ndarray: ...
-
-    def odometry(self, pose: np.ndarray, t: float) -> np.ndarray: ...
-
-    def label(self, t: float) -> SampleLabel: ...
-
-
-class NoFault:
-    """The Normal class: sensors and odometry pass through unchanged."""
-
-    def __init__(self, rng: np.random.Generator | None = None):
-        self._label = SampleLabel(NORMAL, (), 0.0)
-
-    def scan(self, ranges: np.ndarray, angles: np.ndarray, t: float) -> np.ndarray:
-        return ranges
-
-    def odometry(self, pose: np.ndarray, t: float) -> np.ndarray:
-        return pose
-
-    def label(self, t: float) -> SampleLabel:
-        return self._label
-
-
-FaultFactory = Callable[[np.random.Generator], FaultModel]
 
 _FLOAT_COLUMNS = (
     "t gt_x gt_y gt_yaw odom_x odom_y odom_yaw tf_x tf_y tf_yaw "
@@ -92,12 +64,15 @@ class EpisodeResult:
 
 
 def run_episode(
-    world: World, duration: float, seed: int, make_fault: FaultFactory = NoFault
+    world: World, duration: float, seed: int, scenario: ScenarioConfig | None = None
 ) -> EpisodeResult:
-    """Simulate ``duration`` s from the layout's start pose; every random draw follows ``seed``."""
+    """Simulate ``duration`` s from the layout's start pose, with ``scenario``'s faults.
+
+    Every random draw follows ``seed``.
+    """
     cfg = world.config
     rngs = run_streams(seed)
-    fault = make_fault(rngs["faults"])
+    fault = fault_model(scenario, rngs["faults"], cfg.lidar.r_inf)
     sim = Simulator(world)
     sim.reset()
     h = sim.handles

@@ -14,10 +14,14 @@ LASER = (0.004, 0.0, math.pi)
 def make_amcl(world, cfg, seed=0, **overrides):
     amcl_cfg = cfg.amcl.model_copy(update=overrides)
     return Amcl.for_map(
-        amcl_cfg, world.grid, LASER, Lidar(world, RobotHandles.from_model(world.model),
-        cfg.lidar).angles, cfg.lidar.range_min, cfg.lidar.range_max,
+        amcl_cfg,
+        world.grid,
+        LASER,
+        Lidar(world, RobotHandles.from_model(world.model), cfg.lidar).angles,
+        cfg.lidar.range_min,
+        cfg.lidar.range_max,
         np.random.default_rng(seed),
-    )  # fmt: skip
+    )
 
 
 def test_first_scan_updates_then_waits_for_motion(world, cfg):
@@ -97,9 +101,13 @@ def test_recovery_injects_random_particles(world, cfg):
     place_robot(m, d, h, (-2.0, 3.0, 2.0))
     elsewhere = lidar.scan(d)
     amcl = make_amcl(
-        world, cfg, recovery_alpha_slow=0.001, recovery_alpha_fast=0.1,
-        min_particles=1000, max_particles=1000,
-    )  # fmt: skip
+        world,
+        cfg,
+        recovery_alpha_slow=0.001,
+        recovery_alpha_fast=0.1,
+        min_particles=1000,
+        max_particles=1000,
+    )
     amcl.initialize((0.0, 0.0, 0.0), cov=(0.01, 0.01, 0.001))
     for k in range(5):
         amcl.update((0.0, 0.0, 0.21 * (k % 2)), good)

@@ -45,9 +45,15 @@ def test_vectorised_kld_resampling_stops_where_the_sequential_rule_does(spread, 
     weights = rng.random(n)
     weights /= weights.sum()
     out = kld_resample(
-        poses, weights, np.random.default_rng(seed + 1), bins=BINS, pf_err=0.05, pf_z=0.99,
-        n_min=100, n_max=2000,
-    )  # fmt: skip
+        poses,
+        weights,
+        np.random.default_rng(seed + 1),
+        bins=BINS,
+        pf_err=0.05,
+        pf_z=0.99,
+        n_min=100,
+        n_max=2000,
+    )
     # Redraw the same multinomial sequence and apply the sequential rule.
     again = np.random.default_rng(seed + 1)
     cdf = np.cumsum(weights)
@@ -59,9 +65,15 @@ def test_vectorised_kld_resampling_stops_where_the_sequential_rule_does(spread, 
 def test_resampling_follows_the_weights():
     poses = np.array([[0.0, 0.0, 0.0], [5.0, 5.0, 0.0]])
     out = kld_resample(
-        poses, np.array([0.9, 0.1]), np.random.default_rng(0), bins=BINS, pf_err=0.05,
-        pf_z=0.99, n_min=1000, n_max=1000,
-    )  # fmt: skip
+        poses,
+        np.array([0.9, 0.1]),
+        np.random.default_rng(0),
+        bins=BINS,
+        pf_err=0.05,
+        pf_z=0.99,
+        n_min=1000,
+        n_max=1000,
+    )
     assert (out[:, 0] == 0.0).mean() == pytest.approx(0.9, abs=0.03)
 
 

@@ -14,7 +14,7 @@ from fdd.sim.robot import RobotHandles, laser_pose
 from fdd.sim.world import World
 
 
-def plot_episode(world: World, result: EpisodeResult, path: Path, title: str = "") -> Path:
+def plot_episode(world: World, result: EpisodeResult, path: Path, scenario: str = "") -> Path:
     """Room, goals, ground-truth / odometry / AMCL paths and the last logged scan, as PNG."""
     import matplotlib
 
@@ -64,8 +64,9 @@ def plot_episode(world: World, result: EpisodeResult, path: Path, title: str = "
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
+    prefix = f"{scenario}: " if scenario else ""
     ax.set_title(
-        title or f"{c['t'][-1]:.0f} s run, seed {result.seed}: {result.goals_reached} goals reached"
+        f"{prefix}{c['t'][-1]:.0f} s run, seed {result.seed}, {result.goals_reached} goals reached"
     )
     ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
     fig.tight_layout()

@@ -1,0 +1,7 @@
+description: High beam loss (Table II), a block of 6.0 % (120 of 2000 raw beams) lost, moved every 2-5 scans.
+class: Beam_Loss
+runs: 4
+duration: 250.0
+faults:
+  - type: beam_loss
+    percent: 6.0

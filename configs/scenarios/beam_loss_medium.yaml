@@ -1,0 +1,7 @@
+description: Medium beam loss (Table II), a block of 4.0 % (80 of 2000 raw beams) lost, moved every 2-5 scans.
+class: Beam_Loss
+runs: 4
+duration: 250.0
+faults:
+  - type: beam_loss
+    percent: 4.0

@@ -1,0 +1,8 @@
+description: High dropout (Table I), OFF 9.0 s then ON 10.0 s, repeated; while ON each beam is lost with p = 0.10.
+class: Dropout
+runs: 5
+duration: 250.0
+faults:
+  - type: dropout
+    probability: 0.10
+    schedule: {mode: periodic, interval: 9.0, duration: 10.0}

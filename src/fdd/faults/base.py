@@ -1,0 +1,43 @@
+"""What the closed loop asks of a fault model, and the Normal class."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+NORMAL = "Normal"
+
+
+@dataclass(frozen=True)
+class SampleLabel:
+    label: str  # the class of the sample
+    labels: tuple[str, ...]  # every class active at the sample (empty when Normal)
+    magnitude: float  # the labelled fault's magnitude in its own unit; 0 when Normal
+
+
+NORMAL_LABEL = SampleLabel(NORMAL, (), 0.0)
+
+
+class FaultModel(Protocol):
+    """Transforms the raw scan and the published odometry, and labels each sample."""
+
+    def scan(self, ranges: np.ndarray, angles: np.ndarray, t: float) -> np.ndarray: ...
+
+    def odometry(self, pose: np.ndarray, t: float) -> np.ndarray: ...
+
+    def label(self, t: float) -> SampleLabel: ...
+
+
+class NoFault:
+    """The Normal class: sensors and odometry pass through unchanged."""
+
+    def scan(self, ranges: np.ndarray, angles: np.ndarray, t: float) -> np.ndarray:
+        return ranges
+
+    def odometry(self, pose: np.ndarray, t: float) -> np.ndarray:
+        return pose
+
+    def label(self, t: float) -> SampleLabel:
+        return NORMAL_LABEL

@@ -1,0 +1,78 @@
+"""LiDAR faults of the paper (section III), as pure functions on one raw scan.
+
+Every function takes the raw ranges (N,) in m and returns a new array. Beams that already hold
+``r_inf`` (no return) keep it: in the predecessor's ROS pipeline no-returns were +inf, which
+stays +inf under noise and offset, and became 20.0 m only when logged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def gaussian_noise(
+    ranges: np.ndarray, sigma: float, rng: np.random.Generator, r_inf: float
+) -> np.ndarray:
+    """Eq. 1-2: r + n, n ~ N(0, sigma^2) on every returned beam, every scan; no clipping."""
+    out = ranges + rng.normal(0.0, sigma, ranges.shape)
+    return np.where(ranges >= r_inf, ranges, out)
+
+
+def dropout(
+    ranges: np.ndarray, probability: float, rng: np.random.Generator, r_inf: float
+) -> np.ndarray:
+    """Eq. 3: each beam independently becomes r_inf with probability p."""
+    return np.where(rng.random(ranges.shape) < probability, r_inf, ranges)
+
+
+def radial_offset(
+    ranges: np.ndarray, angles: np.ndarray, offset: float, r_inf: float
+) -> np.ndarray:
+    """Eq. 5: r + d0 cos(theta_i), theta_i the beam angle in the laser frame (rad)."""
+    return np.where(ranges >= r_inf, ranges, ranges + offset * np.cos(angles))
+
+
+def block_starts(n_beams: int, block: int) -> np.ndarray:
+    """Starts of the aligned, non-overlapping blocks 0, b, 2b, ... (the last may be shorter)."""
+    return np.arange(0, n_beams, block)
+
+
+def block_size(n_beams: int, percent: float) -> int:
+    """round(percent / 100 * N) beams, at least one."""
+    return max(1, round(percent / 100.0 * n_beams))
+
+
+@dataclass
+class BeamLossState:
+    """Which block is lost, and for how many more scans (redrawn when it runs out)."""
+
+    start: int = 0
+    scans_left: int = 0
+
+
+def beam_loss(
+    ranges: np.ndarray,
+    percent: float,
+    rng: np.random.Generator,
+    state: BeamLossState,
+    r_inf: float,
+    hold: tuple[int, int] = (2, 5),
+) -> np.ndarray:
+    """Eq. 4: a block of consecutive raw beams set to r_inf.
+
+    The block is one of the aligned blocks of ``block_size`` beams, drawn uniformly, and kept
+    for a number of scans drawn uniformly from ``hold`` (inclusive); ``state`` carries it
+    from scan to scan.
+    """
+    n = len(ranges)
+    size = block_size(n, percent)
+    if state.scans_left <= 0:
+        starts = block_starts(n, size)
+        state.start = int(starts[rng.integers(len(starts))])
+        state.scans_left = int(rng.integers(hold[0], hold[1] + 1))
+    state.scans_left -= 1
+    out = ranges.copy()
+    out[state.start : state.start + size] = r_inf
+    return out

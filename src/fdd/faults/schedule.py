@@ -1,0 +1,32 @@
+"""When a fault is active: always, or periodically (Table I), inside an onset window."""
+
+from __future__ import annotations
+
+import math
+
+_EPS = 1e-9  # s; sample times are sums of physics steps, so phase edges get a tolerance
+
+
+def active(
+    t: float,
+    *,
+    onset: float = 0.0,
+    duration: float | None = None,
+    interval: float | None = None,
+    on_time: float | None = None,
+) -> bool:
+    """Whether a fault is active at time ``t`` (s).
+
+    The fault exists from ``onset`` for ``duration`` s (for ever when None). Periodic faults
+    (``interval`` and ``on_time`` given) are then OFF for ``interval`` s and ON for
+    ``on_time`` s, repeated, so the first ON phase starts at ``onset + interval``, as the
+    predecessor's ROS timers did.
+    """
+    local = t - onset
+    if local < -_EPS or (duration is not None and local >= duration - _EPS):
+        return False
+    if interval is None or on_time is None:
+        return True
+    period = interval + on_time
+    phase = local - math.floor(local / period + _EPS) * period
+    return phase >= interval - _EPS
