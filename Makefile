@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: install test lint format bench demo clean
+.PHONY: install test lint format bench demo fault-figures clean
 
 install: $(STAMP)
 
@@ -29,6 +29,9 @@ format: install
 
 bench: install
 	$(BIN)/python benchmarks/run.py
+
+fault-figures: install
+	$(BIN)/python scripts/fault_figures.py docs/figures
 
 demo: install
 	$(BIN)/fdd preview --duration 60 --out demo/preview.png

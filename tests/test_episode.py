@@ -66,3 +66,24 @@ def test_same_seed_same_run(world):
         return {k: v for k, v in c.items() if v.dtype != object}
 
     assert_deterministic(run)
+
+
+def test_faults_in_the_closed_loop(world, cfg):
+    from fdd.config import load_scenario
+
+    # Dropout high: OFF 9 s, ON 10 s; the logged scan of ON samples loses about p of its beams.
+    c = run_episode(world, 40.0, 1, load_scenario("dropout_high")).columns
+    on = (c["t"] % 19.0 >= 9.0 - 1e-9) & (c["t"] < 40.0)
+    np.testing.assert_array_equal(c["fault_active"], on)
+    assert set(c["label"][~on]) == {NORMAL} and set(c["label"][on]) == {"Dropout"}
+    lost = (c["ranges"] == cfg.lidar.r_inf).mean(axis=1)
+    assert lost[~on].max() == 0.0
+    assert lost[on].mean() == pytest.approx(0.10, abs=0.01)
+    np.testing.assert_array_equal(c["fault_magnitude"][on], 0.10)
+
+    # IMU drift: the published odom -> base_link moves 0.5 a t^2 along the odometry yaw.
+    c = run_episode(world, 60.0, 1, load_scenario("imu_drift")).columns
+    d = 0.5 * 8.7e-5 * c["t"] ** 2 * (c["t"] >= 0.2)
+    np.testing.assert_allclose(c["tf_x"] - c["odom_x"], d * np.cos(c["odom_yaw"]), atol=1e-12)
+    np.testing.assert_allclose(c["tf_y"] - c["odom_y"], d * np.sin(c["odom_yaw"]), atol=1e-12)
+    assert set(c["label"]) == {"ACC_Fault"}
