@@ -96,3 +96,222 @@ def preview(
         highlight=False,
     )
     print(out)
+
+
+@app.command()
+def faults() -> None:
+    """List the fault scenarios: class, default runs and duration, faults and parameters."""
+    from rich.table import Table
+
+    from fdd.config import load_scenario, scenario_names
+
+    table = Table(title="fault scenarios (configs/scenarios)")
+    for col in ("scenario", "class", "runs", "duration s", "faults"):
+        table.add_column(col)
+    try:
+        for name in scenario_names():
+            s = load_scenario(name)
+            table.add_row(
+                name, s.class_, str(s.runs), f"{s.duration:g}", _describe_faults(s) or "none"
+            )
+    except FddError as exc:
+        raise _fail(exc) from None
+    Console().print(table)
+
+
+def _describe_faults(scenario) -> str:
+    from fdd.config import MAGNITUDE_FIELD
+
+    parts = []
+    for f in scenario.faults:
+        field, unit = MAGNITUDE_FIELD[f.type]
+        value = getattr(f, field)
+        shown = f"U{list(value.uniform)}" if hasattr(value, "uniform") else f"{value:g}"
+        text = f"{f.type} {field}={shown}{(' ' + unit) if unit else ''}"
+        if f.schedule.mode == "periodic":
+            text += f", OFF {f.schedule.interval:g} s / ON {f.schedule.duration:g} s"
+        if f.onset:
+            text += f", onset {f.onset:g} s"
+        if f.duration is not None:
+            text += f", for {f.duration:g} s"
+        parts.append(text)
+    return "; ".join(parts)
+
+
+@app.command()
+def simulate(
+    fault: Annotated[
+        list[str] | None,
+        typer.Option("--fault", help="Scenario to simulate (repeatable); see `fdd faults`."),
+    ] = None,
+    campaign: Annotated[
+        Path | None,
+        typer.Option(
+            exists=True, dir_okay=False, help="Campaign file, e.g. configs/campaigns/paper.yaml."
+        ),
+    ] = None,
+    runs: Annotated[
+        int | None, typer.Option(min=1, help="Runs per scenario (default: the scenario's).")
+    ] = None,
+    duration: Annotated[
+        float | None,
+        typer.Option(min=1.0, help="Seconds per run (default: campaign's, scenario's)."),
+    ] = None,
+    seed: Annotated[
+        int | None, typer.Option(min=0, help="Campaign seed (default: the campaign's, else 0).")
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option(min=1, help="Parallel workers (default: one per core).")
+    ] = None,
+    out: Annotated[Path, typer.Option(help="Dataset folder.")] = Path("data/raw"),
+    backend: Annotated[
+        str, typer.Option(help="pool (local processes) or dask (LocalCluster).")
+    ] = "pool",
+    scheduler: Annotated[
+        str | None, typer.Option(help="Address of a dask.distributed scheduler, tcp://HOST:PORT.")
+    ] = None,
+    overwrite: Annotated[
+        bool, typer.Option(help="Replace stored runs whose configuration changed.")
+    ] = False,
+    config: ConfigOption = None,
+) -> None:
+    """Simulate runs into Parquet files, in parallel; finished runs are skipped on a rerun.
+
+    Exit code 1 when a run failed (the others are kept), 2 on bad input, 130 when interrupted.
+    """
+    from fdd.config import load_campaign, load_scenario, load_sim_config
+    from fdd.dataset.batch import BACKENDS, plan, plan_campaign
+
+    if (campaign is None) == (not fault):
+        raise typer.BadParameter(
+            "give either --fault (one or more) or --campaign", param_hint="--fault"
+        )
+    if backend not in BACKENDS:
+        raise typer.BadParameter(
+            f"must be one of {set(BACKENDS)}; got {backend!r}", param_hint="--backend"
+        )
+    try:
+        sim = load_sim_config(config)
+        if campaign is not None:
+            specs = plan_campaign(
+                load_campaign(campaign), sim, runs=runs, duration=duration, seed=seed
+            )
+        else:
+            scenarios = [load_scenario(name) for name in fault]
+            entries = [(s, runs or s.runs, duration or s.duration) for s in scenarios]
+            specs = plan(entries, sim, seed=seed or 0)
+        _check_writable(out)
+        report = _run_with_progress(specs, out, workers, backend, scheduler, overwrite)
+    except FddError as exc:
+        raise _fail(exc) from None
+    err.print(
+        f"{report.finished} runs simulated, {report.skipped} already done and skipped, "
+        f"{len(report.failed)} failed; {report.samples:,} samples, "
+        f"{report.sim_seconds / 3600:.2f} simulated h in {report.wall_time:.1f} s -> {out}",
+        highlight=False,
+    )
+    if report.interrupted:
+        err.print("interrupted: finished runs are kept; rerun the command to resume")
+        raise typer.Exit(code=130)
+    if report.failed:
+        err.print(
+            f"[red]failed runs[/red] (errors in {out}/runs.parquet): {', '.join(report.failed)}"
+        )
+        raise typer.Exit(code=1)
+
+
+def _check_writable(out: Path) -> None:
+    import tempfile
+
+    from fdd.errors import ConfigError
+
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=out, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise ConfigError(f"--out: cannot write to {out} ({exc.strerror or exc})") from None
+
+
+def _run_with_progress(specs, out, workers, backend, scheduler, overwrite):
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    from fdd.dataset.batch import run_campaign
+
+    progress = Progress(
+        TextColumn("simulating"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("runs  {task.fields[samples]:,} samples  {task.fields[rate]} samples/s"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=err,
+    )
+    with progress:
+        task = progress.add_task("runs", total=len(specs), samples=0, rate="-")
+
+        def on_progress(outcome, report):
+            elapsed = max(progress.tasks[task].elapsed or 1e-9, 1e-9)
+            progress.update(
+                task,
+                completed=report.skipped + report.finished + len(report.failed),
+                samples=report.samples,
+                rate=f"{report.samples / elapsed:,.0f}",
+            )
+
+        report = run_campaign(
+            specs,
+            out,
+            workers=workers,
+            backend=backend,
+            scheduler=scheduler,
+            overwrite=overwrite,
+            on_progress=on_progress,
+        )
+    return report
+
+
+@app.command()
+def info(
+    data: Annotated[Path, typer.Argument(help="Dataset folder.")] = Path("data/raw"),
+) -> None:
+    """Summarise a dataset: runs, samples, simulated hours, disk size and failures."""
+    from rich.table import Table
+
+    from fdd.dataset.info import summarize
+
+    try:
+        rows = summarize(data)
+    except FddError as exc:
+        raise _fail(exc) from None
+    table = Table(title=f"dataset {data}")
+    for col in ("class", "scenario", "runs", "samples", "sim h", "MB", "failed"):
+        table.add_column(col, justify="left" if col in ("class", "scenario") else "right")
+    for r in rows:
+        table.add_row(
+            r.cls,
+            r.scenario,
+            str(r.runs),
+            f"{r.samples:,}",
+            f"{r.sim_hours:.2f}",
+            f"{r.bytes / 1e6:.1f}",
+            str(r.failed),
+        )
+    table.add_row(
+        "all",
+        "",
+        str(sum(r.runs for r in rows)),
+        f"{sum(r.samples for r in rows):,}",
+        f"{sum(r.sim_hours for r in rows):.2f}",
+        f"{sum(r.bytes for r in rows) / 1e6:.1f}",
+        str(sum(r.failed for r in rows)),
+        style="bold",
+    )
+    Console().print(table)

@@ -455,3 +455,35 @@ def load_scenario(name_or_path: str | Path) -> ScenarioConfig:
             f"{path}: name: must be the file name {path.stem!r}; got {data['name']!r}"
         )
     return validate(ScenarioConfig, path, data)
+
+
+# --- Campaigns (configs/campaigns/*.yaml) ----------------------------------------------------
+
+
+class CampaignEntry(_Strict):
+    scenario: str
+    runs: Annotated[int, Field(ge=1)] | None = None  # default: the scenario's
+    duration: PositiveFloat | None = None  # s; default: the campaign's, then the scenario's
+
+
+class CampaignConfig(_Strict):
+    """Which scenarios, how many runs each, how long, from which seed."""
+
+    description: str
+    seed: Annotated[int, Field(ge=0)]
+    layout: Literal["fixed", "per_run"]  # per_run: obstacle poses drawn from each run's seed
+    duration: PositiveFloat | None = None
+    scenarios: Annotated[list[CampaignEntry], Field(min_length=1)]
+
+
+def load_campaign(path: Path) -> CampaignConfig:
+    """A campaign file; every scenario it names must exist."""
+    campaign = load_model(CampaignConfig, Path(path))
+    known = set(scenario_names())
+    for i, entry in enumerate(campaign.scenarios):
+        if entry.scenario not in known:
+            raise ConfigError(
+                f"{path}: scenarios.{i}.scenario: unknown scenario {entry.scenario!r}; "
+                f"known: {', '.join(sorted(known))}"
+            )
+    return campaign

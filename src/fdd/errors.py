@@ -7,3 +7,7 @@ class FddError(Exception):
 
 class ConfigError(FddError):
     """A configuration file or value is missing, malformed or out of range."""
+
+
+class DataContractError(FddError):
+    """A data file is missing, corrupt, truncated or not of the expected schema."""

@@ -1,0 +1,356 @@
+"""Many runs: plan them from scenarios or a campaign, run them in parallel, store them safely.
+
+Each run is a pure function of its ``RunSpec`` (configs + seed), so a local process pool and a
+dask.distributed cluster give the same files. Workers return Parquet bytes; only this process
+writes, atomically, so a killed worker can leave nothing behind that looks complete.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import time
+import traceback
+import zlib
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fdd.config import CampaignConfig, ScenarioConfig, SimConfig, load_scenario
+from fdd.dataset.schema import SCHEMA_VERSION, to_table
+from fdd.dataset.store import (
+    RunIndex,
+    clean_partials,
+    parquet_bytes,
+    provenance_json,
+    read_metadata,
+    run_path,
+    write_bytes,
+)
+from fdd.errors import ConfigError, DataContractError
+from fdd.paths import REPO_ROOT
+
+BACKENDS = ("pool", "dask")
+
+
+def run_seed(campaign_seed: int, scenario: str, index: int) -> int:
+    """The seed of run ``index`` of ``scenario``: independent across scenarios and indices."""
+    entropy = [campaign_seed, zlib.crc32(scenario.encode()), index]
+    words = np.random.SeedSequence(entropy).generate_state(2, np.uint32)
+    return int(words[0]) << 31 | int(words[1]) >> 1  # 62 bits: fits an int64 column
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything one run depends on; its hash decides whether a stored run is still valid."""
+
+    run_id: str
+    scenario: ScenarioConfig
+    index: int
+    seed: int
+    duration: float
+    layout_seed: int | None
+    sim: SimConfig
+    provenance: dict[str, str] = field(compare=False, hash=False)
+
+    @property
+    def config_hash(self) -> str:
+        payload = {
+            "schema_version": SCHEMA_VERSION,
+            "scenario": self.scenario.model_dump(mode="json", by_alias=True),
+            "sim": self.sim.model_dump(mode="json"),
+            "duration": self.duration,
+            "seed": self.seed,
+            "layout_seed": self.layout_seed,
+        }
+        return hashlib.sha256(provenance_json(payload).encode()).hexdigest()[:16]
+
+
+def provenance() -> dict[str, str]:
+    """Versions and the git commit of this checkout ('+dirty' with uncommitted changes)."""
+    import mujoco
+    import pyarrow
+
+    from fdd import __version__
+
+    def git(*args: str) -> str:
+        try:
+            return subprocess.run(
+                ["git", "-C", str(REPO_ROOT), *args], capture_output=True, text=True, timeout=10
+            ).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    commit = git("rev-parse", "HEAD") or "unknown"
+    if commit != "unknown" and git("status", "--porcelain", "--untracked-files=no"):
+        commit += "+dirty"
+    return {
+        "fdd_version": __version__,
+        "git_commit": commit,
+        "mujoco_version": mujoco.__version__,
+        "numpy_version": np.__version__,
+        "pyarrow_version": pyarrow.__version__,
+    }
+
+
+def plan(
+    entries: Iterable[tuple[ScenarioConfig, int, float]],
+    sim: SimConfig,
+    *,
+    seed: int,
+    layout: str = "fixed",
+) -> list[RunSpec]:
+    """Run specs for (scenario, runs, duration) entries; run ids are ``<scenario>-<index>``."""
+    prov = provenance()
+    specs = []
+    for scenario, runs, duration in entries:
+        for index in range(runs):
+            s = run_seed(seed, scenario.name, index)
+            specs.append(
+                RunSpec(
+                    run_id=f"{scenario.name}-{index:04d}",
+                    scenario=scenario,
+                    index=index,
+                    seed=s,
+                    duration=float(duration),
+                    layout_seed=s if layout == "per_run" else sim.room.layout_seed,
+                    sim=sim,
+                    provenance=prov,
+                )
+            )
+    return specs
+
+
+def plan_campaign(
+    campaign: CampaignConfig,
+    sim: SimConfig,
+    *,
+    runs: int | None = None,
+    duration: float | None = None,
+    seed: int | None = None,
+) -> list[RunSpec]:
+    """A campaign's runs; ``runs``, ``duration`` and ``seed`` override the file's."""
+    entries = []
+    for e in campaign.scenarios:
+        scenario = load_scenario(e.scenario)
+        d = duration or e.duration or campaign.duration or scenario.duration
+        entries.append((scenario, runs or e.runs or scenario.runs, d))
+    return plan(entries, sim, seed=campaign.seed if seed is None else seed, layout=campaign.layout)
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    run_id: str
+    ok: bool
+    data: bytes | None  # the Parquet file
+    rows: int
+    wall_time: float
+    end_reason: str
+    error: str  # a traceback summary when the run failed
+
+
+_WORLDS: dict[tuple[str, int | None], object] = {}  # per worker process: compiled worlds
+
+
+def simulate_run(spec: RunSpec) -> RunOutcome:
+    """Run one episode and encode it; exceptions become a failed outcome, never a crash."""
+    from fdd.episode import run_episode
+    from fdd.sim.world import make_world
+
+    start = time.perf_counter()
+    try:
+        key = (provenance_json(spec.sim.model_dump(mode="json")), spec.layout_seed)
+        if key not in _WORLDS:
+            _WORLDS[key] = make_world(spec.sim, spec.layout_seed)
+        result = run_episode(_WORLDS[key], spec.duration, spec.seed, spec.scenario)
+        meta = {
+            "schema_version": SCHEMA_VERSION,
+            **spec.provenance,
+            "run_id": spec.run_id,
+            "scenario": spec.scenario.name,
+            "class": spec.scenario.class_,
+            "seed": str(spec.seed),
+            "layout_seed": "" if spec.layout_seed is None else str(spec.layout_seed),
+            "duration_s": repr(spec.duration),
+            "rows": str(result.n_rows),
+            "end_reason": result.end_reason,
+            "goals": json.dumps(result.goals.tolist()),
+            "goals_reached": str(result.goals_reached),
+            "goals_abandoned": str(result.goals_abandoned),
+            "config_hash": spec.config_hash,
+            "scenario_config": provenance_json(
+                spec.scenario.model_dump(mode="json", by_alias=True)
+            ),
+            "sim_config": provenance_json(spec.sim.model_dump(mode="json")),
+        }
+        table = to_table(
+            result.columns,
+            result.labels,
+            run_id=spec.run_id,
+            scenario=spec.scenario.name,
+            seed=spec.seed,
+            metadata=meta,
+        )
+        data = parquet_bytes(table)
+        wall = time.perf_counter() - start
+        return RunOutcome(spec.run_id, True, data, result.n_rows, wall, result.end_reason, "")
+    except Exception as exc:  # a failed run is reported and the batch goes on
+        summary = "".join(traceback.format_exception(exc, limit=-4))[-2000:]
+        wall = time.perf_counter() - start
+        return RunOutcome(spec.run_id, False, None, 0, wall, "", summary)
+
+
+@dataclass
+class CampaignReport:
+    planned: int = 0
+    skipped: int = 0
+    finished: int = 0
+    failed: list[str] = field(default_factory=list)
+    samples: int = 0
+    sim_seconds: float = 0.0
+    wall_time: float = 0.0
+    interrupted: bool = False
+
+    @property
+    def ok(self) -> bool:
+        return not self.failed and not self.interrupted
+
+
+def _pending(specs: list[RunSpec], out: Path, overwrite: bool) -> tuple[list[RunSpec], int]:
+    """Specs still to run: finished runs with the same config hash are skipped."""
+    todo, skipped = [], 0
+    for spec in specs:
+        path = run_path(out, spec.scenario.name, spec.run_id)
+        if not path.exists():
+            todo.append(spec)
+            continue
+        try:
+            stored = read_metadata(path).get("config_hash")
+        except DataContractError:
+            stored = None  # unreadable: run it again
+        if stored == spec.config_hash:
+            skipped += 1
+        elif stored is not None and not overwrite:
+            raise ConfigError(
+                f"{path}: stored with another configuration (hash {stored}, now "
+                f"{spec.config_hash}); pass --overwrite to replace it, or use another --out"
+            )
+        else:
+            todo.append(spec)
+    return todo, skipped
+
+
+def _pool_results(specs: list[RunSpec], workers: int) -> Iterator[RunOutcome]:
+    """Outcomes as runs finish; on interruption, queued runs are cancelled, not awaited."""
+    import multiprocessing as mp
+
+    pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+    try:
+        futures = {pool.submit(simulate_run, s): s for s in specs}
+        while futures:
+            done, _ = wait(futures, return_when=FIRST_COMPLETED)
+            for fut in done:
+                spec = futures.pop(fut)
+                try:
+                    yield fut.result()
+                except BrokenProcessPool:
+                    died = "worker process died (killed or out of memory)"
+                    yield RunOutcome(spec.run_id, False, None, 0, 0.0, "", died)
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _dask_results(
+    specs: list[RunSpec], workers: int, scheduler: str | None
+) -> Iterator[RunOutcome]:
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise ConfigError("--backend dask needs the dask extra: pip install 'fdd[dask]'") from None
+    if scheduler:
+        client = Client(scheduler, timeout="20s")
+        cluster = None
+    else:
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+        client = Client(cluster)
+    try:
+        futures = client.map(simulate_run, specs, pure=False)
+        for fut in as_completed(futures):
+            yield fut.result()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def run_campaign(
+    specs: list[RunSpec],
+    out: Path,
+    *,
+    workers: int | None = None,
+    backend: str = "pool",
+    scheduler: str | None = None,
+    overwrite: bool = False,
+    on_progress: Callable[[RunOutcome | None, CampaignReport], None] | None = None,
+) -> CampaignReport:
+    """Run every spec not already stored; write each finished run and the index atomically."""
+    if backend not in BACKENDS:
+        raise ConfigError(f"--backend must be one of {set(BACKENDS)}; got {backend!r}")
+    out = Path(out)
+    clean_partials(out)
+    todo, skipped = _pending(specs, out, overwrite)
+    report = CampaignReport(planned=len(specs), skipped=skipped)
+    index = RunIndex(out)
+    by_id = {s.run_id: s for s in todo}
+    workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
+    os.environ["OMP_NUM_THREADS"] = "1"  # inherited by the workers: one core each
+    if on_progress:
+        on_progress(None, report)
+    start = time.perf_counter()
+    if scheduler or backend == "dask":
+        results = _dask_results(todo, workers, scheduler)
+    else:
+        results = _pool_results(todo, workers)
+    try:
+        for outcome in results:
+            spec = by_id[outcome.run_id]
+            path = run_path(out, spec.scenario.name, spec.run_id)
+            if outcome.ok:
+                write_bytes(path, outcome.data)
+                report.finished += 1
+                report.samples += outcome.rows
+                report.sim_seconds += spec.duration
+            else:
+                report.failed.append(spec.run_id)
+            index.record(
+                {
+                    "run_id": spec.run_id,
+                    "scenario": spec.scenario.name,
+                    "class": spec.scenario.class_,
+                    "index": spec.index,
+                    "seed": spec.seed,
+                    "duration_s": spec.duration,
+                    "rows": outcome.rows,
+                    "status": "ok" if outcome.ok else "failed",
+                    "end_reason": outcome.end_reason,
+                    "wall_time_s": outcome.wall_time,
+                    "error": outcome.error,
+                    "config_hash": spec.config_hash,
+                    "path": str(path.relative_to(out)),
+                }
+            )
+            if on_progress:
+                on_progress(outcome, report)
+    except KeyboardInterrupt:
+        report.interrupted = True
+    finally:
+        report.wall_time = time.perf_counter() - start
+    return report

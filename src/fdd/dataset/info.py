@@ -1,0 +1,62 @@
+"""What a raw dataset folder holds, per scenario and class (``fdd info``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from fdd.dataset.store import INDEX_NAME, RunIndex, read_metadata, run_path
+from fdd.errors import DataContractError
+
+
+@dataclass
+class ScenarioSummary:
+    scenario: str
+    cls: str
+    runs: int = 0
+    failed: int = 0
+    samples: int = 0
+    sim_hours: float = 0.0
+    bytes: int = 0
+
+
+def summarize(out: Path) -> list[ScenarioSummary]:
+    """Per-scenario counts from the run index, with file sizes from disk.
+
+    Without an index (a folder copied without it) the run files' own metadata is used.
+    """
+    out = Path(out)
+    if not out.is_dir():
+        raise DataContractError(f"{out}: no such dataset folder")
+    rows = list(RunIndex(out).rows.values())
+    if not rows:
+        rows = [_row_from_file(p, out) for p in sorted(out.glob("scenario=*/*.parquet"))]
+    if not rows:
+        raise DataContractError(f"{out}: no runs here (neither {INDEX_NAME} nor run files)")
+    table: dict[str, ScenarioSummary] = {}
+    for r in rows:
+        s = table.setdefault(r["scenario"], ScenarioSummary(r["scenario"], r["class"]))
+        if r["status"] != "ok":
+            s.failed += 1
+            continue
+        path = run_path(out, r["scenario"], r["run_id"])
+        if not path.exists():
+            s.failed += 1  # listed as finished, but the file is gone
+            continue
+        s.runs += 1
+        s.samples += int(r["rows"])
+        s.sim_hours += float(r["duration_s"]) / 3600.0
+        s.bytes += path.stat().st_size
+    return sorted(table.values(), key=lambda s: (s.cls, s.scenario))
+
+
+def _row_from_file(path: Path, out: Path) -> dict:
+    meta = read_metadata(path)
+    return {
+        "run_id": meta["run_id"],
+        "scenario": meta["scenario"],
+        "class": meta["class"],
+        "status": "ok",
+        "rows": meta["rows"],
+        "duration_s": meta["duration_s"],
+    }

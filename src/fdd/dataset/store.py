@@ -1,0 +1,134 @@
+"""Run files on disk: atomic writes, validated reads, and the run index.
+
+Layout: ``<out>/scenario=<name>/<run_id>.parquet``, one file per run, and
+``<out>/runs.parquet``, the index of every run attempted (finished or failed). A file only
+ever appears by an atomic rename of a complete one, so a reader never sees a partial run.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from fdd.atomic import atomic_path
+from fdd.dataset.schema import COMPRESSION, SCHEMA_VERSION
+from fdd.errors import DataContractError
+
+INDEX_NAME = "runs.parquet"
+INDEX_SCHEMA = pa.schema(
+    [
+        ("run_id", pa.string()),
+        ("scenario", pa.string()),
+        ("class", pa.string()),
+        ("index", pa.int32()),
+        ("seed", pa.int64()),
+        ("duration_s", pa.float64()),
+        ("rows", pa.int64()),
+        ("status", pa.string()),  # ok | failed
+        ("end_reason", pa.string()),
+        ("wall_time_s", pa.float64()),
+        ("error", pa.string()),
+        ("config_hash", pa.string()),
+        ("path", pa.string()),
+    ]
+)
+
+
+def run_path(out: Path, scenario: str, run_id: str) -> Path:
+    return Path(out) / f"scenario={scenario}" / f"{run_id}.parquet"
+
+
+def parquet_bytes(table: pa.Table) -> bytes:
+    """A table as Parquet file bytes (zstd), ready to be written atomically elsewhere.
+
+    Only string columns are dictionary-encoded; floats use byte-stream-split, which zstd
+    compresses better (a run file shrinks by a third).
+    """
+    strings, floats = [], []
+    for f in table.schema:
+        t = (
+            f.type.value_type
+            if pa.types.is_list(f.type) or pa.types.is_fixed_size_list(f.type)
+            else f.type
+        )
+        if pa.types.is_dictionary(t) or pa.types.is_string(t):
+            strings.append(f.name)
+        elif pa.types.is_floating(t):
+            floats.append(f.name)
+    sink = io.BytesIO()
+    pq.write_table(
+        table,
+        sink,
+        compression=COMPRESSION,
+        use_dictionary=strings,
+        use_byte_stream_split=floats,
+    )
+    return sink.getvalue()
+
+
+def write_bytes(path: Path, data: bytes) -> None:
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
+
+
+def read_metadata(path: Path) -> dict[str, str]:
+    """The ``fdd.*`` key-value metadata of a run file (without the prefix)."""
+    try:
+        meta = pq.read_schema(path).metadata or {}
+    except (OSError, pa.ArrowException) as exc:
+        raise DataContractError(f"{path}: not a readable Parquet run file ({exc})") from None
+    out = {k.decode()[4:]: v.decode() for k, v in meta.items() if k.startswith(b"fdd.")}
+    if "schema_version" not in out:
+        raise DataContractError(f"{path}: no fdd metadata; not a run file written by fdd")
+    return out
+
+
+def read_run(path: Path) -> pa.Table:
+    """One run's table, checked: readable, of a known schema version, all rows present."""
+    meta = read_metadata(path)
+    if meta["schema_version"] != SCHEMA_VERSION:
+        raise DataContractError(
+            f"{path}: schema version {meta['schema_version']}; this fdd reads {SCHEMA_VERSION}"
+        )
+    try:
+        table = pq.read_table(path)
+    except (OSError, pa.ArrowException) as exc:
+        raise DataContractError(f"{path}: corrupt or truncated run file ({exc})") from None
+    if "rows" in meta and table.num_rows != int(meta["rows"]):
+        raise DataContractError(f"{path}: {table.num_rows} rows, metadata says {meta['rows']}")
+    return table
+
+
+def clean_partials(out: Path) -> int:
+    """Remove temporary files that an interrupted write left behind; return how many."""
+    stale = list(Path(out).glob("**/.*.tmp"))
+    for p in stale:
+        p.unlink(missing_ok=True)
+    return len(stale)
+
+
+class RunIndex:
+    """``runs.parquet``: one row per run, rewritten atomically after every change."""
+
+    def __init__(self, out: Path):
+        self.path = Path(out) / INDEX_NAME
+        self.rows: dict[str, dict] = {}
+        if self.path.exists():
+            try:
+                table = pq.read_table(self.path)
+            except (OSError, pa.ArrowException) as exc:
+                raise DataContractError(f"{self.path}: corrupt run index ({exc})") from None
+            self.rows = {r["run_id"]: r for r in table.to_pylist()}
+
+    def record(self, row: dict) -> None:
+        self.rows[row["run_id"]] = {name: row.get(name) for name in INDEX_SCHEMA.names}
+        table = pa.Table.from_pylist(list(self.rows.values()), schema=INDEX_SCHEMA)
+        write_bytes(self.path, parquet_bytes(table))
+
+
+def provenance_json(value) -> str:
+    return json.dumps(value, sort_keys=True, separators=(",", ":"))
