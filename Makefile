@@ -34,6 +34,8 @@ fault-figures: install
 	$(BIN)/python scripts/fault_figures.py docs/figures
 
 demo: install
+	$(BIN)/fdd simulate --campaign configs/campaigns/demo.yaml --out demo/raw
+	$(BIN)/fdd info demo/raw
 	$(BIN)/fdd preview --duration 60 --out demo/preview.png
 
 clean:

@@ -19,11 +19,12 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core per process, as batch 
 sys.path.insert(0, str(Path(__file__).parent))
 
 import bench_amcl
+import bench_campaign
 import bench_sim
 
 from fdd.atomic import atomic_path
 
-BENCHMARKS = {"sim": bench_sim.run, "amcl": bench_amcl.run}
+BENCHMARKS = {"sim": bench_sim.run, "amcl": bench_amcl.run, "campaign": bench_campaign.run}
 DOC = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 HEADER = """# Benchmarks
 

@@ -6,7 +6,7 @@ seed: 0
 layout: fixed
 duration: 250.0
 scenarios:
-  - {scenario: normal, runs: 9}
+  - {scenario: normal, runs: 10}
   - {scenario: gaussian_noise, runs: 10}
   - {scenario: radial_offset_10cm, runs: 10}
   - {scenario: radial_offset_5cm, runs: 10}
@@ -18,4 +18,4 @@ scenarios:
   - {scenario: beam_loss_low, runs: 4}
   - {scenario: beam_loss_medium, runs: 4}
   - {scenario: beam_loss_high, runs: 4}
-  - {scenario: imu_drift, runs: 9}
+  - {scenario: imu_drift, runs: 10}

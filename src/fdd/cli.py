@@ -315,3 +315,7 @@ def info(
         style="bold",
     )
     Console().print(table)
+
+
+if __name__ == "__main__":
+    app()
