@@ -20,11 +20,17 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import bench_amcl
 import bench_campaign
+import bench_features
 import bench_sim
 
 from fdd.atomic import atomic_path
 
-BENCHMARKS = {"sim": bench_sim.run, "amcl": bench_amcl.run, "campaign": bench_campaign.run}
+BENCHMARKS = {
+    "sim": bench_sim.run,
+    "amcl": bench_amcl.run,
+    "campaign": bench_campaign.run,
+    "features": bench_features.run,
+}
 DOC = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 HEADER = """# Benchmarks
 

@@ -279,6 +279,60 @@ def _run_with_progress(specs, out, workers, backend, scheduler, overwrite):
 
 
 @app.command()
+def features(
+    data: Annotated[Path, typer.Option(help="Folder of run files.")] = Path("data/raw"),
+    out: Annotated[Path, typer.Option(help="Windows file to write.")] = Path(
+        "data/features/windows.parquet"
+    ),
+    policy: Annotated[
+        str, typer.Option(help="pure (drop mixed-label windows, the paper's) or majority.")
+    ] = "pure",
+    workers: Annotated[
+        int | None, typer.Option(min=1, help="Parallel workers (default: one per core).")
+    ] = None,
+) -> None:
+    """Extract sliding-window features (60 samples, stride 30) of every run."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
+
+    from fdd.features.extract import extract_features
+    from fdd.features.windows import POLICIES
+
+    if policy not in POLICIES:
+        raise typer.BadParameter(
+            f"must be one of {set(POLICIES)}; got {policy!r}", param_hint="--policy"
+        )
+    progress = Progress(
+        TextColumn("features"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("runs"),
+        TimeRemainingColumn(),
+        console=err,
+    )
+    try:
+        with progress:
+            task = progress.add_task("runs", total=None)
+            table = extract_features(
+                data,
+                out,
+                policy=policy,
+                workers=workers,
+                on_run=lambda k, n: progress.update(task, completed=k, total=n),
+            )
+    except FddError as exc:
+        raise _fail(exc) from None
+    n_features = table.num_columns - 7
+    err.print(f"{table.num_rows:,} windows x {n_features} features -> {out}", highlight=False)
+    print(out)
+
+
+@app.command()
 def info(
     data: Annotated[Path, typer.Argument(help="Dataset folder.")] = Path("data/raw"),
 ) -> None:

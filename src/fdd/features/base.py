@@ -1,0 +1,275 @@
+"""What every feature family works on: a batch of windows of one run, and vectorised statistics.
+
+A ``Batch`` holds every window of a run at once, as arrays (W, T) per signal and (W, T, B) for
+the scans; derived signals (speeds, residuals, PCA of the scans) are computed once, on first
+use. Features are plain functions ``Batch -> (W,)`` registered by name in ``registry.py``.
+
+Poses are compared in one frame: the published odom -> base_link is expressed in the map frame
+through the start pose AMCL was initialised with (the odom frame's origin), so TF - AMCL
+residuals measure localisation disagreement and not the offset between two frames.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+
+from fdd.se2 import wrap_angle
+
+EPS = 1e-10
+TINY_STD = 1e-10  # below this a signal is constant: slopes, correlations and moments are 0
+
+
+def slope_i(y: np.ndarray) -> np.ndarray:
+    """Least-squares slope per sample index of each row (W, T); 0 for flat or short rows."""
+    n = y.shape[1]
+    if n < 4:
+        return np.zeros(len(y))
+    x = np.arange(n) - (n - 1) / 2
+    s = (y * x).sum(axis=1) / (x * x).sum()
+    return np.where(y.std(axis=1) < TINY_STD, 0.0, s)
+
+
+def slope_t(y: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Least-squares slope per second of each row against its times; 0 for flat rows."""
+    tc = t - t.mean(axis=1, keepdims=True)
+    den = (tc * tc).sum(axis=1)
+    s = (y * tc).sum(axis=1) / np.maximum(den, EPS)
+    return np.where(y.std(axis=1) < TINY_STD, 0.0, s)
+
+
+def pearson(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise Pearson correlation; 0 where either row is constant."""
+    ac = a - a.mean(axis=1, keepdims=True)
+    bc = b - b.mean(axis=1, keepdims=True)
+    sa, sb = np.sqrt((ac * ac).mean(axis=1)), np.sqrt((bc * bc).mean(axis=1))
+    r = (ac * bc).mean(axis=1) / np.maximum(sa * sb, EPS)
+    return np.where((sa < TINY_STD) | (sb < TINY_STD), 0.0, r)
+
+
+def skew(y: np.ndarray) -> np.ndarray:
+    """Row-wise (biased) skewness; 0 for constant rows."""
+    c = y - y.mean(axis=1, keepdims=True)
+    s = np.sqrt((c * c).mean(axis=1))
+    return np.where(s < TINY_STD, 0.0, (c**3).mean(axis=1) / np.maximum(s, EPS) ** 3)
+
+
+def kurtosis(y: np.ndarray) -> np.ndarray:
+    """Row-wise excess kurtosis; 0 for constant rows."""
+    c = y - y.mean(axis=1, keepdims=True)
+    s2 = (c * c).mean(axis=1)
+    k = (c**4).mean(axis=1) / np.maximum(s2, EPS) ** 2 - 3.0
+    return np.where(np.sqrt(s2) < TINY_STD, 0.0, k)
+
+
+def autocorr1(y: np.ndarray) -> np.ndarray:
+    """Row-wise lag-1 autocorrelation; 0 for constant rows."""
+    return pearson(y[:, 1:], y[:, :-1])
+
+
+def ratio(num: np.ndarray, den: np.ndarray, floor: float) -> np.ndarray:
+    """num / den with |den| floored, so a near-zero denominator cannot explode the value."""
+    return num / np.maximum(np.abs(den), floor)
+
+
+def gradient(y: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """d y / d t along each row (numpy's central differences, one-sided at the ends)."""
+    return np.gradient(y, axis=1) / np.gradient(t, axis=1)
+
+
+def lagged(y: np.ndarray) -> np.ndarray:
+    """The predecessor's lagged command [y0, y0, y1, ..., y_{T-2}]: what was acting."""
+    return np.concatenate([y[:, :1], y[:, :-1]], axis=1)
+
+
+class Batch:
+    """Every window of one run, with derived signals computed on first use.
+
+    Statistics of single scans are computed once per run row and then gathered into the
+    windows (which overlap by half), so most of the scan work is done once per sample.
+
+    Parameters
+    ----------
+    signals : name -> (n,) arrays, the run's columns used by features.
+    ranges : (n, B) float32, m; the run's logged scans, r_inf for no return.
+    rows : (W, T) int; the rows of each window.
+    start_pose : (x m, y m, yaw rad) of the odom frame in the map frame.
+    range_max : m; returns at or beyond are not valid.
+    """
+
+    def __init__(self, signals, ranges: np.ndarray, rows: np.ndarray, start_pose, range_max):
+        self._signals = signals
+        self._ranges = ranges
+        self.rows = rows
+        self.start_pose = tuple(float(v) for v in start_pose)
+        self.range_max = float(range_max)
+        self.n, self.T = rows.shape
+        self.B = ranges.shape[1]
+        self._cache: dict[str, np.ndarray] = {}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """A run column gathered into windows, (W, T)."""
+        if name not in self._cache:
+            self._cache[name] = np.asarray(self._signals[name], dtype=np.float64)[self.rows]
+        return self._cache[name]
+
+    @property
+    def t(self) -> np.ndarray:
+        return self["t"]
+
+    def per_scan(self, key: str, fn) -> np.ndarray:
+        """``fn(scans (n, B) float64) -> (n,)``, computed once per run row, as (W, T)."""
+        key = "scan:" + key
+        if key not in self._cache:
+            self._cache[key] = np.asarray(fn(self.run_ranges))[self.rows]
+        return self._cache[key]
+
+    # --- scans ------------------------------------------------------------------------------
+    @cached_property
+    def run_ranges(self) -> np.ndarray:
+        """(n, B) float64 scans of the whole run."""
+        return self._ranges.astype(np.float64)
+
+    @cached_property
+    def run_valid(self) -> np.ndarray:
+        return self._ranges < self.range_max
+
+    @cached_property
+    def R(self) -> np.ndarray:
+        """(W, T, B) float32 scans of every window."""
+        return self._ranges[self.rows]
+
+    @cached_property
+    def R64(self) -> np.ndarray:
+        return self.R.astype(np.float64)
+
+    def _window_sums(self, per_row: np.ndarray) -> np.ndarray:
+        """Sums over each window's rows of a per-row array (n, ...), by cumulative sums."""
+        c = np.concatenate([np.zeros((1, *per_row.shape[1:])), np.cumsum(per_row, axis=0)])
+        return c[self.rows[:, -1] + 1] - c[self.rows[:, 0]]
+
+    @cached_property
+    def moments(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Mean, std, skewness and excess kurtosis of all T x B ranges of each window, from
+        per-row power sums (each scan is summed once, not once per overlapping window)."""
+        r = self.run_ranges
+        r2 = r * r
+        sums = np.stack([r.sum(1), r2.sum(1), (r2 * r).sum(1), (r2 * r2).sum(1)], axis=1)
+        m1, m2, m3, m4 = (self._window_sums(sums) / (self.T * self.B)).T
+        var = np.maximum(m2 - m1 * m1, 0.0)
+        std = np.sqrt(var)
+        c3 = m3 - 3 * m1 * m2 + 2 * m1**3
+        c4 = m4 - 4 * m1 * m3 + 6 * m1 * m1 * m2 - 3 * m1**4
+        flat = std < 1e-6  # power sums lose precision below this spread
+        skew = np.where(flat, 0.0, c3 / np.maximum(std, EPS) ** 3)
+        kurt = np.where(flat, 0.0, c4 / np.maximum(var, EPS) ** 2 - 3.0)
+        return m1, std, skew, kurt
+
+    @cached_property
+    def beam_stats(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per window and beam (W, B): mean and std of the range over the window's scans."""
+        r = self.run_ranges
+        s1, s2 = self._window_sums(r) / self.T, self._window_sums(r * r) / self.T
+        return s1, np.sqrt(np.maximum(s2 - s1 * s1, 0.0))
+
+    @cached_property
+    def quantiles(self) -> dict[int, np.ndarray]:
+        """Percentiles 5, 25, 50, 75, 95 of all T x B ranges of each window."""
+        qs = (5, 25, 50, 75, 95)
+        values = np.percentile(self.R.reshape(self.n, -1), qs, axis=1)
+        return {q: v.astype(np.float64) for q, v in zip(qs, values, strict=True)}
+
+    @cached_property
+    def scan_mean(self) -> np.ndarray:
+        """(W, T) mean range of each scan."""
+        return self.per_scan("mean", lambda r: r.mean(axis=1))
+
+    @cached_property
+    def sectors(self) -> list[slice]:
+        """Four blocks of floor(B / 4) logged beams, the last taking the remainder."""
+        q = self.B // 4
+        return [slice(0, q), slice(q, 2 * q), slice(2 * q, 3 * q), slice(3 * q, self.B)]
+
+    @cached_property
+    def pca(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per window: variances of the principal components of the scans over time (W, T),
+        descending, and the PC1 score over time (W, T), via the T x T Gram matrix."""
+        x = self.R - self.R.mean(axis=1, keepdims=True)
+        gram = (x @ x.transpose(0, 2, 1)).astype(np.float64)
+        vals, vecs = np.linalg.eigh(gram)
+        vals = np.clip(vals[:, ::-1], 0.0, None)
+        scores = vecs[:, :, -1] * np.sqrt(vals[:, :1])
+        return vals / max(self.T - 1, 1), scores
+
+    @cached_property
+    def var_explained(self) -> np.ndarray:
+        lam = self.pca[0]
+        return lam / (lam.sum(axis=1, keepdims=True) + EPS)
+
+    # --- poses ------------------------------------------------------------------------------
+    @cached_property
+    def tf_map(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The published TF in the map frame: start pose (+) odom -> base_link."""
+        x0, y0, th0 = self.start_pose
+        c, s = np.cos(th0), np.sin(th0)
+        x, y = self["tf_x"], self["tf_y"]
+        return x0 + c * x - s * y, y0 + s * x + c * y, self["tf_yaw"] + th0
+
+    @cached_property
+    def tf_vel(self) -> tuple[np.ndarray, np.ndarray]:
+        return gradient(self["tf_x"], self.t), gradient(self["tf_y"], self.t)
+
+    @cached_property
+    def tf_speed(self) -> np.ndarray:
+        vx, vy = self.tf_vel
+        return np.hypot(vx, vy)
+
+    @cached_property
+    def tf_dyaw(self) -> np.ndarray:
+        return gradient(np.unwrap(self["tf_yaw"], axis=1), self.t)
+
+    @cached_property
+    def amcl_speed(self) -> np.ndarray:
+        return np.hypot(gradient(self["amcl_x"], self.t), gradient(self["amcl_y"], self.t))
+
+    @cached_property
+    def dx(self) -> np.ndarray:
+        """TF - AMCL along x in the map frame (m)."""
+        return self.tf_map[0] - self["amcl_x"]
+
+    @cached_property
+    def dy(self) -> np.ndarray:
+        return self.tf_map[1] - self["amcl_y"]
+
+    @cached_property
+    def dist(self) -> np.ndarray:
+        """||TF - AMCL|| in the map frame (m)."""
+        return np.hypot(self.dx, self.dy)
+
+    @cached_property
+    def dyaw(self) -> np.ndarray:
+        return wrap_angle(self.tf_map[2] - self["amcl_yaw"])
+
+    @cached_property
+    def uncertainty(self) -> np.ndarray:
+        """Particle uncertainty u = std x + std y + std yaw (m + rad, as the predecessor)."""
+        return self["particle_std_x"] + self["particle_std_y"] + self["particle_std_yaw"]
+
+    # --- commands ---------------------------------------------------------------------------
+    @cached_property
+    def v_lag(self) -> np.ndarray:
+        return lagged(self["cmd_v"])
+
+    @cached_property
+    def w_lag(self) -> np.ndarray:
+        return lagged(self["cmd_w"])
+
+    @cached_property
+    def a_cmd(self) -> np.ndarray:
+        return gradient(self.v_lag, self.t)
+
+    @cached_property
+    def dt(self) -> np.ndarray:
+        """(W, T - 1) sample intervals (s)."""
+        return np.diff(self.t, axis=1)

@@ -1,0 +1,417 @@
+"""LiDAR beam statistics and geometry: spatial, distributional, normalised, centroid, sector,
+PCA, entropy, roughness, invalid / far / close fractions and percentiles."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fdd.features.base import EPS, TINY_STD, Batch, kurtosis, skew, slope_i, slope_t
+from fdd.features.registry import feature, register
+
+F = "lidar"
+CLOSE = 2.0  # m, the predecessor's "close" threshold
+FAR = 10.0  # m, the predecessor's "far" threshold
+N_BINS = 20
+
+
+@feature(
+    "lidar_normalized_entropy",
+    F,
+    "20 equal bins over [min, max] of all T*B ranges; p = counts / (T*B); "
+    "q = (p + 1e-10) renormalised; -sum q ln q",
+    predecessor=True,
+)
+def normalized_entropy(b: Batch) -> np.ndarray:
+    r = b.R.reshape(b.n, -1)
+    lo, hi = r.min(axis=1, keepdims=True), r.max(axis=1, keepdims=True)
+    scale = (N_BINS / np.maximum(hi - lo, EPS)).astype(np.float32)
+    idx = np.minimum(((r - lo) * scale).astype(np.int32), N_BINS - 1)
+    counts = np.bincount((idx + N_BINS * np.arange(b.n)[:, None]).ravel(), minlength=b.n * N_BINS)
+    p = counts.reshape(b.n, N_BINS) / r.shape[1]
+    q = (p + 1e-10) / (p + 1e-10).sum(axis=1, keepdims=True)
+    return -(q * np.log(q)).sum(axis=1)
+
+
+@feature("lidar_roughness", F, "(1/T) sum_t sum_b (r[t,b] - r[t,b-1])^2", predecessor=True)
+def roughness(b: Batch) -> np.ndarray:
+    return _roughness(b).mean(axis=1)
+
+
+def _roughness(b: Batch) -> np.ndarray:
+    return b.per_scan("roughness", lambda r: (np.diff(r, axis=1) ** 2).sum(axis=1))
+
+
+@feature(
+    "lidar_normalized_mean",
+    F,
+    "mean over beams of the last scan's z-score against the window: "
+    "(r[T-1,b] - mean_t r[t,b]) / (std_t r[t,b] + 1e-3). The predecessor's version (mean of "
+    "z-scored ranges) is identically 0; this one measures how unusual the latest scan is",
+    predecessor=True,
+)
+def normalized_mean(b: Batch) -> np.ndarray:
+    mean, std = b.beam_stats
+    return ((b.run_ranges[b.rows[:, -1]] - mean) / (std + 1e-3)).mean(axis=1)
+
+
+@feature(
+    "lidar_pca_var_exp_pc2",
+    F,
+    "PCA of the scans over time (ranges centred per beam): lambda_2 / (sum lambda + 1e-10)",
+    predecessor=True,
+)
+def pca_var_exp_pc2(b: Batch) -> np.ndarray:
+    return b.var_explained[:, 1]
+
+
+@feature("lidar_pca_pc1_std", F, "std over time of the PC1 score", predecessor=True)
+def pca_pc1_std(b: Batch) -> np.ndarray:
+    return b.pca[1].std(axis=1)
+
+
+@feature(
+    "lidar_pca_pc1_kurtosis",
+    F,
+    "excess kurtosis of the PC1 score (0 if constant)",
+    predecessor=True,
+)
+def pca_pc1_kurtosis(b: Batch) -> np.ndarray:
+    return kurtosis(b.pca[1])
+
+
+@feature("lidar_pca_var_ratio", F, "var_exp_pc1 / (var_exp_pc2 + 1e-10)", predecessor=True)
+def pca_var_ratio(b: Batch) -> np.ndarray:
+    ve = b.var_explained
+    return ve[:, 0] / (ve[:, 1] + 1e-10)
+
+
+def _centroid(profile: np.ndarray) -> np.ndarray:
+    idx = np.arange(profile.shape[1])
+    return (profile * idx).sum(axis=1) / (profile.sum(axis=1) + EPS)
+
+
+@feature(
+    "lidar_centroid_x_half_diff",
+    F,
+    "c(P) = sum_b b P_b / (sum_b P_b + 1e-10) of the mean scan P; c(second half) - c(first half)",
+    predecessor=True,
+)
+def centroid_half_diff(b: Batch) -> np.ndarray:
+    h = b.T // 2
+    return _centroid(b.R64[:, h:].mean(axis=1)) - _centroid(b.R64[:, :h].mean(axis=1))
+
+
+@feature("lidar_centroid_x_last", F, "c(last scan), beam-index centroid", predecessor=True)
+def centroid_last(b: Batch) -> np.ndarray:
+    return _scan_centroid(b)[:, -1]
+
+
+def _scan_centroid(b: Batch) -> np.ndarray:
+    return b.per_scan("centroid", _centroid)
+
+
+@feature("lidar_p95", F, "95th percentile of all T*B ranges", predecessor=True)
+def p95(b: Batch) -> np.ndarray:
+    return b.quantiles[95]
+
+
+@feature("lidar_mean_slope_expert", F, "Slope_i of the per-scan mean range", predecessor=True)
+def mean_slope_expert(b: Batch) -> np.ndarray:
+    return slope_i(b.scan_mean)
+
+
+@feature("frac_close_mean", F, "fraction of all ranges < 2 m", predecessor=True)
+def frac_close_mean(b: Batch) -> np.ndarray:
+    return b.per_scan("close", lambda r: (r < CLOSE).mean(axis=1)).mean(axis=1)
+
+
+@feature(
+    "frac_far_slope", F, "Slope_t of the per-scan fraction of ranges >= 10 m", predecessor=True
+)
+def frac_far_slope(b: Batch) -> np.ndarray:
+    return slope_t(b.per_scan("far", lambda r: (r >= FAR).mean(axis=1)), b.t)
+
+
+@feature("front_back_diff", F, "|mean sector 0 - mean sector 2|", predecessor=True)
+def front_back_diff(b: Batch) -> np.ndarray:
+    return np.abs(_sector_mean(b, 0).mean(axis=1) - _sector_mean(b, 2).mean(axis=1))
+
+
+def _sector_mean(b: Batch, k: int) -> np.ndarray:
+    """(W, T) per-scan mean of sector k."""
+    return b.per_scan(f"sector{k}", lambda r: r[:, b.sectors[k]].mean(axis=1))
+
+
+@feature("left_right_diff", F, "|mean sector 1 - mean sector 3|")
+def left_right_diff(b: Batch) -> np.ndarray:
+    return np.abs(_sector_mean(b, 1).mean(axis=1) - _sector_mean(b, 3).mean(axis=1))
+
+
+@feature("front_back_diff_slope", F, "Slope_t of per-scan |mean sector 0 - mean sector 2|")
+def front_back_diff_slope(b: Batch) -> np.ndarray:
+    return slope_t(np.abs(_sector_mean(b, 0) - _sector_mean(b, 2)), b.t)
+
+
+_PREDECESSOR_SECTOR = {
+    "sector_0_mean_slope",
+    "sector_3_mean",
+    "sector_2_close_frac",
+    "sector_2_mean_slope",
+    "sector_1_mean",
+    "sector_0_close_frac",
+    "sector_3_std_mean",
+}
+
+
+def _sector_features(k: int) -> None:
+    def per_scan(b, stat, fn):
+        return b.per_scan(f"sector{k}:{stat}", lambda r: fn(r[:, b.sectors[k]]))
+
+    specs = {
+        "mean": ("mean of the sector's ranges", lambda b: _sector_mean(b, k).mean(axis=1)),
+        "std_mean": (
+            "mean over scans of the across-beam std (ddof 1)",
+            lambda b: per_scan(b, "std", lambda r: r.std(axis=1, ddof=1)).mean(axis=1),
+        ),
+        "close_frac": (
+            "fraction of the sector's ranges < 2 m",
+            lambda b: per_scan(b, "close", lambda r: (r < CLOSE).mean(axis=1)).mean(axis=1),
+        ),
+        "far_frac": (
+            "fraction of the sector's ranges >= 10 m",
+            lambda b: per_scan(b, "far", lambda r: (r >= FAR).mean(axis=1)).mean(axis=1),
+        ),
+        "mean_slope": (
+            "Slope_t of the per-scan sector mean",
+            lambda b: slope_t(_sector_mean(b, k), b.t),
+        ),
+    }
+    for stat, (formula, fn) in specs.items():
+        name = f"sector_{k}_{stat}"
+        register(
+            name,
+            F,
+            f"sector {k} (logged beams in block {k} of floor(B/4)): {formula}",
+            fn,
+            predecessor=name in _PREDECESSOR_SECTOR,
+        )
+
+
+for _k in range(4):
+    _sector_features(_k)
+
+
+def _scan_stat(name: str, formula: str, fn) -> None:
+    """A statistic of single scans, ``fn(scans (n, B), range_max) -> (n,)``, summarised over
+    the window."""
+
+    def per(b):
+        return b.per_scan(name, lambda r: fn(r, b.range_max))
+
+    register(f"{name}_mean", F, f"mean over scans of {formula}", lambda b: per(b).mean(axis=1))
+    register(f"{name}_std", F, f"std over scans of {formula}", lambda b: per(b).std(axis=1))
+    register(f"{name}_slope", F, f"Slope_t of {formula}", lambda b: slope_t(per(b), b.t))
+
+
+def _noise_sigma(r: np.ndarray, rmax: float) -> np.ndarray:
+    """Per scan: 1.4826 MAD of the second difference along beams / sqrt(6), a robust range-noise
+    estimate; neighbourhoods with an invalid beam count as zero difference."""
+    d2 = np.abs(r[:, 2:] - 2 * r[:, 1:-1] + r[:, :-2])
+    ok = (r[:, 2:] < rmax) & (r[:, 1:-1] < rmax) & (r[:, :-2] < rmax)
+    d2 = np.where(ok, d2, 0.0).astype(np.float32)
+    return np.median(d2, axis=1).astype(np.float64) * 1.4826 / np.sqrt(6.0)
+
+
+def _invalid_run(r: np.ndarray, rmax: float) -> np.ndarray:
+    """Per scan: the longest run of consecutive invalid beams, as a fraction of the beams."""
+    inv = r >= rmax
+    count = np.cumsum(inv, axis=1)
+    last_valid = np.maximum.accumulate(np.where(inv, 0, count), axis=1)
+    return (count - last_valid).max(axis=1) / r.shape[1]
+
+
+def invalid_frac(r: np.ndarray, rmax: float) -> np.ndarray:
+    """Per scan: the fraction of beams at or beyond range_max (no return or dropped)."""
+    return (r >= rmax).mean(axis=1)
+
+
+_scan_stat("lidar_scan_mean", "the scan's mean range", lambda r, _: r.mean(axis=1))
+_scan_stat("lidar_scan_std", "the scan's across-beam std", lambda r, _: r.std(axis=1))
+_scan_stat(
+    "lidar_invalid_frac",
+    "the fraction of beams >= range_max (no return or dropped)",
+    invalid_frac,
+)
+_scan_stat("lidar_far_frac", "the fraction of ranges >= 10 m", lambda r, _: (r >= FAR).mean(axis=1))
+_scan_stat(
+    "lidar_close_frac", "the fraction of ranges < 2 m", lambda r, _: (r < CLOSE).mean(axis=1)
+)
+_scan_stat("lidar_min", "the scan's minimum range", lambda r, _: r.min(axis=1))
+_scan_stat(
+    "lidar_valid_max",
+    "the scan's largest valid range",
+    lambda r, rmax: np.where(r < rmax, r, 0.0).max(axis=1),
+)
+_scan_stat(
+    "lidar_diff_abs",
+    "mean |r[b] - r[b-1]| across beams",
+    lambda r, _: np.abs(np.diff(r, axis=1)).mean(axis=1),
+)
+_scan_stat(
+    "lidar_noise_sigma",
+    "1.4826 median |second difference along beams| / sqrt 6 (a range-noise estimate)",
+    _noise_sigma,
+)
+_scan_stat(
+    "lidar_invalid_run",
+    "the longest run of consecutive invalid beams / B (beam loss: the block size)",
+    _invalid_run,
+)
+
+
+@feature("lidar_mean", F, "mean of all T*B ranges")
+def lidar_mean(b: Batch) -> np.ndarray:
+    return b.moments[0]
+
+
+for _q in (5, 25, 50, 75):
+    register(
+        f"lidar_p{_q}",
+        F,
+        f"{_q}th percentile of all T*B ranges",
+        lambda b, q=_q: b.quantiles[q],
+    )
+
+
+@feature("lidar_iqr", F, "p75 - p25 of all T*B ranges")
+def lidar_iqr(b: Batch) -> np.ndarray:
+    return b.quantiles[75] - b.quantiles[25]
+
+
+@feature("lidar_skew_proxy", F, "(mean - median) / (std + 1e-10) of all T*B ranges")
+def skew_proxy(b: Batch) -> np.ndarray:
+    mean, std, _, _ = b.moments
+    return (mean - b.quantiles[50]) / (std + EPS)
+
+
+@feature("lidar_skew", F, "skewness of all T*B ranges")
+def lidar_skew(b: Batch) -> np.ndarray:
+    return b.moments[2]
+
+
+@feature("lidar_kurtosis", F, "excess kurtosis of all T*B ranges")
+def lidar_kurtosis(b: Batch) -> np.ndarray:
+    return b.moments[3]
+
+
+@feature("lidar_roughness_max", F, "max over scans of sum_b (r[t,b] - r[t,b-1])^2")
+def roughness_max(b: Batch) -> np.ndarray:
+    return _roughness(b).max(axis=1)
+
+
+@feature("lidar_temporal_diff_abs", F, "mean over beams and scans of |r[t,b] - r[t-1,b]|")
+def temporal_diff(b: Batch) -> np.ndarray:
+    def change(r):  # per row: mean |r_i - r_(i-1)| over beams (0 for the first row)
+        return np.concatenate([[0.0], np.abs(np.diff(r, axis=0)).mean(axis=1)])
+
+    return b.per_scan("temporal_change", change)[:, 1:].mean(axis=1)
+
+
+@feature("lidar_beam_std_mean", F, "mean over beams of each beam's std over the window")
+def beam_std_mean(b: Batch) -> np.ndarray:
+    return b.beam_stats[1].mean(axis=1)
+
+
+@feature(
+    "lidar_invalid_adjacent_frac",
+    F,
+    "share of invalid beams whose next beam is invalid too (clustered loss: beam loss near 1, "
+    "independent dropout near p); 0 without invalid beams",
+)
+def invalid_adjacent(b: Batch) -> np.ndarray:
+    def counts(r):
+        inv = r >= b.range_max
+        return np.stack([(inv[:, 1:] & inv[:, :-1]).sum(axis=1), inv[:, :-1].sum(axis=1)])
+
+    pairs = b.per_scan("inv_pairs", lambda r: counts(r)[0]).sum(axis=1)
+    alone = b.per_scan("inv_count", lambda r: counts(r)[1]).sum(axis=1)
+    return pairs / np.maximum(alone, 1)
+
+
+@feature("lidar_invalid_run_max", F, "max over scans of the longest invalid run / B")
+def invalid_run_max(b: Batch) -> np.ndarray:
+    return b.per_scan("lidar_invalid_run", lambda r: _invalid_run(r, b.range_max)).max(axis=1)
+
+
+@feature("lidar_invalid_frac_max", F, "max over scans of the fraction of invalid beams")
+def invalid_frac_max(b: Batch) -> np.ndarray:
+    per = b.per_scan("lidar_invalid_frac", lambda r: invalid_frac(r, b.range_max))
+    return per.max(axis=1)
+
+
+@feature("lidar_pca_var_exp_pc1", F, "lambda_1 / (sum lambda + 1e-10)")
+def pca_pc1(b: Batch) -> np.ndarray:
+    return b.var_explained[:, 0]
+
+
+@feature("lidar_pca_var_exp_pc3", F, "lambda_3 / (sum lambda + 1e-10)")
+def pca_pc3(b: Batch) -> np.ndarray:
+    return b.var_explained[:, 2]
+
+
+@feature("lidar_pca_var_exp_top3", F, "(lambda_1 + lambda_2 + lambda_3) / (sum lambda + 1e-10)")
+def pca_top3(b: Batch) -> np.ndarray:
+    return b.var_explained[:, :3].sum(axis=1)
+
+
+@feature("lidar_pca_total_var", F, "sum lambda: total variance of the scans over the window")
+def pca_total(b: Batch) -> np.ndarray:
+    return b.pca[0].sum(axis=1)
+
+
+@feature("lidar_pca_n90", F, "components needed to explain 90 % of the variance")
+def pca_n90(b: Batch) -> np.ndarray:
+    return (np.cumsum(b.var_explained, axis=1) < 0.9).sum(axis=1) + 1.0
+
+
+@feature("lidar_pca_pc1_skew", F, "skewness of the PC1 score")
+def pca_pc1_skew(b: Batch) -> np.ndarray:
+    return np.abs(skew(b.pca[1]))  # the score's sign is arbitrary
+
+
+@feature("lidar_pca_pc1_slope", F, "|Slope_i| of the PC1 score")
+def pca_pc1_slope(b: Batch) -> np.ndarray:
+    return np.abs(slope_i(b.pca[1]))
+
+
+def _entropy(r: np.ndarray) -> np.ndarray:
+    """Per scan: entropy of its 20-bin histogram over [min, max] (natural log)."""
+    lo, hi = r.min(axis=1, keepdims=True), r.max(axis=1, keepdims=True)
+    idx = np.clip(((r - lo) / np.maximum(hi - lo, EPS) * N_BINS).astype(np.int64), 0, N_BINS - 1)
+    rows = np.arange(len(r))[:, None]
+    counts = np.bincount((idx + N_BINS * rows).ravel(), minlength=len(r) * N_BINS)
+    p = counts.reshape(len(r), N_BINS) / r.shape[1]
+    return -(p * np.log(np.where(p > 0, p, 1.0))).sum(axis=1)
+
+
+@feature("lidar_entropy_mean", F, "mean over scans of the 20-bin entropy of the scan")
+def entropy_mean(b: Batch) -> np.ndarray:
+    return b.per_scan("entropy", _entropy).mean(axis=1)
+
+
+@feature("lidar_centroid_x_mean", F, "c(mean scan): beam-index centroid of the window's profile")
+def centroid_mean(b: Batch) -> np.ndarray:
+    return _centroid(b.R64.mean(axis=1))
+
+
+@feature("lidar_centroid_x_std", F, "std over scans of each scan's beam-index centroid")
+def centroid_std(b: Batch) -> np.ndarray:
+    return _scan_centroid(b).std(axis=1)
+
+
+@feature("lidar_profile_corr_first_last", F, "Pearson correlation of the first and last scans")
+def profile_corr(b: Batch) -> np.ndarray:
+    a, c = b.run_ranges[b.rows[:, 0]], b.run_ranges[b.rows[:, -1]]
+    ac, cc = a - a.mean(axis=1, keepdims=True), c - c.mean(axis=1, keepdims=True)
+    den = np.sqrt((ac * ac).sum(axis=1) * (cc * cc).sum(axis=1))
+    return np.where(den < TINY_STD, 0.0, (ac * cc).sum(axis=1) / np.maximum(den, EPS))

@@ -1,0 +1,129 @@
+"""Every feature, registered by name with its family and formula.
+
+A feature is a vectorised function ``Batch -> (W,)``. Family modules register theirs with the
+``feature`` decorator (or ``register`` for generated ones) at import; ``FEATURES`` is then the
+ordered pool, and ``docs/features.md`` is generated from it (``python -m fdd.features.registry``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from fdd.features.base import Batch
+
+FAMILIES = {
+    "lidar": "LiDAR beam statistics and geometry",
+    "pose": "Pose, localisation and uncertainty",
+    "residual": "Sensor disagreement, residuals and drift",
+    "temporal": "Command-response consistency and temporal diagnostics",
+}
+
+
+@dataclass(frozen=True)
+class Feature:
+    name: str
+    family: str
+    formula: str
+    fn: Callable[[Batch], np.ndarray]
+    predecessor: bool  # one of the predecessor's 49 selected features, under its name
+
+
+FEATURES: dict[str, Feature] = {}
+
+
+def register(name: str, family: str, formula: str, fn, predecessor: bool = False) -> None:
+    if family not in FAMILIES:
+        raise ValueError(f"family must be one of {set(FAMILIES)}; got {family!r}")
+    if name in FEATURES:
+        raise ValueError(f"feature {name!r} registered twice")
+    FEATURES[name] = Feature(name, family, formula, fn, predecessor)
+
+
+def feature(name: str, family: str, formula: str, predecessor: bool = False):
+    def wrap(fn):
+        register(name, family, formula, fn, predecessor)
+        return fn
+
+    return wrap
+
+
+def load_all() -> dict[str, Feature]:
+    """Import the family modules (which register their features) and return the pool."""
+    from fdd.features import lidar, pose, residual, temporal  # noqa: F401
+
+    return FEATURES
+
+
+def compute(batch: Batch, names: list[str] | None = None) -> dict[str, np.ndarray]:
+    """Feature values (W,) for every registered feature (or ``names``).
+
+    Every feature is finite by construction (guarded ratios, zero for degenerate windows);
+    a non-finite value is a bug and raises, naming the feature.
+    """
+    pool = load_all()
+    out = {}
+    for name in names or list(pool):
+        values = np.asarray(pool[name].fn(batch), dtype=np.float64)
+        if values.shape != (batch.n,):
+            raise ValueError(f"feature {name!r} returned shape {values.shape}, not ({batch.n},)")
+        bad = ~np.isfinite(values)
+        if bad.any():
+            raise FloatingPointError(f"feature {name!r} is not finite in {bad.sum()} windows")
+        out[name] = values
+    return out
+
+
+def markdown() -> str:
+    pool = load_all()
+    lines = [
+        f"{len(pool)} features in four families; the "
+        f"{sum(f.predecessor for f in pool.values())} marked * are the predecessor's selected "
+        "features under their names.",
+    ]
+    for family, title in FAMILIES.items():
+        members = [f for f in pool.values() if f.family == family]
+        lines += ["", f"## {title} ({len(members)})", "", "| feature | formula |", "|---|---|"]
+        for f in members:
+            star = " *" if f.predecessor else ""
+            formula = f.formula.replace("|", "\\|")
+            lines.append(f"| `{f.name}`{star} | {formula} |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":  # run as a script this module is __main__, not the registry
+    from fdd.features.registry import markdown as registry_markdown
+
+    print(registry_markdown())
+
+
+_STATS = {
+    "mean": ("mean", lambda y, b: y.mean(axis=1)),
+    "std": ("std", lambda y, b: y.std(axis=1)),
+    "min": ("min", lambda y, b: y.min(axis=1)),
+    "max": ("max", lambda y, b: y.max(axis=1)),
+    "absmax": ("max |.|", lambda y, b: np.abs(y).max(axis=1)),
+    "absmean": ("mean |.|", lambda y, b: np.abs(y).mean(axis=1)),
+    "last": ("last value", lambda y, b: y[:, -1]),
+    "range": ("max - min", lambda y, b: y.max(axis=1) - y.min(axis=1)),
+}
+
+
+def register_stats(
+    prefix: str, family: str, what: str, signal, stats: tuple[str, ...], skip=()
+) -> None:
+    """Window statistics of one derived signal ``signal(batch) -> (W, T)``, each a feature
+    named ``<prefix>_<stat>`` (names in ``skip`` are registered elsewhere, by hand)."""
+    from fdd.features.base import slope_t
+
+    for stat in stats:
+        name = f"{prefix}_{stat}"
+        if name in skip:
+            continue
+        if stat == "slope":
+            register(name, family, f"Slope_t of {what}", lambda b: slope_t(signal(b), b.t))
+        else:
+            label, fn = _STATS[stat]
+            register(name, family, f"{label} of {what}", lambda b, fn=fn: fn(signal(b), b))

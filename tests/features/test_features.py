@@ -1,0 +1,262 @@
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+from typer.testing import CliRunner
+
+from fdd.cli import app
+from fdd.features.base import Batch
+from fdd.features.extract import extract_features, run_windows
+from fdd.features.registry import compute, load_all
+from fdd.features.select import CorrelationFilter, FeatureSelector
+from fdd.features.windows import make_windows
+from fdd.paths import REPO_ROOT
+
+T, B, W = 60, 350, 3
+
+
+def synthetic(**overrides):
+    """A run of n rows: robot still at the origin, flat 3 m scans, AMCL on the TF."""
+    n = T + (W - 1) * 30
+    t = np.arange(n) * 0.1
+    zeros = np.zeros(n)
+    cols = {
+        name: zeros.copy()
+        for name in (
+            "tf_x tf_y tf_yaw amcl_x amcl_y amcl_yaw amcl_cov_xy map_x map_y particle_mean_x "
+            "particle_mean_y particle_mean_yaw cmd_v cmd_w cmd_wheel_left cmd_wheel_right "
+            "wheel_rate_left wheel_rate_right imu_acc_x imu_acc_y imu_gyro_z nav_recovery "
+            "amcl_updated n_clusters"
+        ).split()
+    }
+    cols.update(
+        t=t,
+        amcl_cov_trace=zeros + 0.1,
+        particle_count=zeros + 500,
+        particle_std_x=zeros + 0.1,
+        particle_std_y=zeros + 0.1,
+        particle_std_yaw=zeros + 0.05,
+        n_eff=zeros + 400,
+        imu_acc_z=zeros + 9.81,
+    )
+    scans = np.full((n, B), 3.0, dtype=np.float32)
+    for k, v in overrides.items():
+        if k == "ranges":
+            scans = v.astype(np.float32)
+        else:
+            cols[k] = v
+    rows = np.arange(0, n - T + 1, 30)[:, None] + np.arange(T)
+    return Batch(cols, scans, rows, (0.0, 0.0, 0.0), 12.0), n, t
+
+
+def test_pool_size_and_predecessor_names():
+    pool = load_all()
+    assert len(pool) >= 240
+    assert sum(f.predecessor for f in pool.values()) == 49
+    assert {f.family for f in pool.values()} == {"lidar", "pose", "residual", "temporal"}
+
+
+def test_features_doc_matches_the_registry():
+    from fdd.features.registry import markdown
+
+    assert markdown() in (REPO_ROOT / "docs" / "features.md").read_text()
+
+
+def test_windows_are_60_by_30_inside_a_run():
+    t = np.arange(150) * 0.1
+    labels = np.array(["Normal"] * 150, dtype=object)
+    ws = make_windows(t, labels, np.zeros(150, bool))
+    np.testing.assert_array_equal(ws.start, [0, 30, 60, 90])
+    assert ws.rows(60)[-1, -1] == 149
+    labels[70:] = "Dropout"
+    pure = make_windows(t, labels, labels != "Normal")
+    np.testing.assert_array_equal(pure.start, [0, 90])  # windows 30 and 60 mix labels
+    assert pure.dropped_mixed == 2 and list(pure.label) == ["Normal", "Dropout"]
+    majority = make_windows(t, labels, labels != "Normal", policy="majority")
+    np.testing.assert_array_equal(majority.start, [0, 30, 60, 90])
+    np.testing.assert_allclose(majority.fault_fraction, [0, 20 / 60, 50 / 60, 1])
+    assert list(majority.label) == ["Normal", "Dropout", "Dropout", "Dropout"]
+    assert len(make_windows(t[:59], labels[:59], np.zeros(59, bool)).start) == 0
+
+
+def test_constant_scan_has_no_roughness_or_noise():
+    b, _, _ = synthetic()
+    f = compute(
+        b,
+        [
+            "lidar_roughness",
+            "lidar_noise_sigma_mean",
+            "lidar_scan_std_mean",
+            "lidar_beam_std_mean",
+            "lidar_pca_var_exp_pc2",
+            "lidar_mean",
+        ],
+    )
+    for name in (
+        "lidar_roughness",
+        "lidar_noise_sigma_mean",
+        "lidar_scan_std_mean",
+        "lidar_beam_std_mean",
+        "lidar_pca_var_exp_pc2",
+    ):
+        np.testing.assert_allclose(f[name], 0.0, atol=1e-9, err_msg=name)
+    np.testing.assert_allclose(f["lidar_mean"], 3.0, rtol=1e-6)
+
+
+def test_noise_estimate_recovers_sigma():
+    rng = np.random.default_rng(0)
+    b, _, _ = synthetic(ranges=3.0 + rng.normal(0, 0.056, (T + 60, B)))
+    np.testing.assert_allclose(
+        compute(b, ["lidar_noise_sigma_mean"])["lidar_noise_sigma_mean"], 0.056, rtol=0.05
+    )
+
+
+def test_roughness_of_a_ramp():
+    ramp = np.tile(np.arange(B) * 0.01, (T + 60, 1))
+    b, _, _ = synthetic(ranges=ramp)
+    # (B - 1) steps of 0.01 m per scan: sum of squares 349e-4.
+    np.testing.assert_allclose(
+        compute(b, ["lidar_roughness"])["lidar_roughness"], 349e-4, rtol=1e-4
+    )
+
+
+def test_linear_motion_has_known_speed_and_slope():
+    n = T + 60
+    t = np.arange(n) * 0.1
+    b, _, _ = synthetic(tf_x=0.2 * t, amcl_x=0.2 * t, cmd_v=np.full(n, 0.2))
+    f = compute(
+        b,
+        [
+            "tf_speed_mean_expert",
+            "tf_speed_std_expert",
+            "tf_amcl_dist_mean",
+            "tf_cmd_speed_residual_mean",
+            "lidar_mean_slope_expert",
+        ],
+    )
+    np.testing.assert_allclose(f["tf_speed_mean_expert"], 0.2)
+    np.testing.assert_allclose(f["tf_speed_std_expert"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(f["tf_amcl_dist_mean"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(f["tf_cmd_speed_residual_mean"], 0.0, atol=1e-12)
+
+
+def test_known_rotation_gives_zero_yaw_residual():
+    n = T + 60
+    t = np.arange(n) * 0.1
+    b, _, _ = synthetic(tf_yaw=0.5 * t, amcl_yaw=0.5 * t, cmd_w=np.full(n, 0.5))
+    f = compute(
+        b, ["tf_cmd_yaw_residual_mean", "tf_cmd_yaw_ratio", "tf_dyaw_mean", "tf_amcl_yaw_diff_mean"]
+    )
+    np.testing.assert_allclose(f["tf_cmd_yaw_residual_mean"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(f["tf_cmd_yaw_ratio"], 1.0)
+    np.testing.assert_allclose(f["tf_dyaw_mean"], 0.5)
+    np.testing.assert_allclose(f["tf_amcl_yaw_diff_mean"], 0.0, atol=1e-12)
+    # A commanded turn of 0 does not explode the ratio.
+    b, _, _ = synthetic(tf_yaw=0.001 * t)
+    assert compute(b, ["tf_cmd_yaw_ratio"])["tf_cmd_yaw_ratio"].max() < 0.2
+
+
+def test_known_tf_amcl_offset_gives_its_distance():
+    n = T + 60
+    b, _, _ = synthetic(amcl_x=np.full(n, -0.3), amcl_y=np.full(n, -0.4))
+    f = compute(b, ["tf_amcl_dist_mean", "tf_amcl_x_mag_mean", "tf_amcl_y_mag_mean"])
+    np.testing.assert_allclose(f["tf_amcl_dist_mean"], 0.5)
+    np.testing.assert_allclose(f["tf_amcl_x_mag_mean"], 0.3)
+    np.testing.assert_allclose(f["tf_amcl_y_mag_mean"], 0.4)
+
+
+def test_tf_is_compared_in_the_map_frame():
+    """With the odom frame at (1, 2, pi/2) in the map, TF (0.5, 0) is map (1, 2.5)."""
+    n = T + 60
+    b, _, _ = synthetic(tf_x=np.full(n, 0.5), amcl_x=np.full(n, 1.0), amcl_y=np.full(n, 2.5))
+    b.start_pose = (1.0, 2.0, np.pi / 2)
+    np.testing.assert_allclose(
+        compute(b, ["tf_amcl_dist_mean"])["tf_amcl_dist_mean"], 0.0, atol=1e-12
+    )
+
+
+@pytest.fixture(scope="module")
+def demo_runs(tmp_path_factory):
+    out = tmp_path_factory.mktemp("raw")
+    result = CliRunner().invoke(
+        app,
+        [
+            "simulate",
+            "--campaign",
+            str(REPO_ROOT / "configs/campaigns/demo.yaml"),
+            "--runs",
+            "1",
+            "--duration",
+            "15",
+            "--out",
+            str(out),
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def test_every_feature_is_finite_on_every_class(demo_runs, tmp_path):
+    table = extract_features(demo_runs, tmp_path / "w.parquet", workers=1).to_pandas()
+    assert set(table["label"]) >= {"Normal", "G_Noise", "Lidar_Offset", "Beam_Loss", "ACC_Fault"}
+    values = table[list(load_all())].to_numpy()
+    assert np.all(np.isfinite(values))
+    # Runs never mix: every window's rows come from one run.
+    assert table.groupby("run_id")["window_start"].apply(lambda s: s.is_monotonic_increasing).all()
+
+
+def test_time_shift_and_run_order_do_not_change_features(demo_runs, tmp_path):
+    path = next(demo_runs.glob("scenario=gaussian_noise/*.parquet"))
+    base = run_windows(path)
+    table = pq.read_table(path)
+    shifted = table.set_column(
+        table.schema.get_field_index("t"), "t", pa_array(table.column("t").to_numpy() + 1000.0)
+    )
+    moved = tmp_path / "scenario=gaussian_noise" / path.name
+    moved.parent.mkdir()
+    pq.write_table(shifted, moved)
+    again = run_windows(moved)
+    for name in load_all():
+        np.testing.assert_allclose(again[name], base[name], rtol=1e-6, atol=1e-9, err_msg=name)
+    one = extract_features(demo_runs, tmp_path / "a.parquet", workers=1).to_pandas()
+    two = extract_features(demo_runs, tmp_path / "b.parquet", workers=2).to_pandas()
+    key = ["run_id", "window_start"]
+    pd.testing.assert_frame_equal(
+        one.sort_values(key).reset_index(drop=True), two.sort_values(key).reset_index(drop=True)
+    )
+
+
+def pa_array(values):
+    import pyarrow as pa
+
+    return pa.array(values)
+
+
+def test_correlation_filter_rule():
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=200)
+    X = np.column_stack([a, 2 * a + 1e-3 * rng.normal(size=200), rng.normal(size=200)])
+    f = CorrelationFilter(0.95, ["b_feature", "a_feature", "c_feature"]).fit(X)
+    np.testing.assert_array_equal(f.get_support(), [True, False, True])  # drops "a_feature"
+
+
+def test_selection_learns_only_from_its_fit_data():
+    rng = np.random.default_rng(1)
+    y = np.repeat(["Normal", "Dropout"], 100)
+    informative = (y == "Dropout") + rng.normal(0, 0.3, 200)
+    X = pd.DataFrame(
+        {
+            "signal": informative,
+            "copy": informative * 3,
+            "const": np.ones(200),
+            **{f"noise_{i}": rng.normal(size=200) for i in range(8)},
+        }
+    )
+    sel = FeatureSelector(k=3).fit(X, y)
+    kept = list(sel.get_feature_names_out())
+    assert "const" not in kept and "signal" in kept and "copy" not in kept and len(kept) == 3
+    # Transforming other data neither refits nor looks at it.
+    other = pd.DataFrame(rng.normal(size=X.shape), columns=X.columns)
+    assert sel.transform(other).shape == (200, 3)
+    assert list(sel.get_feature_names_out()) == kept
+    assert list(FeatureSelector(k=3).fit(X, y).get_feature_names_out()) == kept
