@@ -36,7 +36,8 @@ fault-figures: install
 demo: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/demo.yaml --out demo/raw
 	$(BIN)/fdd info demo/raw
-	$(BIN)/fdd preview --duration 60 --out demo/preview.png
+	$(BIN)/fdd features --data demo/raw --out demo/features/windows.parquet
+	$(BIN)/fdd preview --fault imu_drift --duration 60 --out demo/preview.png
 
 clean:
 	rm -rf demo data artifacts reports .pytest_cache .ruff_cache

@@ -26,7 +26,7 @@ def synthetic(**overrides):
             "tf_x tf_y tf_yaw amcl_x amcl_y amcl_yaw amcl_cov_xy map_x map_y particle_mean_x "
             "particle_mean_y particle_mean_yaw cmd_v cmd_w cmd_wheel_left cmd_wheel_right "
             "wheel_rate_left wheel_rate_right imu_acc_x imu_acc_y imu_gyro_z nav_recovery "
-            "amcl_updated n_clusters"
+            "amcl_updated n_clusters amcl_cov_xx amcl_cov_yy map_yaw"
         ).split()
     }
     cols.update(

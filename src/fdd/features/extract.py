@@ -29,7 +29,8 @@ SIGNALS = (
     "t tf_x tf_y tf_yaw amcl_x amcl_y amcl_yaw amcl_cov_xy amcl_cov_trace map_x map_y "
     "particle_count particle_mean_x particle_mean_y particle_mean_yaw particle_std_x "
     "particle_std_y particle_std_yaw n_eff n_clusters amcl_updated cmd_v cmd_w cmd_wheel_left "
-    "cmd_wheel_right wheel_rate_left wheel_rate_right imu_acc_x imu_acc_y imu_acc_z imu_gyro_z"
+    "cmd_wheel_right wheel_rate_left wheel_rate_right imu_acc_x imu_acc_y imu_acc_z imu_gyro_z "
+    "amcl_cov_xx amcl_cov_yy map_yaw"
 ).split()
 META = ("run_id", "scenario", "label", "t_start", "t_end", "fault_fraction", "window_start")
 

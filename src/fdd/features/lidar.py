@@ -415,3 +415,39 @@ def profile_corr(b: Batch) -> np.ndarray:
     ac, cc = a - a.mean(axis=1, keepdims=True), c - c.mean(axis=1, keepdims=True)
     den = np.sqrt((ac * ac).sum(axis=1) * (cc * cc).sum(axis=1))
     return np.where(den < TINY_STD, 0.0, (ac * cc).sum(axis=1) / np.maximum(den, EPS))
+
+
+def _sector_extra(k: int) -> None:
+    def noise(b):
+        return b.per_scan(
+            f"sector{k}:noise", lambda r: _noise_sigma(r[:, b.sectors[k]], b.range_max)
+        ).mean(axis=1)
+
+    def invalid(b):
+        return b.per_scan(
+            f"sector{k}:invalid", lambda r: invalid_frac(r[:, b.sectors[k]], b.range_max)
+        ).mean(axis=1)
+
+    register(
+        f"sector_{k}_noise_sigma", F, f"sector {k}: mean over scans of the noise estimate", noise
+    )
+    register(f"sector_{k}_invalid_frac", F, f"sector {k}: fraction of invalid beams", invalid)
+
+
+for _k in range(4):
+    _sector_extra(_k)
+
+
+@feature("lidar_noise_sigma_max", F, "max over scans of the range-noise estimate")
+def noise_sigma_max(b: Batch) -> np.ndarray:
+    return b.per_scan("lidar_noise_sigma", lambda r: _noise_sigma(r, b.range_max)).max(axis=1)
+
+
+@feature("lidar_scan_mean_range", F, "max - min over scans of the per-scan mean range")
+def scan_mean_range(b: Batch) -> np.ndarray:
+    return b.scan_mean.max(axis=1) - b.scan_mean.min(axis=1)
+
+
+@feature("lidar_min_min", F, "the smallest range in the window")
+def min_min(b: Batch) -> np.ndarray:
+    return b.per_scan("lidar_min", lambda r: r.min(axis=1)).min(axis=1)

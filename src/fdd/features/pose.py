@@ -192,3 +192,21 @@ register_stats(
     lambda b: np.hypot(b["imu_acc_x"], b["imu_acc_y"]),
     ("mean", "std", "max"),
 )
+register_stats(
+    "amcl_dyaw",
+    F,
+    "the AMCL yaw rate (rad/s)",
+    lambda b: np.gradient(np.unwrap(b["amcl_yaw"], axis=1), axis=1) / np.gradient(b.t, axis=1),
+    ("mean", "std", "absmax"),
+)
+register_stats("tf_x", F, "TF x (odom)", lambda b: b["tf_x"], ("range",))
+register_stats("tf_y", F, "TF y (odom)", lambda b: b["tf_y"], ("range",))
+register_stats("amcl_cov_xx", F, "amcl_cov_xx", lambda b: b["amcl_cov_xx"], ("mean", "max"))
+register_stats("amcl_cov_yy", F, "amcl_cov_yy", lambda b: b["amcl_cov_yy"], ("mean", "max"))
+register_stats("n_clusters_trend", F, "clusters", lambda b: b["n_clusters"], ("slope",))
+register_stats(
+    "imu_gyro_z", F, "IMU gyro z (rad/s)", lambda b: b["imu_gyro_z"], ("mean", "std", "absmax")
+)
+register_stats(
+    "imu_acc_x", F, "IMU acceleration x (m/s^2)", lambda b: b["imu_acc_x"], ("mean", "std")
+)

@@ -7,6 +7,7 @@ import numpy as np
 
 from fdd.features.base import EPS, Batch, slope_i, slope_t
 from fdd.features.registry import feature, register_stats
+from fdd.se2 import wrap_angle
 
 F = "residual"
 ALL = ("mean", "std", "min", "max", "slope")
@@ -172,5 +173,19 @@ register_stats(
     F,
     "d / (u + 1e-3): disagreement in units of particle spread",
     lambda b: b.dist / (b.uncertainty + 1e-3),
+    ("mean", "max"),
+)
+register_stats(
+    "tf_amcl_yaw_bias",
+    F,
+    "wrap(TF yaw - AMCL yaw) (rad), signed",
+    lambda b: b.dyaw,
+    ("mean", "slope"),
+)
+register_stats(
+    "map_tf_yaw_diff",
+    F,
+    "|wrap(map yaw - TF yaw in the map frame)| (rad): map -> odom's rotation",
+    lambda b: np.abs(wrap_angle(b["map_yaw"] - b.tf_map[2])),
     ("mean", "max"),
 )

@@ -151,3 +151,27 @@ for _name, _what, _sig in (
     ),
 ):
     register(_name, F, f"lag-1 autocorrelation of {_what}", lambda b, s=_sig: autocorr1(s(b)))
+
+
+@feature(
+    "wheel_diff_cmd_corr",
+    F,
+    "Pearson(measured right - left wheel rate, commanded right - left wheel speed): turning",
+)
+def wheel_diff_corr(b: Batch) -> np.ndarray:
+    measured = b["wheel_rate_right"] - b["wheel_rate_left"]
+    return pearson(measured, b["cmd_wheel_right"] - b["cmd_wheel_left"])
+
+
+@feature("imu_acc_x_cmd_accel_corr", F, "Pearson(IMU acceleration x, a_cmd)")
+def imu_cmd_corr(b: Batch) -> np.ndarray:
+    return pearson(b["imu_acc_x"], b.a_cmd)
+
+
+for _name, _what, _sig in (
+    ("cmd_v_autocorr", "v_lag", lambda b: b.v_lag),
+    ("cmd_w_autocorr", "w_lag", lambda b: b.w_lag),
+    ("gyro_autocorr", "the IMU gyro z", lambda b: b["imu_gyro_z"]),
+    ("tf_dyaw_autocorr", "the TF yaw rate", lambda b: b.tf_dyaw),
+):
+    register(_name, F, f"lag-1 autocorrelation of {_what}", lambda b, s=_sig: autocorr1(s(b)))
