@@ -12,7 +12,7 @@ def test_preview_writes_png(tmp_path):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert out.stat().st_size > 20_000
     assert str(out) in result.stdout
-    assert not list(out.parent.glob(".*.tmp"))
+    assert not list(out.parent.glob(".*.tmp*"))
 
 
 def test_preview_bad_config_exits_2(tmp_path):

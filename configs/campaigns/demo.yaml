@@ -6,6 +6,6 @@ scenarios:
   - {scenario: normal, runs: 3}
   - {scenario: gaussian_noise, runs: 3}
   - {scenario: radial_offset_20cm, runs: 3}
-  - {scenario: dropout_medium, runs: 3}
+  - {scenario: dropout_high, runs: 3}
   - {scenario: beam_loss_medium, runs: 3}
   - {scenario: imu_drift, runs: 3}

@@ -487,3 +487,52 @@ def load_campaign(path: Path) -> CampaignConfig:
                 f"known: {', '.join(sorted(known))}"
             )
     return campaign
+
+
+# --- Training (configs/train.yaml) -----------------------------------------------------------
+
+MODELS = ("xgboost", "adaboost", "svm", "mlp")
+
+
+class WindowConfig(_Strict):
+    size: Annotated[int, Field(ge=4)]
+    stride: Annotated[int, Field(ge=1)]
+    policy: Literal["pure", "majority"]
+
+
+class SelectionConfig(_Strict):
+    threshold: Annotated[float, Field(gt=0, le=1)]
+    k: Annotated[int, Field(ge=1)]
+
+
+Num = int | float
+Range = tuple[Num, Num] | tuple[Num, Num, Num | Literal["log"]]
+
+
+class TrainConfig(_Strict):
+    protocol: Literal["grouped", "paper"]
+    folds: Annotated[int, Field(ge=2, le=20)]
+    trials: Annotated[int, Field(ge=1)]
+    models: Annotated[list[Literal["xgboost", "adaboost", "svm", "mlp"]], Field(min_length=1)]
+    seed: Annotated[int, Field(ge=0)]
+    test_fraction: Annotated[float, Field(gt=0, lt=1)]
+    validation_fraction: Annotated[float, Field(gt=0, lt=1)]
+    early_stopping_fraction: Annotated[float, Field(gt=0, lt=1)]
+    early_stopping_rounds: Annotated[int, Field(ge=1)]
+    normal_weight: PositiveFloat
+    window: WindowConfig
+    selection: SelectionConfig
+    spaces: dict[Literal["xgboost", "adaboost", "svm", "mlp"], dict[str, Range]]
+
+    @model_validator(mode="after")
+    def _spaces_for_models(self) -> TrainConfig:
+        missing = [m for m in self.models if m not in self.spaces]
+        if missing:
+            raise ValueError(f"spaces must define every model in models; missing {missing}")
+        return self
+
+
+def load_train_config(path: Path | None = None, overrides: dict | None = None) -> TrainConfig:
+    from fdd.paths import CONFIG_DIR
+
+    return load_model(TrainConfig, Path(path) if path else CONFIG_DIR / "train.yaml", overrides)

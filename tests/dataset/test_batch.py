@@ -183,7 +183,7 @@ def test_interrupted_campaign_resumes(tmp_path):
     assert f"{len(first)} already done and skipped" in result.output
     files = sorted(out.glob("scenario=*/*.parquet"))
     assert len(files) == 12 and len(RunIndex(out).rows) == 12
-    assert not list(out.glob("**/.*.tmp"))
+    assert not list(out.glob("**/.*.tmp*"))
     for p, data in first.items():
         assert p.read_bytes() == data
 

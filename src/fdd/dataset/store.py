@@ -105,7 +105,7 @@ def read_run(path: Path) -> pa.Table:
 
 def clean_partials(out: Path) -> int:
     """Remove temporary files that an interrupted write left behind; return how many."""
-    stale = list(Path(out).glob("**/.*.tmp"))
+    stale = list(Path(out).glob("**/.*.tmp*"))
     for p in stale:
         p.unlink(missing_ok=True)
     return len(stale)

@@ -1,0 +1,35 @@
+# fdd train defaults (DESIGN section 6; the predecessor's search space, reference/predecessor.md 5).
+protocol: grouped           # grouped: held-out runs, folds by run (the headline) | paper: the paper's random window split (leaky)
+folds: 5                    # outer cross-validation folds
+trials: 40                  # Optuna TPE trials per study
+models: [xgboost, adaboost, svm, mlp]
+seed: 0
+test_fraction: 0.2          # share of runs (grouped; stratified by scenario) or windows (paper) held out as the test set
+validation_fraction: 0.2    # inner split of each training part, for Optuna
+early_stopping_fraction: 0.1  # grouped share of the fitting data that drives XGBoost early stopping
+early_stopping_rounds: 30   # on mlogloss
+normal_weight: 2.0          # multiplier of the balanced class weight of Normal
+window: {size: 60, stride: 30, policy: pure}
+selection: {threshold: 0.95, k: 50}
+spaces:                     # [low, high] ints or floats; a third entry "log" samples on a log scale
+  xgboost:
+    n_estimators: [400, 1400, 100]   # ints: a third number is the step
+    max_depth: [3, 9]
+    learning_rate: [0.01, 0.3, log]
+    subsample: [0.6, 1.0]
+    colsample_bytree: [0.6, 1.0]
+    min_child_weight: [1, 7]
+    gamma: [0.0, 0.5]
+    reg_alpha: [0.0, 10.0]
+    reg_lambda: [0.0, 10.0]
+  adaboost:
+    n_estimators: [50, 300, 50]
+    learning_rate: [0.05, 1.0, log]
+    max_depth: [1, 4]
+  svm:
+    C: [0.01, 100.0, log]
+    gamma: [0.0001, 1.0, log]
+  mlp:
+    hidden: [16, 256]
+    alpha: [0.000001, 0.01, log]
+    learning_rate_init: [0.0001, 0.01, log]

@@ -1,0 +1,75 @@
+"""Metrics of a set of window predictions: macro-F1 first, then the rest (DESIGN section 6)."""
+
+from __future__ import annotations
+
+import numpy as np
+from sklearn.metrics import (
+    accuracy_score,
+    confusion_matrix,
+    f1_score,
+    precision_recall_fscore_support,
+    roc_auc_score,
+)
+
+NORMAL = "Normal"
+
+
+def classification_metrics(
+    y_true: np.ndarray, y_pred: np.ndarray, scores: np.ndarray, classes: list[str]
+) -> dict:
+    """Macro-F1, accuracy, per-class precision / recall / F1 / support, the confusion matrix
+    (rows true, columns predicted, in ``classes`` order) and one-vs-rest ROC AUC.
+
+    ``scores`` is (n, len(classes)), summing to 1 per row.
+    """
+    p, r, f, s = precision_recall_fscore_support(y_true, y_pred, labels=classes, zero_division=0)
+    out = {
+        "macro_f1": float(
+            f1_score(y_true, y_pred, labels=classes, average="macro", zero_division=0)
+        ),
+        "accuracy": float(accuracy_score(y_true, y_pred)),
+        "per_class": {
+            c: {
+                "precision": float(p[i]),
+                "recall": float(r[i]),
+                "f1": float(f[i]),
+                "support": int(s[i]),
+            }
+            for i, c in enumerate(classes)
+        },
+        "confusion": confusion_matrix(y_true, y_pred, labels=classes).tolist(),
+        "classes": list(classes),
+    }
+    auc = {}
+    for i, c in enumerate(classes):
+        positive = np.asarray(y_true) == c
+        if positive.any() and not positive.all():
+            auc[c] = float(roc_auc_score(positive, scores[:, i]))
+    out["roc_auc"] = auc
+    out["roc_auc_macro"] = float(np.mean(list(auc.values()))) if auc else float("nan")
+    return out
+
+
+def detection_delays(
+    run_id: np.ndarray, t_end: np.ndarray, y_pred: np.ndarray, onsets: dict[str, tuple[float, str]]
+) -> dict[str, float | None]:
+    """Per run with a fault onset: seconds from the onset to the end of the first window
+    predicted as the run's class (None when it never is)."""
+    out = {}
+    for run, (onset, cls) in onsets.items():
+        mine = (run_id == run) & (t_end >= onset)
+        hits = np.flatnonzero(mine & (y_pred == cls))
+        out[run] = float(t_end[hits[0]] - onset) if len(hits) else None
+    return out
+
+
+def false_alarms_per_hour(
+    y_pred: np.ndarray, scenario: np.ndarray, stride_s: float
+) -> float | None:
+    """Windows of Normal-scenario runs predicted as a fault, per hour of those runs (each
+    window adds ``stride_s`` s of new data)."""
+    normal = scenario == "normal"
+    if not normal.any():
+        return None
+    hours = normal.sum() * stride_s / 3600.0
+    return float((y_pred[normal] != NORMAL).sum() / hours)

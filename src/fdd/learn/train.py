@@ -1,0 +1,205 @@
+"""``fdd train``: nested cross-validation with Optuna-tuned models, then a final test score.
+
+Per outer fold, feature selection and every model's study see only that fold's training
+part; each fold is scored once, by the model its study chose. The final models are selected,
+tuned and refitted on all training data and scored once on the test set. Under ``grouped``
+(the default) every split is by run; under ``paper`` splits are by window, so scores leak,
+and every output says ``leaky: true``.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from fdd.atomic import atomic_path
+from fdd.config import CLASSES, TrainConfig
+from fdd.errors import DataContractError
+from fdd.features.registry import load_all
+from fdd.features.select import FeatureSelector
+from fdd.learn import split
+from fdd.learn.evaluate import classification_metrics, false_alarms_per_hour
+from fdd.learn.tune import Part, fit_model, storage_for, tune
+
+
+@dataclass(frozen=True)
+class Experiment:
+    path: Path
+    metrics: dict
+    leaky: bool
+
+
+def _write_json(path: Path, data) -> None:
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=float))
+
+
+def check_windows(df: pd.DataFrame, cfg: TrainConfig) -> list[str]:
+    """The classes to learn, in the canonical order; clear errors for unusable data."""
+    if df.empty:
+        raise DataContractError("no windows to train on; simulate runs and extract features")
+    classes = [c for c in CLASSES if c in set(df["label"])]
+    if len(classes) < 2:
+        raise DataContractError(f"training needs at least two classes; the data has {classes}")
+    n_runs = df["run_id"].nunique()
+    if cfg.protocol == "grouped" and n_runs < cfg.folds + 1:
+        raise DataContractError(
+            f"{n_runs} runs are too few for a test set and {cfg.folds} folds by run; "
+            "lower --folds or simulate more runs"
+        )
+    return classes
+
+
+def train(
+    df: pd.DataFrame,
+    cfg: TrainConfig,
+    exp_dir: Path,
+    *,
+    storage_url: str | None = None,
+    on_step: Callable[[str], None] | None = None,
+) -> Experiment:
+    """Train and evaluate every model of ``cfg`` on the windows ``df``; write the experiment."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    classes = check_windows(df, cfg)
+    df = df.reset_index(drop=True)
+    features = [c for c in load_all() if c in df.columns]
+    X = df[features].to_numpy(dtype=float)
+    labels = df["label"].to_numpy(dtype=object)
+    y = np.array([classes.index(c) for c in labels])
+    groups = df["run_id"].to_numpy(dtype=object)
+    protocol, seed = cfg.protocol, cfg.seed
+    storage = storage_for(Path(exp_dir), storage_url)
+    step = on_step or (lambda _: None)
+
+    train_idx, test_idx = split.test_split(
+        protocol, y, groups, df["scenario"].to_numpy(dtype=object), cfg.test_fraction, seed
+    )
+    if len(np.unique(y[train_idx])) < 2:
+        raise DataContractError("the training split holds a single class")
+    whole = Part(X, y, labels, groups)
+    train_part = whole.take(train_idx)
+    predictions = []
+    fold_metrics: dict[str, list[dict]] = {m: [] for m in cfg.models}
+
+    def fit_and_score(tr: Part, name: str, study: str):
+        selector = FeatureSelector(cfg.selection.threshold, cfg.selection.k, seed).fit(
+            pd.DataFrame(tr.X, columns=features), tr.labels
+        )
+        keep = selector.get_support()
+        tr_sel = Part(tr.X[:, keep], tr.y, tr.labels, tr.groups)
+        result = tune(
+            name,
+            tr_sel,
+            cfg=cfg,
+            protocol=protocol,
+            seed=seed,
+            storage=storage,
+            study_name=study,
+            n_classes=len(classes),
+            on_trial=lambda: step(f"{study} trial"),
+        )
+        model = fit_model(name, result.params, tr_sel, cfg, protocol, seed, len(classes))
+        return model, keep, result
+
+    outer = split.folds(protocol, train_part.y, train_part.groups, cfg.folds, seed)
+    for k, (tr, va) in enumerate(outer):
+        for name in cfg.models:
+            model, keep, result = fit_and_score(train_part.take(tr), name, f"{name}-fold{k}")
+            rows = train_idx[va]
+            s = model.scores(X[rows][:, keep])
+            pred = s.argmax(axis=1)
+            m = classification_metrics(
+                [classes[i] for i in y[rows]], [classes[i] for i in pred], s, classes
+            )
+            m["best_params"], m["validation_macro_f1"] = result.params, result.value
+            fold_metrics[name].append(m)
+            predictions.append(_prediction_frame(df, rows, name, "cv", k, pred, s, classes))
+            step(f"{name} fold {k} done")
+
+    test_metrics, selected, finals = {}, {}, {}
+    for name in cfg.models:
+        model, keep, result = fit_and_score(train_part, name, f"{name}-final")
+        s = model.scores(X[test_idx][:, keep])
+        pred = s.argmax(axis=1)
+        true = [classes[i] for i in y[test_idx]]
+        m = classification_metrics(true, [classes[i] for i in pred], s, classes)
+        m["best_params"] = result.params
+        m["false_alarms_per_hour"] = false_alarms_per_hour(
+            np.array([classes[i] for i in pred], dtype=object),
+            df["scenario"].to_numpy(dtype=object)[test_idx],
+            cfg.window.stride / 10.0,
+        )
+        test_metrics[name] = m
+        selected[name] = [f for f, kept in zip(features, keep, strict=True) if kept]
+        finals[name] = model
+        predictions.append(_prediction_frame(df, test_idx, name, "test", -1, pred, s, classes))
+        step(f"{name} final done")
+
+    metrics = {
+        "protocol": protocol,
+        "leaky": protocol == "paper",
+        "classes": classes,
+        "n_windows": len(df),
+        "n_runs": int(df["run_id"].nunique()),
+        "n_test_windows": len(test_idx),
+        "n_test_runs": int(pd.unique(groups[test_idx]).size),
+        "folds": {
+            name: {
+                "per_fold": ms,
+                "macro_f1_mean": float(np.mean([x["macro_f1"] for x in ms])),
+                "macro_f1_std": float(np.std([x["macro_f1"] for x in ms])),
+            }
+            for name, ms in fold_metrics.items()
+        },
+        "test": test_metrics,
+    }
+    _save(Path(exp_dir), cfg, metrics, selected, finals, pd.concat(predictions), classes)
+    return Experiment(Path(exp_dir), metrics, protocol == "paper")
+
+
+def _prediction_frame(df, rows, model, split_name, fold, pred, s, classes) -> pd.DataFrame:
+    out = df.loc[rows, ["run_id", "scenario", "label", "t_start", "t_end", "window_start"]].copy()
+    out["model"], out["split"], out["fold"] = model, split_name, fold
+    out["predicted"] = [classes[i] for i in pred]
+    for i, c in enumerate(classes):
+        out[f"score_{c}"] = s[:, i]
+    return out
+
+
+def _save(exp_dir, cfg, metrics, selected, finals, predictions, classes) -> None:
+    import joblib
+
+    from fdd.dataset.batch import provenance
+
+    exp_dir.mkdir(parents=True, exist_ok=True)
+    _write_json(exp_dir / "metrics.json", metrics)
+    _write_json(exp_dir / "selected_features.json", selected)
+    _write_json(exp_dir / "config.json", cfg.model_dump(mode="json") | {"leaky": metrics["leaky"]})
+    _write_json(exp_dir / "versions.json", provenance() | _library_versions())
+    with atomic_path(exp_dir / "predictions.parquet") as tmp:
+        predictions.to_parquet(tmp, index=False)
+    for name, model in finals.items():
+        if name == "xgboost":
+            with atomic_path(exp_dir / "model_xgboost.json") as tmp:
+                model.model.get_booster().save_model(str(tmp))
+        with atomic_path(exp_dir / f"model_{name}.joblib") as tmp:
+            joblib.dump({"model": model, "features": selected[name], "classes": classes}, tmp)
+
+
+def _library_versions() -> dict[str, str]:
+    import optuna
+    import sklearn
+    import xgboost
+
+    return {
+        "sklearn": sklearn.__version__,
+        "xgboost": xgboost.__version__,
+        "optuna": optuna.__version__,
+    }

@@ -1,0 +1,110 @@
+"""Optuna tuning of one model on one training part, scored on held-out runs.
+
+The objective is a plain function of a trial; studies are seeded TPE, stored in a journal
+file in the experiment folder by default or in any RDB URL (``--storage``), so several
+machines can share one study; a rerun resumes a study instead of repeating its trials.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import optuna
+from sklearn.metrics import f1_score
+
+from fdd.config import TrainConfig
+from fdd.learn import split
+from fdd.learn.models import AllClasses, build, sample_weights, suggest
+
+
+@dataclass(frozen=True)
+class TuneResult:
+    params: dict
+    value: float  # best macro-F1 on the validation runs
+    n_trials: int
+
+
+@dataclass(frozen=True)
+class Part:
+    """A training part: features, integer labels, string labels (for weights), run groups."""
+
+    X: np.ndarray
+    y: np.ndarray
+    labels: np.ndarray
+    groups: np.ndarray
+
+    def take(self, idx: np.ndarray) -> Part:
+        return Part(self.X[idx], self.y[idx], self.labels[idx], self.groups[idx])
+
+
+def storage_for(exp_dir: Path, url: str | None):
+    """The study storage: an RDB URL as given, else a journal file in the experiment folder."""
+    if url:
+        return url
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    exp_dir.mkdir(parents=True, exist_ok=True)
+    return JournalStorage(JournalFileBackend(str(exp_dir / "optuna.journal")))
+
+
+def fit_model(
+    name: str, params: dict, part: Part, cfg: TrainConfig, protocol: str, seed: int, n_classes: int
+) -> AllClasses:
+    """Fit ``name`` on ``part``; XGBoost stops early on a held-out share of its runs."""
+    model = AllClasses(build(name, params, seed, cfg.early_stopping_rounds), name, n_classes)
+    if name == "xgboost":
+        fit_idx, es_idx = split.holdout(
+            protocol, part.y, part.groups, cfg.early_stopping_fraction, seed + 1
+        )
+        f, e = part.take(fit_idx), part.take(es_idx)
+        return model.fit(f.X, f.y, sample_weights(f.labels, cfg.normal_weight), (e.X, e.y))
+    return model.fit(part.X, part.y, sample_weights(part.labels, cfg.normal_weight))
+
+
+def make_objective(
+    name: str, part: Part, space: dict, cfg: TrainConfig, protocol: str, seed: int, n_classes: int
+) -> Callable[[optuna.Trial], float]:
+    """Macro-F1 on an inner validation split (by run under ``grouped``) of ``part``."""
+    fit_idx, val_idx = split.holdout(protocol, part.y, part.groups, cfg.validation_fraction, seed)
+    train, val = part.take(fit_idx), part.take(val_idx)
+
+    def objective(trial: optuna.Trial) -> float:
+        model = fit_model(name, suggest(trial, space), train, cfg, protocol, seed, n_classes)
+        return float(f1_score(val.y, model.predict(val.X), average="macro"))
+
+    return objective
+
+
+def tune(
+    name: str,
+    part: Part,
+    *,
+    cfg: TrainConfig,
+    protocol: str,
+    seed: int,
+    storage,
+    study_name: str,
+    n_classes: int,
+    on_trial: Callable[[], None] | None = None,
+) -> TuneResult:
+    space = cfg.spaces[name]
+    study = optuna.create_study(
+        direction="maximize",
+        sampler=optuna.samplers.TPESampler(seed=seed),
+        storage=storage,
+        study_name=study_name,
+        load_if_exists=True,
+    )
+    done = sum(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
+    callbacks = [lambda study, trial: on_trial()] if on_trial else []
+    if done < cfg.trials:
+        study.optimize(
+            make_objective(name, part, space, cfg, protocol, seed, n_classes),
+            n_trials=cfg.trials - done,
+            callbacks=callbacks,
+        )
+    return TuneResult(dict(study.best_params), float(study.best_value), len(study.trials))
