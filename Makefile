@@ -37,6 +37,7 @@ demo: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/demo.yaml --out demo/raw
 	$(BIN)/fdd info demo/raw
 	$(BIN)/fdd features --data demo/raw --out demo/features/windows.parquet
+	$(BIN)/fdd train --data demo/raw --features demo/features/windows.parquet --folds 3 --trials 3 --exp demo --artifacts demo/artifacts
 	$(BIN)/fdd preview --fault imu_drift --duration 60 --out demo/preview.png
 
 clean:

@@ -333,6 +333,111 @@ def features(
 
 
 @app.command()
+def train(
+    data: Annotated[Path, typer.Option(help="Folder of run files.")] = Path("data/raw"),
+    features_file: Annotated[
+        Path | None,
+        typer.Option(
+            "--features", help="Windows file (default: <data>/../features/windows.parquet)."
+        ),
+    ] = None,
+    protocol: Annotated[
+        str | None, typer.Option(help="grouped (by run, the default) or paper (leaky).")
+    ] = None,
+    folds: Annotated[int | None, typer.Option(min=2, help="Outer folds.")] = None,
+    trials: Annotated[int | None, typer.Option(min=1, help="Optuna trials per study.")] = None,
+    models: Annotated[
+        str | None, typer.Option(help="Comma-separated: xgboost,adaboost,svm,mlp.")
+    ] = None,
+    exp: Annotated[
+        str | None, typer.Option(help="Experiment name (default: protocol + a config hash).")
+    ] = None,
+    storage: Annotated[
+        str | None, typer.Option(help="Optuna RDB URL (default: a journal file in the experiment).")
+    ] = None,
+    seed: Annotated[
+        int | None, typer.Option(min=0, help="Seed of splits, sampler and models.")
+    ] = None,
+    artifacts: Annotated[Path, typer.Option(help="Folder of experiments.")] = Path("artifacts"),
+    config: Annotated[
+        Path | None,
+        typer.Option(exists=True, dir_okay=False, help="Train config (configs/train.yaml)."),
+    ] = None,
+) -> None:
+    """Nested cross-validation of Optuna-tuned classifiers, then one score on held-out runs.
+
+    Features are computed first when missing or stale. Exit code 2 on unusable data.
+    """
+    import hashlib
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.table import Table
+
+    from fdd.config import load_train_config
+    from fdd.learn.train import ensure_features
+    from fdd.learn.train import train as run_training
+
+    overrides = {
+        k: v
+        for k, v in {
+            "protocol": protocol,
+            "folds": folds,
+            "trials": trials,
+            "seed": seed,
+            "models": models.split(",") if models else None,
+        }.items()
+        if v is not None
+    }
+    try:
+        cfg = load_train_config(config, overrides)
+        features_path = features_file or data.parent / "features" / "windows.parquet"
+        with err.status("features ..."):
+            df = ensure_features(data, features_path, cfg)
+        digest = hashlib.sha256(
+            (cfg.model_dump_json() + ",".join(sorted(df["run_id"].unique()))).encode()
+        ).hexdigest()[:8]
+        exp_dir = artifacts / (exp or f"{cfg.protocol}-{digest}")
+        total = (cfg.folds + 1) * len(cfg.models) * (cfg.trials + 1)
+        progress = Progress(
+            TextColumn("training"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.description}"),
+            TimeElapsedColumn(),
+            console=err,
+        )
+        with progress:
+            task = progress.add_task("", total=total)
+            result = run_training(
+                df,
+                cfg,
+                exp_dir,
+                storage_url=storage,
+                on_step=lambda s: progress.update(task, advance=1, description=s),
+            )
+    except FddError as exc:
+        raise _fail(exc) from None
+    m = result.metrics
+    leak = " (LEAKY: windows of one run on both sides)" if result.leaky else ""
+    title = f"{m['protocol']} protocol{leak}"
+    table = Table(title=title)
+    for col in ("model", "CV macro-F1", "test macro-F1", "test accuracy", "test ROC AUC"):
+        table.add_column(col)
+    for name in cfg.models:
+        f, t = m["folds"][name], m["test"][name]
+        table.add_row(
+            name,
+            f"{f['macro_f1_mean']:.3f} +- {f['macro_f1_std']:.3f}",
+            f"{t['macro_f1']:.3f}",
+            f"{t['accuracy']:.3f}",
+            f"{t['roc_auc_macro']:.3f}",
+        )
+    Console().print(table)
+    err.print(f"{m['n_windows']} windows of {m['n_runs']} runs; test: {m['n_test_runs']} runs")
+    print(result.path)
+
+
+@app.command()
 def info(
     data: Annotated[Path, typer.Argument(help="Dataset folder.")] = Path("data/raw"),
 ) -> None:

@@ -105,6 +105,8 @@ def extract_features(
         pool.shutdown()
     names = list(parts[0])
     table = pa.table({n: np.concatenate([p[n] for p in parts]) for n in names})
+    window = {"size": size, "stride": stride, "policy": policy}
+    table = table.replace_schema_metadata({"fdd.window": json.dumps(window, sort_keys=True)})
     with atomic_path(out) as tmp:
         pq.write_table(table, tmp, compression="zstd")
     return table

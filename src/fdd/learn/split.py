@@ -8,6 +8,8 @@ shows them says ``leaky: true``.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from sklearn.model_selection import KFold, StratifiedGroupKFold, train_test_split
 
@@ -63,7 +65,9 @@ def folds(
             "simulate more runs"
         )
     sgkf = StratifiedGroupKFold(n_folds, shuffle=True, random_state=seed)
-    return list(sgkf.split(np.zeros(len(y)), y, groups))
+    with warnings.catch_warnings():  # small classes get fewer folds; that is expected here
+        warnings.filterwarnings("ignore", message="The least populated class")
+        return list(sgkf.split(np.zeros(len(y)), y, groups))
 
 
 def holdout(
@@ -78,7 +82,7 @@ def holdout(
         n_splits = len(np.unique(groups))
     if n_splits < 2:
         raise DataContractError("a grouped hold-out needs at least two runs")
-    fit, held = next(
-        StratifiedGroupKFold(n_splits, shuffle=True, random_state=seed).split(idx, y, groups)
-    )
-    return fit, held
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="The least populated class")
+        splitter = StratifiedGroupKFold(n_splits, shuffle=True, random_state=seed)
+        return next(splitter.split(idx, y, groups))

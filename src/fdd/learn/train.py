@@ -203,3 +203,29 @@ def _library_versions() -> dict[str, str]:
         "xgboost": xgboost.__version__,
         "optuna": optuna.__version__,
     }
+
+
+def ensure_features(data: Path, features: Path, cfg: TrainConfig, on_run=None) -> pd.DataFrame:
+    """The windows file, recomputed when missing or stale (a run file newer than it, a run
+    added or removed, a feature of the pool missing, or other window settings)."""
+    import pyarrow.parquet as pq
+
+    from fdd.features.extract import extract_features
+
+    runs = sorted(Path(data).glob("scenario=*/*.parquet"))
+    if features.exists() and runs:
+        meta = pq.read_schema(features).metadata or {}
+        settings = json.loads(meta.get(b"fdd.window", b"{}"))
+        stored = pd.read_parquet(features, columns=["run_id"])["run_id"].unique()
+        names = set(pq.read_schema(features).names)
+        fresh = (
+            settings == cfg.window.model_dump()
+            and max(p.stat().st_mtime for p in runs) <= features.stat().st_mtime
+            and set(stored) == {p.stem for p in runs}
+            and set(load_all()) <= names
+        )
+        if fresh:
+            return pd.read_parquet(features)
+    w = cfg.window
+    extract_features(data, features, size=w.size, stride=w.stride, policy=w.policy, on_run=on_run)
+    return pd.read_parquet(features)

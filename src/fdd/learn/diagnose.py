@@ -1,0 +1,74 @@
+"""A streaming diagnoser: classify a live stream of samples, window by window.
+
+It keeps the last ``size`` samples and, every ``stride`` samples once it has a full window,
+computes the selected features of that window with the same code as training and predicts.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import deque
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from fdd.features.base import Batch
+from fdd.features.extract import SIGNALS
+from fdd.features.registry import compute
+
+
+class Diagnoser:
+    def __init__(
+        self,
+        model,
+        features: list[str],
+        classes: list[str],
+        *,
+        size: int,
+        stride: int,
+        start_pose,
+        range_max: float,
+    ):
+        self.model, self.features, self.classes = model, features, classes
+        self.size, self.stride = size, stride
+        self.start_pose, self.range_max = tuple(start_pose), range_max
+        self._rows: deque = deque(maxlen=size)
+        self._scans: deque = deque(maxlen=size)
+        self.seen = 0
+
+    @classmethod
+    def load(cls, exp_dir: Path, *, start_pose, range_max: float, model: str = "xgboost"):
+        """The final ``model`` of an experiment folder written by ``fdd train``."""
+        import joblib
+
+        exp_dir = Path(exp_dir)
+        saved = joblib.load(exp_dir / f"model_{model}.joblib")
+        window = json.loads((exp_dir / "config.json").read_text())["window"]
+        return cls(
+            saved["model"],
+            saved["features"],
+            saved["classes"],
+            size=window["size"],
+            stride=window["stride"],
+            start_pose=start_pose,
+            range_max=range_max,
+        )
+
+    def push(self, sample: Mapping) -> str | None:
+        """Add one sample (the run columns of one row, ``ranges`` as (B,)); return the class
+        of the window it completes, or None."""
+        self._rows.append(
+            {name: float(sample[name]) for name in SIGNALS}
+            | {"nav_recovery": float(sample["nav_state"] in ("spin", "backup"))}
+        )
+        self._scans.append(np.asarray(sample["ranges"], dtype=np.float32))
+        self.seen += 1
+        if self.seen < self.size or (self.seen - self.size) % self.stride:
+            return None
+        signals = {k: np.array([r[k] for r in self._rows]) for k in self._rows[0]}
+        rows = np.arange(self.size)[None, :]
+        batch = Batch(signals, np.stack(self._scans), rows, self.start_pose, self.range_max)
+        values = compute(batch, self.features)
+        x = np.array([[values[f][0] for f in self.features]])
+        return self.classes[int(self.model.predict(x)[0])]

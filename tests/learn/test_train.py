@@ -1,0 +1,182 @@
+import json
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+from sklearn.metrics import accuracy_score, confusion_matrix, f1_score
+from typer.testing import CliRunner
+
+from fdd.cli import app
+from fdd.config import load_train_config
+from fdd.learn import split
+from fdd.learn.diagnose import Diagnoser
+from fdd.paths import REPO_ROOT
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    root = tmp_path_factory.mktemp("train")
+    raw = root / "raw"
+    result = runner.invoke(
+        app,
+        [
+            "simulate",
+            "--campaign",
+            str(REPO_ROOT / "configs/campaigns/demo.yaml"),
+            "--duration",
+            "30",
+            "--out",
+            str(raw),
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    return root
+
+
+def run_train(campaign, *extra):
+    return runner.invoke(
+        app,
+        [
+            "train",
+            "--data",
+            str(campaign / "raw"),
+            "--features",
+            str(campaign / "w.parquet"),
+            "--folds",
+            "3",
+            "--trials",
+            "2",
+            "--artifacts",
+            str(campaign / "artifacts"),
+            *extra,
+        ],
+    )
+
+
+@pytest.fixture(scope="module")
+def experiment(campaign):
+    result = run_train(campaign, "--exp", "e1", "--models", "xgboost,svm")
+    assert result.exit_code == 0, result.output
+    return campaign / "artifacts" / "e1"
+
+
+def test_pipeline_writes_every_artifact(experiment):
+    for name in (
+        "metrics.json",
+        "predictions.parquet",
+        "config.json",
+        "selected_features.json",
+        "versions.json",
+        "model_xgboost.json",
+        "model_xgboost.joblib",
+        "model_svm.joblib",
+        "optuna.journal",
+    ):
+        assert (experiment / name).exists(), name
+    metrics = json.loads((experiment / "metrics.json").read_text())
+    assert metrics["protocol"] == "grouped" and metrics["leaky"] is False
+    assert set(metrics["test"]) == {"xgboost", "svm"}
+    assert len(metrics["folds"]["xgboost"]["per_fold"]) == 3
+    assert 0.5 < metrics["test"]["xgboost"]["macro_f1"] <= 1.0
+    selected = json.loads((experiment / "selected_features.json").read_text())
+    assert 0 < len(selected["xgboost"]) <= 50
+
+
+def test_metrics_equal_sklearns_on_the_stored_predictions(experiment):
+    metrics = json.loads((experiment / "metrics.json").read_text())
+    preds = pd.read_parquet(experiment / "predictions.parquet")
+    test = preds[(preds.split == "test") & (preds.model == "xgboost")]
+    m = metrics["test"]["xgboost"]
+    classes = metrics["classes"]
+    assert m["macro_f1"] == pytest.approx(
+        f1_score(test.label, test.predicted, labels=classes, average="macro", zero_division=0)
+    )
+    assert m["accuracy"] == pytest.approx(accuracy_score(test.label, test.predicted))
+    assert m["confusion"] == confusion_matrix(test.label, test.predicted, labels=classes).tolist()
+
+
+def test_no_run_on_both_sides_of_a_grouped_split(experiment):
+    preds = pd.read_parquet(experiment / "predictions.parquet")
+    xgb = preds[preds.model == "xgboost"]
+    test_runs = set(xgb[xgb.split == "test"].run_id)
+    cv_runs = set(xgb[xgb.split == "cv"].run_id)
+    assert test_runs and cv_runs and not test_runs & cv_runs
+    per_fold = xgb[xgb.split == "cv"].groupby("run_id")["fold"].nunique()
+    assert (per_fold == 1).all()  # each run validates in exactly one outer fold
+
+
+def test_grouped_splits_keep_runs_whole():
+    rng = np.random.default_rng(0)
+    groups = np.repeat([f"r{i}" for i in range(30)], 10)
+    scen = np.repeat([f"s{i % 5}" for i in range(30)], 10)
+    y = np.repeat(np.arange(30) % 5, 10)
+    tr, te = split.test_split("grouped", y, groups, scen, 0.2, 0)
+    assert not set(groups[tr]) & set(groups[te])
+    assert len(set(groups[te])) == 5  # one run of each scenario
+    for a, b in split.folds("grouped", y[tr], groups[tr], 5, 0):
+        assert not set(groups[tr][a]) & set(groups[tr][b])
+    fit, held = split.holdout("grouped", y, groups, 0.1, 1)
+    assert not set(groups[fit]) & set(groups[held])
+    assert rng is not None
+
+
+def test_same_seed_same_experiment(campaign, experiment):
+    result = run_train(campaign, "--exp", "e2", "--models", "xgboost,svm")
+    assert result.exit_code == 0
+    a = json.loads((experiment / "metrics.json").read_text())
+    b = json.loads((campaign / "artifacts" / "e2" / "metrics.json").read_text())
+    assert a == b
+
+
+def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
+    from fdd.features.extract import run_windows
+
+    path = next((campaign / "raw").glob("scenario=beam_loss_medium/*.parquet"))
+    diag = Diagnoser.load(experiment, start_pose=(0.0, 0.0, 0.0), range_max=12.0)
+    table = pq.read_table(path)
+    rows = table.to_pylist()
+    streamed = [p for p in (diag.push(r) for r in rows) if p is not None]
+    batch = run_windows(path, policy="majority")
+    x = np.column_stack([batch[f] for f in diag.features])
+    expected = [diag.classes[i] for i in diag.model.predict(x)]
+    assert streamed == expected and len(streamed) == len(batch["run_id"])
+
+
+@pytest.mark.parametrize(
+    "extra,needle",
+    [
+        (["--folds", "20"], "too few"),
+        (["--models", "xgboost,forest"], "models"),
+        (["--protocol", "random"], "protocol"),
+    ],
+)
+def test_bad_inputs_exit_2(campaign, extra, needle):
+    result = run_train(campaign, *extra)
+    assert result.exit_code == 2 and needle in result.output
+
+
+def test_no_data_exits_2(tmp_path):
+    result = runner.invoke(app, ["train", "--data", str(tmp_path / "none")])
+    assert result.exit_code == 2 and "no run files" in result.output
+
+
+def test_single_class_exits_2(tmp_path):
+    raw = tmp_path / "raw"
+    assert (
+        runner.invoke(
+            app,
+            ["simulate", "--fault", "normal", "--runs", "7", "--duration", "8", "--out", str(raw)],
+        ).exit_code
+        == 0
+    )
+    result = runner.invoke(app, ["train", "--data", str(raw), "--folds", "2"])
+    assert result.exit_code == 2 and "two classes" in result.output
+
+
+def test_default_train_config_is_the_papers():
+    cfg = load_train_config()
+    assert cfg.folds == 5 and cfg.trials == 40 and cfg.normal_weight == 2.0
+    assert cfg.spaces["xgboost"]["n_estimators"] == (400, 1400, 100)
