@@ -22,6 +22,7 @@ import bench_amcl
 import bench_campaign
 import bench_features
 import bench_sim
+import bench_train
 
 from fdd.atomic import atomic_path
 
@@ -30,6 +31,7 @@ BENCHMARKS = {
     "amcl": bench_amcl.run,
     "campaign": bench_campaign.run,
     "features": bench_features.run,
+    "train": bench_train.run,
 }
 DOC = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 HEADER = """# Benchmarks

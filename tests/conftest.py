@@ -12,3 +12,28 @@ def cfg():
 @pytest.fixture(scope="session")
 def world(cfg):
     return make_world(cfg)
+
+
+@pytest.fixture(scope="session")
+def demo_raw(tmp_path_factory):
+    """The demo campaign (six classes, three runs each) shortened to 30 s runs."""
+    from typer.testing import CliRunner
+
+    from fdd.cli import app
+    from fdd.paths import CONFIG_DIR
+
+    raw = tmp_path_factory.mktemp("demo") / "raw"
+    result = CliRunner().invoke(
+        app,
+        [
+            "simulate",
+            "--campaign",
+            str(CONFIG_DIR / "campaigns" / "demo.yaml"),
+            "--duration",
+            "30",
+            "--out",
+            str(raw),
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    return raw

@@ -57,7 +57,7 @@ def test_demo_campaign_end_to_end(demo):
 
 
 def test_files_follow_the_schema_and_carry_provenance(demo):
-    path = next(demo.glob("scenario=dropout_medium/*.parquet"))
+    path = next(demo.glob("scenario=dropout_high/*.parquet"))
     table = read_run(path)
     assert table.schema.remove_metadata() == schema.arrow_schema(350)
     assert pa.types.is_fixed_size_list(table.schema.field("ranges").type)
@@ -83,7 +83,7 @@ def test_files_follow_the_schema_and_carry_provenance(demo):
     assert int(meta["seed"]) == table.column("seed")[0].as_py()
     assert set(table.column("run_id").to_pylist()) == {meta["run_id"]}
     labels = table.column("label").to_pylist()
-    assert set(labels) == {"Normal", "Dropout"}  # OFF 4 s, then ON 7 s
+    assert set(labels) == {"Normal", "Dropout"}  # OFF 9 s, then ON 10 s
 
 
 def test_dataset_doc_lists_every_column():

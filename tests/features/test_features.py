@@ -2,9 +2,7 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
-from typer.testing import CliRunner
 
-from fdd.cli import app
 from fdd.features.base import Batch
 from fdd.features.extract import extract_features, run_windows
 from fdd.features.registry import compute, load_all
@@ -176,24 +174,8 @@ def test_tf_is_compared_in_the_map_frame():
 
 
 @pytest.fixture(scope="module")
-def demo_runs(tmp_path_factory):
-    out = tmp_path_factory.mktemp("raw")
-    result = CliRunner().invoke(
-        app,
-        [
-            "simulate",
-            "--campaign",
-            str(REPO_ROOT / "configs/campaigns/demo.yaml"),
-            "--runs",
-            "1",
-            "--duration",
-            "15",
-            "--out",
-            str(out),
-        ],
-    )
-    assert result.exit_code == 0, result.output
-    return out
+def demo_runs(demo_raw):
+    return demo_raw
 
 
 def test_every_feature_is_finite_on_every_class(demo_runs, tmp_path):

@@ -11,29 +11,14 @@ from fdd.cli import app
 from fdd.config import load_train_config
 from fdd.learn import split
 from fdd.learn.diagnose import Diagnoser
-from fdd.paths import REPO_ROOT
 
 runner = CliRunner()
 
 
 @pytest.fixture(scope="module")
-def campaign(tmp_path_factory):
-    root = tmp_path_factory.mktemp("train")
-    raw = root / "raw"
-    result = runner.invoke(
-        app,
-        [
-            "simulate",
-            "--campaign",
-            str(REPO_ROOT / "configs/campaigns/demo.yaml"),
-            "--duration",
-            "30",
-            "--out",
-            str(raw),
-        ],
-    )
-    assert result.exit_code == 0, result.output
-    return root
+def campaign(demo_raw):
+    """The demo runs' folder's parent: features and artifacts go beside the runs."""
+    return demo_raw.parent
 
 
 def run_train(campaign, *extra):

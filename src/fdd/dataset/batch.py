@@ -274,7 +274,10 @@ def _dask_results(
     except ImportError:
         raise ConfigError("--backend dask needs the dask extra: pip install 'fdd[dask]'") from None
     if scheduler:
-        client = Client(scheduler, timeout="20s")
+        try:
+            client = Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            raise ConfigError(f"--scheduler: cannot reach {scheduler} ({exc})") from None
         cluster = None
     else:
         cluster = LocalCluster(
