@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import resource
 import tempfile
 from pathlib import Path
 
@@ -20,7 +19,6 @@ def run(machine: str) -> str:
         report = run_campaign(specs, Path(tmp), workers=WORKERS)
         disk = sum(p.stat().st_size for p in Path(tmp).glob("scenario=*/*.parquet"))
     assert report.ok and report.finished == len(specs), report
-    peak_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     per_core = report.sim_seconds / (report.wall_time * WORKERS)
     return f"""## Paper campaign (`python benchmarks/run.py campaign`)
 
@@ -34,6 +32,6 @@ def run(machine: str) -> str:
 | wall time, {WORKERS} workers | **{report.wall_time:.1f} s** | <= 90 s |
 | throughput | {report.samples / report.wall_time:,.0f} samples/s | |
 | real-time factor per core | {per_core:.0f}x | >= 150x |
-| peak worker RSS | **{peak_kb / 1024:.0f} MB** | <= 250 MB |
+| peak worker RSS (getrusage in each worker) | **{report.peak_worker_rss_mb:.0f} MB** | <= 250 MB |
 | disk | {disk / 1e6:.0f} MB ({disk / report.samples / 1e3:.2f} kB per sample) | |
 """

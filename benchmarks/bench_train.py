@@ -17,6 +17,14 @@ from fdd.learn.train import train
 from fdd.paths import CONFIG_DIR
 
 MODELS = ["xgboost"]
+PAPER_F1 = {  # the paper's Table III (XGBoost, a random window split: leaky)
+    "Normal": 0.74,
+    "Dropout": 1.00,
+    "G_Noise": 0.85,
+    "Lidar_Offset": 0.89,
+    "ACC_Fault": 0.86,
+    "Beam_Loss": 1.00,
+}
 
 
 def run(machine: str) -> str:
@@ -39,6 +47,9 @@ def run(machine: str) -> str:
                 latencies.append(time.perf_counter() - t0)
     f, t = m["folds"]["xgboost"], m["test"]["xgboost"]
     latency_ms = 1e3 * sum(latencies) / len(latencies)
+    per_class = "\n".join(
+        f"| {c} | {t['per_class'][c]['f1']:.2f} | {PAPER_F1[c]:.2f} |" for c in m["classes"]
+    )
     return f"""## Training at paper scale (`python benchmarks/run.py train`)
 
 `train` (grouped protocol, {cfg.folds} outer folds + the final model, {cfg.trials} Optuna
@@ -52,4 +63,11 @@ not timed; {machine}.
 | outer-fold macro-F1 | {f["macro_f1_mean"]:.3f} +- {f["macro_f1_std"]:.3f} | |
 | test macro-F1 (held-out runs) | {t["macro_f1"]:.3f} | >= 0.95 at 20 cm |
 | Diagnoser latency per window (features + prediction) | {latency_ms:.1f} ms | |
+
+Test-set F1 per class, ours (grouped: held-out runs) beside the paper's Table III (leaky):
+
+| class | ours | paper |
+|---|---|---|
+{per_class}
+| **macro** | **{t["macro_f1"]:.2f}** | **0.89** |
 """

@@ -8,6 +8,7 @@ Each benchmark returns Markdown; its section in docs/benchmarks.md sits between
 
 from __future__ import annotations
 
+import importlib
 import os
 import platform
 import re
@@ -18,20 +19,16 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core per process, as batch 
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-import bench_amcl
-import bench_campaign
-import bench_features
-import bench_sim
-import bench_train
-
 from fdd.atomic import atomic_path
 
+# Modules, imported only when run: spawned worker processes re-import this file, and must not
+# pay for (or count in their memory) the libraries of the other benchmarks.
 BENCHMARKS = {
-    "sim": bench_sim.run,
-    "amcl": bench_amcl.run,
-    "campaign": bench_campaign.run,
-    "features": bench_features.run,
-    "train": bench_train.run,
+    "sim": "bench_sim",
+    "amcl": "bench_amcl",
+    "campaign": "bench_campaign",
+    "features": "bench_features",
+    "train": "bench_train",
 }
 DOC = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 HEADER = """# Benchmarks
@@ -68,7 +65,7 @@ def main(names: list[str]) -> None:
     doc = DOC.read_text() if DOC.exists() else HEADER
     for name in names or list(BENCHMARKS):
         print(f"running benchmark {name} ...", file=sys.stderr)
-        body = BENCHMARKS[name](machine())
+        body = importlib.import_module(BENCHMARKS[name]).run(machine())
         print(body)
         doc = update(doc, name, body)
     with atomic_path(DOC) as tmp:

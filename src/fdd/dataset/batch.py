@@ -153,6 +153,7 @@ class RunOutcome:
     wall_time: float
     end_reason: str
     error: str  # a traceback summary when the run failed
+    peak_rss_mb: float = 0.0  # the worker process's peak resident memory so far
 
 
 _WORLDS: dict[tuple[str, int | None], object] = {}  # per worker process: compiled worlds
@@ -199,11 +200,19 @@ def simulate_run(spec: RunSpec) -> RunOutcome:
         )
         data = parquet_bytes(table)
         wall = time.perf_counter() - start
-        return RunOutcome(spec.run_id, True, data, result.n_rows, wall, result.end_reason, "")
+        return RunOutcome(
+            spec.run_id, True, data, result.n_rows, wall, result.end_reason, "", _peak_rss_mb()
+        )
     except Exception as exc:  # a failed run is reported and the batch goes on
         summary = "".join(traceback.format_exception(exc, limit=-4))[-2000:]
         wall = time.perf_counter() - start
-        return RunOutcome(spec.run_id, False, None, 0, wall, "", summary)
+        return RunOutcome(spec.run_id, False, None, 0, wall, "", summary, _peak_rss_mb())
+
+
+def _peak_rss_mb() -> float:
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
 
 
 @dataclass
@@ -216,6 +225,7 @@ class CampaignReport:
     sim_seconds: float = 0.0
     wall_time: float = 0.0
     interrupted: bool = False
+    peak_worker_rss_mb: float = 0.0
 
     @property
     def ok(self) -> bool:
@@ -326,6 +336,7 @@ def run_campaign(
         for outcome in results:
             spec = by_id[outcome.run_id]
             path = run_path(out, spec.scenario.name, spec.run_id)
+            report.peak_worker_rss_mb = max(report.peak_worker_rss_mb, outcome.peak_rss_mb)
             if outcome.ok:
                 write_bytes(path, outcome.data)
                 report.finished += 1

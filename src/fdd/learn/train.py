@@ -23,7 +23,7 @@ from fdd.errors import DataContractError
 from fdd.features.registry import load_all
 from fdd.features.select import FeatureSelector
 from fdd.learn import split
-from fdd.learn.evaluate import classification_metrics, false_alarms_per_hour
+from fdd.learn.evaluate import classification_metrics, detection_delays, false_alarms_per_hour
 from fdd.learn.tune import Part, fit_model, storage_for, tune
 
 
@@ -131,10 +131,15 @@ def train(
         true = [classes[i] for i in y[test_idx]]
         m = classification_metrics(true, [classes[i] for i in pred], s, classes)
         m["best_params"] = result.params
+        predicted = np.array([classes[i] for i in pred], dtype=object)
         m["false_alarms_per_hour"] = false_alarms_per_hour(
-            np.array([classes[i] for i in pred], dtype=object),
-            df["scenario"].to_numpy(dtype=object)[test_idx],
-            cfg.window.stride / 10.0,
+            predicted, df["scenario"].to_numpy(dtype=object)[test_idx], cfg.window.stride / 10.0
+        )
+        m["detection_delay_s"] = detection_delays(
+            groups[test_idx],
+            df["t_end"].to_numpy()[test_idx],
+            predicted,
+            _onsets(df.iloc[test_idx]),
         )
         test_metrics[name] = m
         selected[name] = [f for f, kept in zip(features, keep, strict=True) if kept]
@@ -162,6 +167,21 @@ def train(
     }
     _save(Path(exp_dir), cfg, metrics, selected, finals, pd.concat(predictions), classes)
     return Experiment(Path(exp_dir), metrics, protocol == "paper")
+
+
+def _onsets(df: pd.DataFrame) -> dict[str, tuple[float, str]]:
+    """(onset s, class) of every run whose scenario's first fault starts after t = 0."""
+    from fdd.config import load_scenario, scenario_names
+
+    known = set(scenario_names())
+    out = {}
+    for run, scenario in df[["run_id", "scenario"]].drop_duplicates().itertuples(index=False):
+        if scenario not in known:
+            continue
+        s = load_scenario(scenario)
+        if s.faults and s.faults[0].onset > 0:
+            out[run] = (s.faults[0].onset, s.class_)
+    return out
 
 
 def _prediction_frame(df, rows, model, split_name, fold, pred, s, classes) -> pd.DataFrame:
