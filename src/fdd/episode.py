@@ -25,8 +25,6 @@ from fdd.sim.robot import laser_pose
 from fdd.sim.simulator import Simulator
 from fdd.sim.world import World
 
-END_REASONS = ("time_limit", "stuck", "collision")
-
 
 def fault_model(scenario: ScenarioConfig | None, rng, r_inf: float) -> FaultModel:
     """The run's fault model: the scenario's faults, or none."""
@@ -52,7 +50,7 @@ _STR_COLUMNS = ("label", "nav_state")
 class EpisodeResult:
     columns: dict[str, np.ndarray]  # one row per LiDAR scan; ``ranges`` is (n, n_logged)
     labels: list[tuple[str, ...]]  # per row, every active class
-    end_reason: str
+    end_reason: str  # time_limit, stuck (no real progress for episode.stuck_time) or collision
     goals: np.ndarray  # (n_goals, 2) m, map frame
     goals_reached: int
     goals_abandoned: int
