@@ -17,7 +17,7 @@ from fdd.config import load_scenario, load_sim_config
 from fdd.dataset import schema
 from fdd.dataset.batch import plan, run_campaign, run_seed
 from fdd.dataset.info import summarize
-from fdd.dataset.store import RunIndex, read_metadata, read_run
+from fdd.dataset.store import INDEX_NAME, RunIndex, read_metadata, read_run
 from fdd.errors import DataContractError
 from fdd.paths import CONFIG_DIR, DEFAULT_SIM_CONFIG, REPO_ROOT
 
@@ -267,3 +267,15 @@ def test_paper_campaign_has_the_papers_size():
     }
     assert len({s.seed for s in specs}) == len(specs)
     assert np.all([s.duration == 250.0 for s in specs])
+
+
+def test_index_is_repaired_for_runs_written_before_an_interruption(tmp_path):
+    """A kill between a run's file and its index row: the rerun skips the run and indexes it."""
+    args = ["--fault", "normal", "--runs", "2", "--duration", "3", "--out", str(tmp_path)]
+    assert simulate(*args).exit_code == 0
+    (tmp_path / INDEX_NAME).unlink()
+    result = simulate(*args)
+    assert result.exit_code == 0 and "2 already done and skipped" in result.output
+    rows = RunIndex(tmp_path).rows
+    assert set(rows) == {"normal-0000", "normal-0001"}
+    assert {r["status"] for r in rows.values()} == {"ok"} and rows["normal-0000"]["rows"] == 31

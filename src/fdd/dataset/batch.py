@@ -215,6 +215,33 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
 
 
+def _index_row(spec: RunSpec, out: Path, outcome: RunOutcome) -> dict:
+    path = run_path(out, spec.scenario.name, spec.run_id)
+    return {
+        "run_id": spec.run_id,
+        "scenario": spec.scenario.name,
+        "class": spec.scenario.class_,
+        "index": spec.index,
+        "seed": spec.seed,
+        "duration_s": spec.duration,
+        "rows": outcome.rows,
+        "status": "ok" if outcome.ok else "failed",
+        "end_reason": outcome.end_reason,
+        "wall_time_s": outcome.wall_time,
+        "error": outcome.error,
+        "config_hash": spec.config_hash,
+        "path": str(path.relative_to(out)),
+    }
+
+
+def _stored_outcome(spec: RunSpec, out: Path) -> RunOutcome:
+    """The outcome of a run already on disk, from the file's own metadata."""
+    meta = read_metadata(run_path(out, spec.scenario.name, spec.run_id))
+    return RunOutcome(
+        spec.run_id, True, None, int(meta["rows"]), float("nan"), meta["end_reason"], ""
+    )
+
+
 @dataclass
 class CampaignReport:
     planned: int = 0
@@ -232,9 +259,9 @@ class CampaignReport:
         return not self.failed and not self.interrupted
 
 
-def _pending(specs: list[RunSpec], out: Path, overwrite: bool) -> tuple[list[RunSpec], int]:
-    """Specs still to run: finished runs with the same config hash are skipped."""
-    todo, skipped = [], 0
+def _pending(specs: list[RunSpec], out: Path, overwrite: bool) -> tuple[list[RunSpec], list]:
+    """Specs still to run, and the finished ones (same config hash) that are skipped."""
+    todo, skipped = [], []
     for spec in specs:
         path = run_path(out, spec.scenario.name, spec.run_id)
         if not path.exists():
@@ -245,7 +272,7 @@ def _pending(specs: list[RunSpec], out: Path, overwrite: bool) -> tuple[list[Run
         except DataContractError:
             stored = None  # unreadable: run it again
         if stored == spec.config_hash:
-            skipped += 1
+            skipped.append(spec)
         elif stored is not None and not overwrite:
             raise ConfigError(
                 f"{path}: stored with another configuration (hash {stored}, now "
@@ -320,8 +347,11 @@ def run_campaign(
     out = Path(out)
     clean_partials(out)
     todo, skipped = _pending(specs, out, overwrite)
-    report = CampaignReport(planned=len(specs), skipped=skipped)
+    report = CampaignReport(planned=len(specs), skipped=len(skipped))
     index = RunIndex(out)
+    for spec in skipped:  # finished, but interrupted before the index was written
+        if index.rows.get(spec.run_id, {}).get("status") != "ok":
+            index.record(_index_row(spec, out, _stored_outcome(spec, out)))
     by_id = {s.run_id: s for s in todo}
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     os.environ["OMP_NUM_THREADS"] = "1"  # inherited by the workers: one core each
@@ -344,23 +374,7 @@ def run_campaign(
                 report.sim_seconds += spec.duration
             else:
                 report.failed.append(spec.run_id)
-            index.record(
-                {
-                    "run_id": spec.run_id,
-                    "scenario": spec.scenario.name,
-                    "class": spec.scenario.class_,
-                    "index": spec.index,
-                    "seed": spec.seed,
-                    "duration_s": spec.duration,
-                    "rows": outcome.rows,
-                    "status": "ok" if outcome.ok else "failed",
-                    "end_reason": outcome.end_reason,
-                    "wall_time_s": outcome.wall_time,
-                    "error": outcome.error,
-                    "config_hash": spec.config_hash,
-                    "path": str(path.relative_to(out)),
-                }
-            )
+            index.record(_index_row(spec, out, outcome))
             if on_progress:
                 on_progress(outcome, report)
     except KeyboardInterrupt:
