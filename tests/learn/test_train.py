@@ -77,7 +77,7 @@ def test_metrics_equal_sklearns_on_the_stored_predictions(experiment):
     m = metrics["test"]["xgboost"]
     classes = metrics["classes"]
     assert m["macro_f1"] == pytest.approx(
-        f1_score(test.label, test.predicted, labels=classes, average="macro", zero_division=0)
+        f1_score(test.label, test.predicted, average="macro", zero_division=0)
     )
     assert m["accuracy"] == pytest.approx(accuracy_score(test.label, test.predicted))
     assert m["confusion"] == confusion_matrix(test.label, test.predicted, labels=classes).tolist()
@@ -133,7 +133,6 @@ def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
 @pytest.mark.parametrize(
     "extra,needle",
     [
-        (["--folds", "20"], "too few"),
         (["--models", "xgboost,forest"], "models"),
         (["--protocol", "random"], "protocol"),
     ],
@@ -141,6 +140,14 @@ def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
 def test_bad_inputs_exit_2(campaign, extra, needle):
     result = run_train(campaign, *extra)
     assert result.exit_code == 2 and needle in result.output
+
+
+def test_fewer_runs_than_folds_exits_2(tmp_path):
+    raw = tmp_path / "raw"
+    args = ["--fault", "dropout_high", "--runs", "3", "--duration", "25", "--out", str(raw)]
+    assert runner.invoke(app, ["simulate", *args]).exit_code == 0
+    result = runner.invoke(app, ["train", "--data", str(raw), "--folds", "5"])
+    assert result.exit_code == 2 and "too few" in result.output
 
 
 def test_no_data_exits_2(tmp_path):

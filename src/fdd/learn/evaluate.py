@@ -24,9 +24,9 @@ def classification_metrics(
     """
     p, r, f, s = precision_recall_fscore_support(y_true, y_pred, labels=classes, zero_division=0)
     out = {
-        "macro_f1": float(
-            f1_score(y_true, y_pred, labels=classes, average="macro", zero_division=0)
-        ),
+        # Over the classes present in the truth or the predictions (scikit-learn's default),
+        # so a fold whose validation runs lack a class is not scored on it.
+        "macro_f1": float(f1_score(y_true, y_pred, average="macro", zero_division=0)),
         "accuracy": float(accuracy_score(y_true, y_pred)),
         "per_class": {
             c: {

@@ -61,7 +61,10 @@ def fit_model(
             protocol, part.y, part.groups, cfg.early_stopping_fraction, seed + 1
         )
         f, e = part.take(fit_idx), part.take(es_idx)
-        return model.fit(f.X, f.y, sample_weights(f.labels, cfg.normal_weight), (e.X, e.y))
+        if len(np.unique(e.y)) >= 2:
+            return model.fit(f.X, f.y, sample_weights(f.labels, cfg.normal_weight), (e.X, e.y))
+        # Too few runs for a hold-out with two classes: stopping on one class's loss would stop
+        # at random, so the trial's n_estimators stands.
     return model.fit(part.X, part.y, sample_weights(part.labels, cfg.normal_weight))
 
 
