@@ -222,7 +222,10 @@ def _format_error(path: Path, exc: ValidationError) -> str:
     err = min(errors, key=lambda e: e["type"].endswith(("_type", "_parsing")))
     field = ".".join(str(p) for p in err["loc"] if not _is_union_branch(p)) or "<root>"
     more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-    got = "" if err["type"] == "missing" else f"; got {err.get('input')!r}"
+    value = err.get("input")
+    # A whole section as "input" means the message itself names the value.
+    shown = err["type"] != "missing" and not isinstance(value, dict | list)
+    got = f"; got {value!r}" if shown else ""
     msg = err["msg"].removeprefix("Value error, ")
     return f"{path}: {field}: {msg}{got}{more}"
 
