@@ -132,10 +132,6 @@ class Batch:
         return self._ranges.astype(np.float64)
 
     @cached_property
-    def run_valid(self) -> np.ndarray:
-        return self._ranges < self.range_max
-
-    @cached_property
     def R(self) -> np.ndarray:
         """(W, T, B) float32 scans of every window."""
         return self._ranges[self.rows]

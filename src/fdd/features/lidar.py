@@ -401,7 +401,7 @@ def entropy_mean(b: Batch) -> np.ndarray:
 
 @feature("lidar_centroid_x_mean", F, "c(mean scan): beam-index centroid of the window's profile")
 def centroid_mean(b: Batch) -> np.ndarray:
-    return _centroid(b.R64.mean(axis=1))
+    return _centroid(b.beam_stats[0])
 
 
 @feature("lidar_centroid_x_std", F, "std over scans of each scan's beam-index centroid")
