@@ -359,6 +359,14 @@ def train(
         int | None, typer.Option(min=0, help="Seed of splits, sampler and models.")
     ] = None,
     artifacts: Annotated[Path, typer.Option(help="Folder of experiments.")] = Path("artifacts"),
+    campaign: Annotated[
+        Path | None,
+        typer.Option(
+            exists=True,
+            dir_okay=False,
+            help="Train on this campaign's runs only (the data folder may hold several).",
+        ),
+    ] = None,
     config: Annotated[
         Path | None,
         typer.Option(exists=True, dir_okay=False, help="Train config (configs/train.yaml)."),
@@ -373,8 +381,9 @@ def train(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
     from rich.table import Table
 
-    from fdd.config import load_train_config
-    from fdd.learn.train import ensure_features
+    from fdd.config import load_campaign, load_sim_config, load_train_config
+    from fdd.dataset.batch import plan_campaign
+    from fdd.learn.train import ensure_features, restrict_to_runs
     from fdd.learn.train import train as run_training
 
     overrides = {
@@ -393,11 +402,14 @@ def train(
         features_path = features_file or data.parent / "features" / "windows.parquet"
         with err.status("features ..."):
             df = ensure_features(data, features_path, cfg)
+        if campaign is not None:
+            specs = plan_campaign(load_campaign(campaign), load_sim_config())
+            df = restrict_to_runs(df, [s.run_id for s in specs], str(campaign))
         digest = hashlib.sha256(
             (cfg.model_dump_json() + ",".join(sorted(df["run_id"].unique()))).encode()
         ).hexdigest()[:8]
         exp_dir = artifacts / (exp or f"{cfg.protocol}-{digest}")
-        total = (cfg.folds + 1) * len(cfg.models) * (cfg.trials + 1)
+        total = (cfg.folds + 1) * len(cfg.models) * (cfg.trials + 1) + ("xgboost" in cfg.models)
         progress = Progress(
             TextColumn("training"),
             BarColumn(),
@@ -413,6 +425,7 @@ def train(
                 cfg,
                 exp_dir,
                 storage_url=storage,
+                data_dir=data,
                 on_step=lambda s: progress.update(task, advance=1, description=s),
             )
     except FddError as exc:

@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from fdd.faults.odometry import drift_distance, imu_drift
-from fdd.faults.schedule import active
+from fdd.faults.schedule import active, on_phases
 
 
 @pytest.mark.parametrize("t,expected", [(10.0, 4.35e-3), (60.0, 0.1566), (180.0, 1.4094)])
@@ -57,3 +57,16 @@ def test_onset_and_duration_window():
     # A periodic fault with an onset starts its OFF phase at the onset.
     assert not active(10.5, onset=10.0, interval=1.0, on_time=5.0)
     assert active(11.0, onset=10.0, interval=1.0, on_time=5.0)
+
+
+@given(
+    onset=st.floats(0.0, 30.0),
+    duration=st.one_of(st.none(), st.floats(5.0, 200.0)),
+    periodic=st.booleans(),
+)
+def test_on_phases_are_exactly_where_the_fault_is_active(onset, duration, periodic):
+    timing = {"interval": 9.0, "on_time": 10.0} if periodic else {}
+    phases = on_phases(250.0, onset=onset, duration=duration, **timing)
+    for t in np.arange(0.05, 250.0, 0.1):
+        inside = any(a <= t < b for a, b in phases)
+        assert inside == active(t, onset=onset, duration=duration, **timing)

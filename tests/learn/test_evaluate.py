@@ -24,8 +24,12 @@ def test_detection_delay_and_false_alarms():
     pred = np.array(
         ["Normal", "Normal", "Normal", "ACC_Fault", "ACC_Fault", "Normal", "Normal", "Normal"]
     )
-    delays = detection_delays(run, t_end, pred, {"a": (10.0, "ACC_Fault"), "b": (6.0, "Dropout")})
-    assert delays == {"a": pytest.approx(4.9), "b": None}
+    episodes = {"a": ("ACC_Fault", [(10.0, 18.0)]), "b": ("Dropout", [(6.0, 12.0)])}
+    delays = detection_delays(run, t_end, pred, episodes, 6.0)
+    assert [d["delay_s"] for d in delays] == [pytest.approx(4.9), None]
+    # A window ending more than one window length after its episode does not count.
+    late = detection_delays(run, t_end, pred, {"a": ("ACC_Fault", [(2.0, 5.0)])}, 6.0)
+    assert late[0]["delay_s"] is None
     scenario = np.array(["normal"] * 4 + ["imu_drift"] * 4)
     alarms = np.array(["Normal", "Dropout", "Normal", "Normal"] + ["ACC_Fault"] * 4)
     # One false alarm in 4 windows x 3 s of Normal data = 1 per 12 s = 300 per hour.

@@ -26,15 +26,8 @@ def summarize(out: Path) -> list[ScenarioSummary]:
     Without an index (a folder copied without it) the run files' own metadata is used.
     """
     out = Path(out)
-    if not out.is_dir():
-        raise DataContractError(f"{out}: no such dataset folder")
-    rows = list(RunIndex(out).rows.values())
-    if not rows:
-        rows = [_row_from_file(p, out) for p in sorted(out.glob("scenario=*/*.parquet"))]
-    if not rows:
-        raise DataContractError(f"{out}: no runs here (neither {INDEX_NAME} nor run files)")
     table: dict[str, ScenarioSummary] = {}
-    for r in rows:
+    for r in _index_rows(out):
         s = table.setdefault(r["scenario"], ScenarioSummary(r["scenario"], r["class"]))
         if r["status"] != "ok":
             s.failed += 1
@@ -50,7 +43,29 @@ def summarize(out: Path) -> list[ScenarioSummary]:
     return sorted(table.values(), key=lambda s: (s.cls, s.scenario))
 
 
-def _row_from_file(path: Path, out: Path) -> dict:
+def finished_runs(out: Path, run_ids: set[str]) -> list[dict]:
+    """Index rows (run_id, scenario, class, rows, duration_s, end_reason, config_hash) of
+    the finished runs among ``run_ids``: what an experiment records of the data it used."""
+    keep = ("run_id", "scenario", "class", "end_reason", "config_hash")
+    return [
+        {k: r[k] for k in keep} | {"rows": int(r["rows"]), "duration_s": float(r["duration_s"])}
+        for r in _index_rows(Path(out))
+        if r["run_id"] in run_ids and r["status"] == "ok"
+    ]
+
+
+def _index_rows(out: Path) -> list[dict]:
+    if not out.is_dir():
+        raise DataContractError(f"{out}: no such dataset folder")
+    rows = list(RunIndex(out).rows.values())
+    if not rows:
+        rows = [_row_from_file(p) for p in sorted(out.glob("scenario=*/*.parquet"))]
+    if not rows:
+        raise DataContractError(f"{out}: no runs here (neither {INDEX_NAME} nor run files)")
+    return rows
+
+
+def _row_from_file(path: Path) -> dict:
     meta = read_metadata(path)
     return {
         "run_id": meta["run_id"],
@@ -59,4 +74,6 @@ def _row_from_file(path: Path, out: Path) -> dict:
         "status": "ok",
         "rows": meta["rows"],
         "duration_s": meta["duration_s"],
+        "end_reason": meta["end_reason"],
+        "config_hash": meta["config_hash"],
     }

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 _EPS = 1e-9  # s; sample times are sums of physics steps, so phase edges get a tolerance
 
 
@@ -30,3 +32,20 @@ def active(
     period = interval + on_time
     phase = local - math.floor(local / period + _EPS) * period
     return phase >= interval - _EPS
+
+
+def on_phases(
+    end: float,
+    *,
+    onset: float = 0.0,
+    duration: float | None = None,
+    interval: float | None = None,
+    on_time: float | None = None,
+) -> list[tuple[float, float]]:
+    """The (start, stop) s of every ON phase that starts before ``end``, by the rule of
+    :func:`active`: the fault episodes a detector should catch."""
+    stop = end if duration is None else min(end, onset + duration)
+    if interval is None or on_time is None:
+        return [(onset, stop)] if onset < stop else []
+    starts = np.arange(onset + interval, stop, interval + on_time)
+    return [(float(a), float(min(a + on_time, stop))) for a in starts]

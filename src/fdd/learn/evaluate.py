@@ -51,15 +51,26 @@ def classification_metrics(
 
 
 def detection_delays(
-    run_id: np.ndarray, t_end: np.ndarray, y_pred: np.ndarray, onsets: dict[str, tuple[float, str]]
-) -> dict[str, float | None]:
-    """Per run with a fault onset: seconds from the onset to the end of the first window
-    predicted as the run's class (None when it never is)."""
-    out = {}
-    for run, (onset, cls) in onsets.items():
-        mine = (run_id == run) & (t_end >= onset)
-        hits = np.flatnonzero(mine & (y_pred == cls))
-        out[run] = float(t_end[hits[0]] - onset) if len(hits) else None
+    run_id: np.ndarray,
+    t_end: np.ndarray,
+    y_pred: np.ndarray,
+    episodes: dict[str, tuple[str, list[tuple[float, float]]]],
+    window_s: float,
+) -> list[dict]:
+    """One record per fault episode (run, class, ON phase start and stop): seconds from its
+    start to the end of the first window predicted as its class, counting windows that end
+    within the episode or up to one window after it (they still hold faulty samples); None
+    when no such window is."""
+    out = []
+    for run, (cls, phases) in episodes.items():
+        mine = run_id == run
+        for start, stop in phases:
+            near = mine & (t_end > start) & (t_end <= stop + window_s)
+            hits = np.flatnonzero(near & (y_pred == cls))
+            delay = float(t_end[hits].min() - start) if len(hits) else None
+            out.append(
+                {"run_id": run, "class": cls, "start": start, "stop": stop, "delay_s": delay}
+            )
     return out
 
 

@@ -22,7 +22,7 @@ from fdd.config import CLASSES, TrainConfig
 from fdd.errors import DataContractError
 from fdd.features.registry import load_all
 from fdd.features.select import FeatureSelector
-from fdd.learn import split
+from fdd.learn import explain, split
 from fdd.learn.evaluate import classification_metrics, detection_delays, false_alarms_per_hour
 from fdd.learn.tune import Part, fit_model, storage_for, tune
 
@@ -61,9 +61,14 @@ def train(
     exp_dir: Path,
     *,
     storage_url: str | None = None,
+    data_dir: Path | None = None,
     on_step: Callable[[str], None] | None = None,
 ) -> Experiment:
-    """Train and evaluate every model of ``cfg`` on the windows ``df``; write the experiment."""
+    """Train and evaluate every model of ``cfg`` on the windows ``df``; write the experiment.
+
+    ``data_dir``, the run folder the windows came from, adds each run's samples, end reason
+    and config hash to the experiment's dataset record.
+    """
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -123,9 +128,10 @@ def train(
             predictions.append(_prediction_frame(df, rows, name, "cv", k, pred, s, classes))
             step(f"{name} fold {k} done")
 
-    test_metrics, selected, finals = {}, {}, {}
+    test_metrics, selected, finals, kept = {}, {}, {}, {}
     for name in cfg.models:
         model, keep, result = fit_and_score(train_part, name, f"{name}-final")
+        kept[name] = keep
         s = model.scores(X[test_idx][:, keep])
         pred = s.argmax(axis=1)
         true = [classes[i] for i in y[test_idx]]
@@ -139,7 +145,8 @@ def train(
             groups[test_idx],
             df["t_end"].to_numpy()[test_idx],
             predicted,
-            _onsets(df.iloc[test_idx]),
+            _episodes(df.iloc[test_idx]),
+            cfg.window.size / 10.0,
         )
         test_metrics[name] = m
         selected[name] = [f for f, kept in zip(features, keep, strict=True) if kept]
@@ -165,22 +172,60 @@ def train(
         },
         "test": test_metrics,
     }
-    _save(Path(exp_dir), cfg, metrics, selected, finals, pd.concat(predictions), classes)
-    return Experiment(Path(exp_dir), metrics, protocol == "paper")
+    exp_dir = Path(exp_dir)
+    _save(exp_dir, cfg, metrics, selected, finals, pd.concat(predictions), classes)
+    _write_json(exp_dir / "dataset.json", _dataset_record(df, data_dir))
+    if "xgboost" in finals:
+        rows = X[test_idx][:, kept["xgboost"]]
+        explanation = explain.explain(
+            finals["xgboost"], selected["xgboost"], classes, rows, labels[test_idx], seed
+        )
+        explain.save(explanation, exp_dir, seed)
+        step("xgboost SHAP done")
+    return Experiment(exp_dir, metrics, protocol == "paper")
 
 
-def _onsets(df: pd.DataFrame) -> dict[str, tuple[float, str]]:
-    """(onset s, class) of every run whose scenario's first fault starts after t = 0."""
+def _dataset_record(df: pd.DataFrame, data_dir: Path | None) -> dict:
+    """The runs and windows an experiment used, per scenario and class, for its report."""
+    from fdd.dataset.info import finished_runs
+
+    windows = df.groupby(["scenario", "label"]).size().rename("windows").reset_index()
+    run_ids = df[["run_id", "scenario"]].drop_duplicates()
+    runs = finished_runs(data_dir, set(run_ids["run_id"])) if data_dir else []
+    known = {r["run_id"] for r in runs}
+    runs += [
+        {"run_id": r, "scenario": s} for r, s in run_ids.itertuples(index=False) if r not in known
+    ]
+    return {
+        "data": str(data_dir) if data_dir else None,
+        "runs": sorted(runs, key=lambda r: r["run_id"]),
+        "windows": windows.to_dict(orient="records"),
+    }
+
+
+def _episodes(df: pd.DataFrame) -> dict[str, tuple[str, list[tuple[float, float]]]]:
+    """(class, ON phases) of the first fault of every faulty run, up to its last window."""
     from fdd.config import load_scenario, scenario_names
+    from fdd.faults.schedule import on_phases
 
     known = set(scenario_names())
+    ends = df.groupby("run_id")["t_end"].max()
     out = {}
     for run, scenario in df[["run_id", "scenario"]].drop_duplicates().itertuples(index=False):
         if scenario not in known:
             continue
         s = load_scenario(scenario)
-        if s.faults and s.faults[0].onset > 0:
-            out[run] = (s.faults[0].onset, s.class_)
+        if not s.faults:
+            continue
+        f = s.faults[0]
+        phases = on_phases(
+            float(ends[run]),
+            onset=f.onset,
+            duration=f.duration,
+            interval=f.schedule.interval,
+            on_time=f.schedule.duration,
+        )
+        out[run] = (s.class_, phases)
     return out
 
 
@@ -223,6 +268,19 @@ def _library_versions() -> dict[str, str]:
         "xgboost": xgboost.__version__,
         "optuna": optuna.__version__,
     }
+
+
+def restrict_to_runs(df: pd.DataFrame, run_ids: list[str], source: str) -> pd.DataFrame:
+    """The windows of ``run_ids`` only (a campaign's runs out of a shared dataset folder)."""
+    have = set(df["run_id"])
+    missing = [r for r in run_ids if r not in have]
+    if missing:
+        shown = ", ".join(missing[:5]) + (" ..." if len(missing) > 5 else "")
+        raise DataContractError(
+            f"{source} plans {len(run_ids)} runs; {len(missing)} have no windows ({shown}); "
+            "simulate the campaign into the data folder first"
+        )
+    return df[df["run_id"].isin(set(run_ids))].reset_index(drop=True)
 
 
 def ensure_features(data: Path, features: Path, cfg: TrainConfig, on_run=None) -> pd.DataFrame:

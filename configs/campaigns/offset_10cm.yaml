@@ -1,7 +1,8 @@
 description: >
-  Table V: the 10, 5 and 2.5 cm radial offsets, each with the paper's other classes. The
-  shared scenarios use the paper campaign's seed and run counts, so simulating both campaigns
-  into one folder reuses those runs instead of repeating them.
+  Table V, the 10 cm column: the paper campaign with its 20 cm radial offset replaced by
+  10 cm. Every other scenario has the paper campaign's seed and run count, so simulating
+  this campaign into the paper campaign's folder reuses those runs; train with
+  `fdd train --campaign` on this file to use only its runs.
 seed: 0
 layout: fixed
 duration: 250.0
@@ -9,8 +10,6 @@ scenarios:
   - {scenario: normal, runs: 10}
   - {scenario: gaussian_noise, runs: 10}
   - {scenario: radial_offset_10cm, runs: 10}
-  - {scenario: radial_offset_5cm, runs: 10}
-  - {scenario: radial_offset_2p5cm, runs: 10}
   - {scenario: dropout_low, runs: 4}
   - {scenario: dropout_medium, runs: 4}
   - {scenario: dropout_high, runs: 4}
