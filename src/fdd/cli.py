@@ -404,7 +404,7 @@ def train(
             df = ensure_features(data, features_path, cfg)
         if campaign is not None:
             specs = plan_campaign(load_campaign(campaign), load_sim_config())
-            df = restrict_to_runs(df, [s.run_id for s in specs], str(campaign))
+            df = restrict_to_runs(df, [s.run_id for s in specs], str(campaign), data)
         digest = hashlib.sha256(
             (cfg.model_dump_json() + ",".join(sorted(df["run_id"].unique()))).encode()
         ).hexdigest()[:8]

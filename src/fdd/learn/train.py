@@ -270,15 +270,19 @@ def _library_versions() -> dict[str, str]:
     }
 
 
-def restrict_to_runs(df: pd.DataFrame, run_ids: list[str], source: str) -> pd.DataFrame:
-    """The windows of ``run_ids`` only (a campaign's runs out of a shared dataset folder)."""
-    have = set(df["run_id"])
-    missing = [r for r in run_ids if r not in have]
+def restrict_to_runs(df: pd.DataFrame, run_ids: list[str], source: str, data: Path) -> pd.DataFrame:
+    """The windows of ``run_ids`` only (a campaign's runs out of a shared dataset folder);
+    every one of them must have finished in ``data``, though some yield no window (a
+    dropout scenario whose ON phases are shorter than a window has no pure window)."""
+    from fdd.dataset.info import finished_runs
+
+    done = {r["run_id"] for r in finished_runs(data, set(run_ids))}
+    missing = [r for r in run_ids if r not in done]
     if missing:
         shown = ", ".join(missing[:5]) + (" ..." if len(missing) > 5 else "")
         raise DataContractError(
-            f"{source} plans {len(run_ids)} runs; {len(missing)} have no windows ({shown}); "
-            "simulate the campaign into the data folder first"
+            f"{source} plans {len(run_ids)} runs; {len(missing)} are not finished in {data} "
+            f"({shown}); simulate the campaign into that folder first"
         )
     return df[df["run_id"].isin(set(run_ids))].reset_index(drop=True)
 
