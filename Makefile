@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: install test lint format bench demo fault-figures clean
+.PHONY: install test lint format bench demo paper sensitivity report-png fault-figures clean
 
 install: $(STAMP)
 
@@ -30,15 +30,52 @@ format: install
 bench: install
 	$(BIN)/python benchmarks/run.py
 
-fault-figures: install
-	$(BIN)/python scripts/fault_figures.py docs/figures
-
+# The whole pipeline on a tiny campaign (six classes x four 40 s runs): a few minutes.
 demo: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/demo.yaml --out demo/raw
 	$(BIN)/fdd info demo/raw
 	$(BIN)/fdd features --data demo/raw --out demo/features/windows.parquet
 	$(BIN)/fdd train --data demo/raw --features demo/features/windows.parquet --folds 3 --trials 3 --exp demo --artifacts demo/artifacts
+	$(BIN)/fdd report --exp demo --artifacts demo/artifacts --out demo/report
 	$(BIN)/fdd preview --fault imu_drift --duration 60 --out demo/preview.png
+	@echo "demo report: demo/report/index.html"
+
+# The paper's dataset (68 runs x 250 s), both protocols, all four models, 5 x 40 trials.
+PAPER_DATA := data/paper/raw
+PAPER_FEATURES := data/paper/features/windows.parquet
+TRAIN_PAPER := $(BIN)/fdd train --data $(PAPER_DATA) --features $(PAPER_FEATURES) --artifacts artifacts
+paper: install
+	$(BIN)/fdd simulate --campaign configs/campaigns/paper.yaml --out $(PAPER_DATA)
+	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES)
+	$(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol grouped --exp paper-grouped
+	$(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol paper --exp paper-paper
+	$(BIN)/fdd report --exp paper-grouped
+	$(BIN)/fdd report --exp paper-paper
+	$(BIN)/fdd report --compare paper-grouped paper-paper --out reports/paper-protocols
+	@echo "reports: reports/paper-grouped/index.html reports/paper-paper/index.html"
+
+# Table V: XGBoost at 20, 10, 5 and 2.5 cm offsets, both protocols. The offset campaigns
+# share every other run with the paper campaign, so they go into its folder.
+OFFSETS := 20cm 10cm 5cm 2p5cm
+sensitivity: install
+	$(BIN)/fdd simulate --campaign configs/campaigns/paper.yaml --out $(PAPER_DATA)
+	for o in 10cm 5cm 2p5cm; do $(BIN)/fdd simulate --campaign configs/campaigns/offset_$$o.yaml --out $(PAPER_DATA) || exit 1; done
+	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES)
+	for o in $(OFFSETS); do for p in grouped paper; do \
+	  c=configs/campaigns/offset_$$o.yaml; [ $$o = 20cm ] && c=configs/campaigns/paper.yaml; \
+	  $(TRAIN_PAPER) --campaign $$c --protocol $$p --models xgboost --exp offset-$$o-$$p || exit 1; \
+	done; done
+	$(BIN)/fdd report --compare $(OFFSETS:%=offset-%-grouped) --out reports/sensitivity-grouped
+	$(BIN)/fdd report --compare $(OFFSETS:%=offset-%-paper) --out reports/sensitivity-paper
+	@echo "reports: reports/sensitivity-grouped/index.html reports/sensitivity-paper/index.html"
+
+# Look at a report as a browser shows it: headless Chromium to a full-page PNG.
+REPORT ?= demo/report/index.html
+report-png: install
+	$(BIN)/python scripts/render_report.py $(REPORT) $(dir $(REPORT))page.png
+
+fault-figures: install
+	$(BIN)/python scripts/fault_figures.py docs/figures
 
 clean:
 	rm -rf demo data artifacts reports .pytest_cache .ruff_cache

@@ -451,6 +451,63 @@ def train(
 
 
 @app.command()
+def report(
+    experiments: Annotated[
+        list[str] | None,
+        typer.Argument(help="With --compare: two or more experiment names (or folders)."),
+    ] = None,
+    exp: Annotated[
+        str | None,
+        typer.Option(help="Experiment name in --artifacts, or a folder (default: the latest)."),
+    ] = None,
+    compare: Annotated[
+        bool, typer.Option("--compare", help="Put the EXPERIMENTS side by side.")
+    ] = False,
+    artifacts: Annotated[Path, typer.Option(help="Folder of experiments.")] = Path("artifacts"),
+    out: Annotated[
+        Path | None,
+        typer.Option(help="Report folder (default: reports/<exp>, or reports/compare-<names>)."),
+    ] = None,
+) -> None:
+    """Write an experiment's HTML report (tables beside the paper's, figures, provenance).
+
+    `fdd report --compare A B C` puts experiments side by side (the paper's Table V).
+    """
+    from fdd.report.build import build_comparison, build_report
+    from fdd.report.experiment import latest
+
+    def resolve(name: str) -> Path:
+        p = Path(name)
+        return p if p.is_dir() and (p / "metrics.json").exists() else artifacts / name
+
+    if compare != bool(experiments):
+        raise typer.BadParameter(
+            "give experiment names only with --compare, e.g. fdd report --compare A B",
+            param_hint="--compare",
+        )
+    try:
+        if compare:
+            if len(experiments) < 2 or exp is not None:
+                raise typer.BadParameter(
+                    "--compare takes two or more experiment names and no --exp",
+                    param_hint="--compare",
+                )
+            dirs = [resolve(e) for e in experiments]
+            target = out or Path("reports") / ("compare-" + "-vs-".join(d.name for d in dirs))
+            with err.status(f"comparing {len(dirs)} experiments ..."):
+                path = build_comparison(dirs, target)
+        else:
+            exp_dir = resolve(exp) if exp else latest(artifacts)
+            target = out or Path("reports") / exp_dir.name
+            with err.status(f"report of {exp_dir} ...") as status:
+                path = build_report(exp_dir, target, lambda f: status.update(f"drew {f}"))
+    except FddError as exc:
+        raise _fail(exc) from None
+    err.print(f"report -> {path}", highlight=False)
+    print(path)
+
+
+@app.command()
 def info(
     data: Annotated[Path, typer.Argument(help="Dataset folder.")] = Path("data/raw"),
 ) -> None:

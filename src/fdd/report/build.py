@@ -1,0 +1,401 @@
+"""``fdd report``: an experiment (or several side by side) as one offline HTML page.
+
+The page and its PNG figures go to one folder; figures are files, not inline data, so they
+can be reused in a paper. Everything shown is read from the experiment folder (and, for the
+run timelines, the run files it names); nothing is recomputed but plots.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from fdd.atomic import atomic_path
+from fdd.errors import ConfigError
+from fdd.report import html
+from fdd.report.experiment import Experiment, load
+from fdd.report.paper import MODEL_NAMES, TABLE_III, TABLE_III_MACRO, TABLE_IV, TABLE_V
+
+FIG_DIR = "figures"
+
+
+def _f(x: float | None, digits: int = 2) -> str:
+    return "-" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{digits}f}"
+
+
+class _Figures:
+    """Writes figures under ``out/figures`` and returns their <figure> html."""
+
+    def __init__(self, out: Path, on_figure: Callable[[str], None]):
+        self.out, self.on_figure, self.names = out, on_figure, []
+
+    def add(self, name: str, fig, caption: str) -> str:
+        from fdd.report.plots import save
+
+        rel = f"{FIG_DIR}/{name}.png"
+        save(fig, self.out / rel)
+        self.names.append(rel)
+        self.on_figure(rel)
+        return html.figure(rel, caption, name.replace("_", " "))
+
+
+def build_report(
+    exp_dir: Path, out_dir: Path, on_figure: Callable[[str], None] | None = None
+) -> Path:
+    """Write ``out_dir/index.html`` for the experiment in ``exp_dir``; return its path."""
+    exp = load(exp_dir)
+    out = Path(out_dir)
+    figs = _Figures(out, on_figure or (lambda _: None))
+    primary = exp.primary
+    sections = [
+        ("dataset", "Dataset", _dataset(exp)),
+        ("protocol", "Protocol", _protocol(exp)),
+        ("per-class", "Per-class scores (Table III)", _per_class(exp, primary)),
+        ("models", "Classifiers (Table IV)", _models(exp)),
+        ("confusion", "Confusion matrix", _confusion(exp, primary, figs)),
+        ("roc", "ROC curves", _roc(exp, primary, figs)),
+        ("shap", "SHAP explanations", _shap(exp, figs)),
+        ("delays", "Detection delay and false alarms", _delays(exp, primary, figs)),
+        ("timelines", "Run timelines", _timelines(exp, primary, figs)),
+        ("provenance", "Provenance", _provenance(exp)),
+    ]
+    m = exp.metrics
+    subtitle = (
+        f"<p>{html.badge(m['leaky'])} {m['protocol']} protocol; {m['n_runs']} runs, "
+        f"{m['n_windows']:,} windows; test: {m['n_test_runs']} runs, "
+        f"{m['n_test_windows']:,} windows. Detailed model: {MODEL_NAMES[primary]}.</p>"
+    )
+    page = html.page(f"fdd report: {exp.name}", subtitle, sections)
+    return _write(out / "index.html", page)
+
+
+def build_comparison(exp_dirs: list[Path], out_dir: Path) -> Path:
+    """Experiments side by side: per-class F1 of each one's detailed model, with the paper's
+    Table V column for an experiment whose only offset scenario is one of the paper's."""
+    exps = [load(p) for p in exp_dirs]
+    names = [e.name for e in exps]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"--compare: an experiment is named twice in {names}")
+    offsets = [e.offset_cm() for e in exps]
+    header, paper_cols = ["class"], set()
+    for e, off in zip(exps, offsets, strict=True):
+        header.append(f"{e.name} ({e.primary})")
+        if off in TABLE_V:
+            header.append(f"paper {off:g} cm")
+            paper_cols.add(len(header) - 1)
+    classes = [c for c in TABLE_III if any(c in e.metrics["classes"] for e in exps)]
+    rows = []
+    for c in [*classes, "macro"]:
+        row = [c if c != "macro" else "Macro F1"]
+        for e, off in zip(exps, offsets, strict=True):
+            t = e.metrics["test"][e.primary]
+            ours = t["macro_f1"] if c == "macro" else t["per_class"].get(c, {}).get("f1")
+            row.append(_f(ours))
+            if off in TABLE_V:
+                row.append(_f(TABLE_V[off][c]))
+        rows.append(row)
+    about = [
+        [
+            e.name,
+            e.metrics["protocol"],
+            "yes" if e.metrics["leaky"] else "no",
+            _f(off, 1) if off is not None else "-",
+            e.metrics["n_runs"],
+            e.metrics["n_windows"],
+            ", ".join(e.models),
+        ]
+        for e, off in zip(exps, offsets, strict=True)
+    ]
+    models = sorted({m for e in exps for m in e.models}, key=list(MODEL_NAMES).index)
+    by_model = [
+        [MODEL_NAMES[m]]
+        + [_f(e.metrics["test"][m]["macro_f1"]) if m in e.models else "-" for e in exps]
+        for m in models
+    ]
+    links = "".join(
+        f'<li><a href="../{e.name}/index.html">{e.name}</a> (if its report was built)</li>'
+        for e in exps
+    )
+    sections = [
+        (
+            "experiments",
+            "Experiments",
+            html.table(
+                ["experiment", "protocol", "leaky", "offset cm", "runs", "windows", "models"], about
+            )
+            + f"<ul>{links}</ul>",
+        ),
+        (
+            "table-v",
+            "Test F1 per class (Table V)",
+            html.table(header, rows, paper_cols=paper_cols, total_last=True)
+            + html.para(
+                "Shaded columns are the paper's Table V (XGBoost on a random window split, "
+                "so leaky). Ours are each experiment's detailed model on its test set.",
+                "note",
+            ),
+        ),
+        ("models", "Test macro-F1 by model", html.table(["model", *names], by_model)),
+    ]
+    leaky = [e.name for e in exps if e.metrics["leaky"]]
+    subtitle = html.para(
+        f"{len(exps)} experiments. "
+        + (f"Leaky (paper protocol): {', '.join(leaky)}." if leaky else "All grouped by run.")
+    )
+    page = html.page("fdd comparison: " + ", ".join(names), subtitle, sections)
+    return _write(Path(out_dir) / "index.html", page)
+
+
+def _write(path: Path, text: str) -> Path:
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return path
+
+
+def _dataset(exp: Experiment) -> str:
+    d = exp.dataset
+    runs = pd.DataFrame(d["runs"])
+    windows = pd.DataFrame(d["windows"])
+    per_scenario = windows.pivot_table(
+        index="scenario", columns="label", values="windows", aggfunc="sum", fill_value=0
+    )
+    labels = [c for c in TABLE_III if c in per_scenario.columns]
+    samples = runs.groupby("scenario")["rows"].sum() if "rows" in runs else None
+    cls = runs.groupby("scenario")["class"].first() if "class" in runs else None
+    n_runs = runs.groupby("scenario").size()
+    rows = []
+    for s in sorted(n_runs.index, key=lambda s: (cls[s] if cls is not None else "", s)):
+        w = per_scenario.loc[s] if s in per_scenario.index else pd.Series(dtype=int)
+        rows.append(
+            [s, cls[s] if cls is not None else "-", n_runs[s],
+             f"{int(samples[s]):,}" if samples is not None else "-"]
+            + [int(w.get(c, 0)) for c in labels]
+            + [int(w.sum())]
+        )  # fmt: skip
+    total = [
+        "all",
+        "",
+        int(n_runs.sum()),
+        f"{int(samples.sum()):,}" if samples is not None else "-",
+    ]
+    total += [int(per_scenario[c].sum()) for c in labels] + [int(per_scenario.values.sum())]
+    rows.append(total)
+    header = ["scenario", "class", "runs", "samples", *[f"{c} windows" for c in labels], "windows"]
+    note = (
+        "Windows are 60 samples (6 s) with stride 30, labelled by the policy in the protocol; "
+        "a dropout run's OFF phases give Normal windows, and a run whose ON phases are shorter "
+        "than a window gives none of its class."
+    )
+    ends = runs["end_reason"].value_counts().to_dict() if "end_reason" in runs else {}
+    end_text = ", ".join(f"{v} {k}" for k, v in ends.items())
+    src = f"Runs from {d['data']}" if d.get("data") else "Run folder not recorded"
+    return (
+        html.table(header, rows, total_last=True)
+        + html.para(note, "note")
+        + html.para(f"{src}. Run endings: {end_text or 'not recorded'}.", "note")
+    )
+
+
+def _protocol(exp: Experiment) -> str:
+    c, m = exp.config, exp.metrics
+    if m["leaky"]:
+        text = (
+            f"The paper's protocol: a random stratified {1 - c['test_fraction']:.0%}/"
+            f"{c['test_fraction']:.0%} split of windows, and random window folds. Half-overlapping "
+            "windows of one run land on both sides, so these scores are optimistic (leaky); "
+            "they are for comparison with the paper only."
+        )
+    else:
+        text = (
+            f"Grouped by run: {c['test_fraction']:.0%} of the runs of each scenario are held out "
+            f"as the test set; {c['folds']}-fold StratifiedGroupKFold by run on the rest. Per "
+            "outer fold, feature selection and Optuna see only that fold's training runs; "
+            "early stopping uses a grouped hold-out. No run reaches both train and test."
+        )
+    details = [
+        ["outer folds", c["folds"]],
+        ["Optuna trials per study", c["trials"]],
+        ["models", ", ".join(c["models"])],
+        ["seed", c["seed"]],
+        ["Normal class weight", f"x{c['normal_weight']:g} on balanced weights"],
+        ["window", f"{c['window']['size']} samples, stride {c['window']['stride']}, "
+                   f"{c['window']['policy']} labels"],
+        ["selection", f"|Pearson| > {c['selection']['threshold']:g} dropped, top "
+                      f"{c['selection']['k']} by XGBoost importance"],
+        ["test set", f"{m['n_test_runs']} runs, {m['n_test_windows']:,} windows"],
+    ]  # fmt: skip
+    return html.para(text) + html.table(["setting", "value"], details)
+
+
+def _per_class(exp: Experiment, model: str) -> str:
+    t = exp.metrics["test"][model]
+    rows = []
+    for c in exp.metrics["classes"]:
+        s = t["per_class"][c]
+        paper = TABLE_III.get(c, (None, None, None))
+        rows.append([c, _f(s["precision"]), _f(s["recall"]), _f(s["f1"]), s["support"],
+                     *map(_f, paper)])  # fmt: skip
+    p, r = (np.mean([t["per_class"][c][k] for c in exp.metrics["classes"]])
+            for k in ("precision", "recall"))  # fmt: skip
+    rows.append(["Macro avg", _f(p), _f(r), _f(t["macro_f1"]), sum(x[4] for x in rows),
+                 *map(_f, TABLE_III_MACRO)])  # fmt: skip
+    header = ["class", "precision", "recall", "F1", "test windows",
+              "paper precision", "paper recall", "paper F1"]  # fmt: skip
+    return (
+        html.para(f"{MODEL_NAMES[model]} on the test set, beside the paper's Table III.")
+        + html.table(header, rows, paper_cols={5, 6, 7}, total_last=True)
+        + html.para(
+            "Shaded: the paper (20 cm offset, random window split: leaky). Macro F1 is taken "
+            "over the classes present in the test truth or predictions.",
+            "note",
+        )
+    )
+
+
+def _models(exp: Experiment) -> str:
+    m = exp.metrics
+    rows = []
+    for name in exp.models:
+        f, t = m["folds"][name], m["test"][name]
+        fa = t.get("false_alarms_per_hour")
+        rows.append([
+            MODEL_NAMES[name], f"{f['macro_f1_mean']:.3f} ± {f['macro_f1_std']:.3f}",
+            _f(t["macro_f1"], 3), _f(t["accuracy"], 3), _f(t["roc_auc_macro"], 3),
+            _f(fa, 0), _f(TABLE_IV.get(name), 3),
+        ])  # fmt: skip
+    header = ["model", "CV macro-F1 (outer folds)", "test macro-F1", "test accuracy",
+              "test ROC AUC (OvR)", "false alarms / h", "paper test macro-F1"]  # fmt: skip
+    return html.table(header, rows, paper_cols={6}) + html.para(
+        "All models see the same selected features per fold; shaded: the paper's Table IV.",
+        "note",
+    )
+
+
+def _confusion(exp: Experiment, model: str, figs: _Figures) -> str:
+    from fdd.report import plots
+
+    t = exp.metrics["test"][model]
+    fig = plots.confusion(np.array(t["confusion"]), t["classes"], f"{MODEL_NAMES[model]}, test set")
+    return figs.add("confusion", fig, "Rows: true class; columns: predicted.")
+
+
+def _roc(exp: Experiment, model: str, figs: _Figures) -> str:
+    from fdd.report import plots
+
+    fig = plots.roc(exp.test_predictions(model), exp.metrics["classes"], MODEL_NAMES[model])
+    return figs.add("roc", fig, "One-vs-rest ROC curves of the test windows' class scores.")
+
+
+def _shap(exp: Experiment, figs: _Figures) -> str:
+    from fdd.learn.explain import load as load_shap
+    from fdd.report import plots
+
+    if not exp.has_shap:
+        return html.para("No XGBoost model in this experiment, so no SHAP explanation.", "note")
+    ex = load_shap(exp.path)
+    top = ex.global_ranking().head(10)
+    rows = [[i + 1, f, f"{v:.3f}"] for i, (f, v) in enumerate(top.items())]
+    out = figs.add(
+        "shap_global",
+        plots.shap_bar(ex),
+        "Mean |SHAP| of the final XGBoost model, stacked by class output (the paper's Fig. 2).",
+    )
+    out += html.table(["rank", "feature", "mean |SHAP|"], rows)
+    for k, c in enumerate(ex.classes):
+        if not np.abs(ex.values[:, :, k]).any():
+            continue
+        body = figs.add(
+            f"shap_beeswarm_{c}",
+            plots.shap_beeswarm(ex, c),
+            f"Each dot is a test window; right of zero pushes towards {c}.",
+        )
+        opened = " open" if k == 0 else ""
+        out += f"<details{opened}><summary>{c}</summary>{body}</details>"
+    return out
+
+
+def _delays(exp: Experiment, model: str, figs: _Figures) -> str:
+    from fdd.report import plots
+
+    t = exp.metrics["test"]
+    records = t[model].get("detection_delay_s") or []
+    if records:
+        out = figs.add(
+            "detection_delay",
+            plots.detection_delays(records, exp.metrics["classes"], MODEL_NAMES[model]),
+            "Every fault episode of the test runs: a periodic fault's every ON phase, or the "
+            "whole fault from its onset. A window counts if it ends within the episode or up to "
+            "one window after it.",
+        )
+    else:
+        out = html.para("The test runs hold no fault episode.", "note")
+    rates = {MODEL_NAMES[m]: t[m].get("false_alarms_per_hour") for m in exp.models}
+    if any(v is not None for v in rates.values()):
+        out += figs.add(
+            "false_alarms",
+            plots.false_alarms(rates, "false alarms on Normal test runs"),
+            "Each window adds 3 s of new data, so one hour of Normal driving is 1,200 windows.",
+        )
+    else:
+        out += html.para("No Normal-scenario run in the test set: no false-alarm rate.", "note")
+    return out
+
+
+def _timelines(exp: Experiment, model: str, figs: _Figures) -> str:
+    from fdd.config import load_sim_config
+    from fdd.dataset.store import read_run, run_path
+    from fdd.report import plots
+
+    data = exp.dataset.get("data")
+    if not data or not Path(data).is_dir():
+        return html.para(f"The run folder {data} is not available here: no timelines.", "note")
+    test = exp.test_predictions(model)
+    runs = pd.DataFrame(exp.dataset["runs"]).set_index("run_id")
+    majority = test.groupby("run_id")["label"].agg(lambda s: s.value_counts().index[0])
+    class_of = runs["class"] if "class" in runs else majority
+    range_max = load_sim_config().lidar.range_max
+    out = ""
+    for c in exp.metrics["classes"]:
+        own = [r for r in sorted(majority.index) if class_of.get(r) == c]
+        if not own:
+            continue
+        run = own[0]
+        scenario = runs.loc[run, "scenario"]
+        path = run_path(Path(data), scenario, run)
+        if not path.exists():
+            out += html.para(f"{path}: missing, no timeline for {c}.", "note")
+            continue
+        table = read_run(path).select(["t", "ranges", "label"])
+        ranges = np.stack(table.column("ranges").to_numpy(zero_copy_only=False))
+        w = test[test["run_id"] == run]
+        correct = (w["predicted"] == w["label"]).mean()
+        t = table.column("t").to_numpy()
+        fig = plots.timeline(
+            t,
+            ranges.astype(float),
+            table.column("label").to_numpy(zero_copy_only=False),
+            w,
+            exp.metrics["classes"],
+            range_max,
+            exp.config["window"]["stride"] * float(np.median(np.diff(t))),
+            f"{run} ({scenario}): {correct:.0%} of its {len(w)} windows correct",
+        )
+        out += figs.add(
+            f"timeline_{c}",
+            fig,
+            f"A {c} test run: logged ranges per beam over time, the sample labels, and "
+            f"{MODEL_NAMES[model]}'s prediction from each window's end.",
+        )
+    return out
+
+
+def _provenance(exp: Experiment) -> str:
+    v = exp.versions
+    rows = [["experiment folder", str(exp.path)], ["train config hash", exp.config_hash]]
+    rows += [[k, v[k]] for k in sorted(v)]
+    hashes = sorted({r["config_hash"] for r in exp.dataset["runs"] if r.get("config_hash")})
+    rows.append(["run config hashes", ", ".join(hashes) or "not recorded"])
+    return html.table(["what", "value"], rows)
