@@ -37,3 +37,13 @@ def demo_raw(tmp_path_factory):
     )
     assert result.exit_code == 0, result.output
     return raw
+
+
+@pytest.fixture(scope="session")
+def demo_experiment(demo_raw):
+    """XGBoost and SVM trained on the demo runs (grouped, 3 folds x 2 trials)."""
+    from tests.helpers import run_train
+
+    result = run_train(demo_raw.parent, "--exp", "e1", "--models", "xgboost,svm")
+    assert result.exit_code == 0, result.output
+    return demo_raw.parent / "artifacts" / "e1"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -14,3 +15,28 @@ def assert_deterministic(fn: Callable[[int], dict[str, np.ndarray]], seed: int =
     for key in first:
         np.testing.assert_array_equal(first[key], again[key], err_msg=key)
     assert any(not np.array_equal(first[k], other[k]) for k in first), "seed has no effect"
+
+
+def run_train(campaign: Path, *extra: str):
+    """``fdd train`` on the demo runs in ``campaign/raw``: 3 folds, 2 trials."""
+    from typer.testing import CliRunner
+
+    from fdd.cli import app
+
+    return CliRunner().invoke(
+        app,
+        [
+            "train",
+            "--data",
+            str(campaign / "raw"),
+            "--features",
+            str(campaign / "w.parquet"),
+            "--folds",
+            "3",
+            "--trials",
+            "2",
+            "--artifacts",
+            str(campaign / "artifacts"),
+            *extra,
+        ],
+    )

@@ -11,6 +11,7 @@ from fdd.cli import app
 from fdd.config import load_train_config
 from fdd.learn import split
 from fdd.learn.diagnose import Diagnoser
+from tests.helpers import run_train
 
 runner = CliRunner()
 
@@ -21,31 +22,9 @@ def campaign(demo_raw):
     return demo_raw.parent
 
 
-def run_train(campaign, *extra):
-    return runner.invoke(
-        app,
-        [
-            "train",
-            "--data",
-            str(campaign / "raw"),
-            "--features",
-            str(campaign / "w.parquet"),
-            "--folds",
-            "3",
-            "--trials",
-            "2",
-            "--artifacts",
-            str(campaign / "artifacts"),
-            *extra,
-        ],
-    )
-
-
 @pytest.fixture(scope="module")
-def experiment(campaign):
-    result = run_train(campaign, "--exp", "e1", "--models", "xgboost,svm")
-    assert result.exit_code == 0, result.output
-    return campaign / "artifacts" / "e1"
+def experiment(demo_experiment):
+    return demo_experiment
 
 
 def test_pipeline_writes_every_artifact(experiment):
@@ -59,6 +38,9 @@ def test_pipeline_writes_every_artifact(experiment):
         "model_xgboost.joblib",
         "model_svm.joblib",
         "optuna.journal",
+        "dataset.json",
+        "shap.json",
+        "shap_values.npz",
     ):
         assert (experiment / name).exists(), name
     metrics = json.loads((experiment / "metrics.json").read_text())
@@ -172,3 +154,47 @@ def test_default_train_config_is_the_papers():
     cfg = load_train_config()
     assert cfg.folds == 5 and cfg.trials == 40 and cfg.normal_weight == 2.0
     assert cfg.spaces["xgboost"]["n_estimators"] == (400, 1400, 100)
+
+
+def test_experiment_records_its_runs_and_shap_ranking(experiment, demo_raw):
+    from fdd.dataset.store import RunIndex
+
+    dataset = json.loads((experiment / "dataset.json").read_text())
+    metrics = json.loads((experiment / "metrics.json").read_text())
+    index = RunIndex(demo_raw).rows
+    assert len(dataset["runs"]) == metrics["n_runs"]
+    assert all(r["rows"] == index[r["run_id"]]["rows"] for r in dataset["runs"])
+    assert sum(w["windows"] for w in dataset["windows"]) == metrics["n_windows"]
+    shap = json.loads((experiment / "shap.json").read_text())
+    assert shap["n_windows"] == min(1000, metrics["n_test_windows"])
+    ranked = [f["mean_abs_shap"] for f in shap["global"]]
+    assert ranked == sorted(ranked, reverse=True) and ranked[0] > 0
+    assert set(shap["per_class"]) == set(metrics["classes"])
+
+
+def test_campaign_option_trains_on_its_runs_only(campaign, tmp_path):
+    small = tmp_path / "two.yaml"
+    small.write_text(
+        "description: two classes\nseed: 0\nlayout: fixed\nscenarios:\n"
+        + "".join(f"  - {{scenario: {s}, runs: 4}}\n" for s in ("normal", "gaussian_noise"))
+    )
+    result = run_train(campaign, "--campaign", str(small), "--models", "xgboost", "--exp", "two")
+    assert result.exit_code == 0, result.output
+    metrics = json.loads((campaign / "artifacts" / "two" / "metrics.json").read_text())
+    assert metrics["classes"] == ["Normal", "G_Noise"] and metrics["n_runs"] == 8
+
+
+def test_campaign_with_unsimulated_runs_exits_2(campaign, tmp_path):
+    more = tmp_path / "more.yaml"
+    more.write_text(
+        "description: d\nseed: 0\nlayout: fixed\nscenarios:\n  - {scenario: normal, runs: 9}\n"
+    )
+    result = run_train(campaign, "--campaign", str(more))
+    assert result.exit_code == 2
+    assert "5 are not finished" in result.output and "normal-0004" in result.output
+
+
+def test_paper_split_of_a_class_with_one_window_does_not_fail():
+    y = np.array([0] * 20 + [1] * 20 + [2])
+    fit, held = split.holdout("paper", y, np.arange(len(y)).astype(str), 0.2, 0)
+    assert sorted(np.concatenate([fit, held]).tolist()) == list(range(len(y)))

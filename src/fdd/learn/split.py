@@ -44,7 +44,7 @@ def test_split(
     """Indices of the training and test windows."""
     idx = np.arange(len(y))
     if protocol == "paper":
-        return tuple(train_test_split(idx, test_size=fraction, stratify=y, random_state=seed))
+        return _window_split(y, fraction, seed)
     runs = dict(zip(groups.tolist(), scenarios.tolist(), strict=True))
     test = holdout_runs(runs, fraction, seed)
     is_test = np.isin(groups, list(test))
@@ -76,7 +76,7 @@ def holdout(
     """A (fit, held-out) split of positions into y, by run under ``grouped``."""
     idx = np.arange(len(y))
     if protocol == "paper":
-        return tuple(train_test_split(idx, test_size=fraction, stratify=y, random_state=seed))
+        return _window_split(y, fraction, seed)
     n_splits = max(2, round(1 / fraction))
     if len(np.unique(groups)) < n_splits:
         n_splits = len(np.unique(groups))
@@ -86,3 +86,12 @@ def holdout(
         warnings.filterwarnings("ignore", message="The least populated class")
         splitter = StratifiedGroupKFold(n_splits, shuffle=True, random_state=seed)
         return next(splitter.split(idx, y, groups))
+
+
+def _window_split(y: np.ndarray, fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's random window split, stratified by class when every class has two
+    windows (a small fold of a tiny campaign may hold a class once)."""
+    _, counts = np.unique(y, return_counts=True)
+    stratify = y if counts.min() >= 2 else None
+    idx = np.arange(len(y))
+    return tuple(train_test_split(idx, test_size=fraction, stratify=stratify, random_state=seed))

@@ -197,7 +197,7 @@ def _dataset_record(df: pd.DataFrame, data_dir: Path | None) -> dict:
         {"run_id": r, "scenario": s} for r, s in run_ids.itertuples(index=False) if r not in known
     ]
     return {
-        "data": str(data_dir) if data_dir else None,
+        "data": str(Path(data_dir).resolve()) if data_dir else None,
         "runs": sorted(runs, key=lambda r: r["run_id"]),
         "windows": windows.to_dict(orient="records"),
     }

@@ -133,7 +133,7 @@ def detection_delays(records: list[dict], classes: list[str], title: str) -> Fig
         d = df.loc[df["class"] == c, "delay_s"]
         hit = d.dropna().to_numpy(dtype=float)
         if len(hit):
-            ax.boxplot(hit, positions=[i], vert=False, widths=0.5, showfliers=False)
+            ax.boxplot(hit, positions=[i], orientation="horizontal", widths=0.5, showfliers=False)
             ax.scatter(
                 hit,
                 i + rng.uniform(-0.18, 0.18, len(hit)),

@@ -1,0 +1,48 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fdd.learn import explain
+from fdd.learn.models import AllClasses, build
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    labels=st.lists(st.sampled_from("abcde"), min_size=1, max_size=300),
+    n=st.integers(1, 200),
+    seed=st.integers(0, 5),
+)
+def test_stratified_sample_keeps_each_share(labels, n, seed):
+    labels = np.array(labels)
+    idx = explain.stratified_sample(labels, n, seed)
+    assert len(idx) == min(n, len(labels)) and len(np.unique(idx)) == len(idx)
+    for c in np.unique(labels):
+        exact = (labels == c).sum() * len(idx) / len(labels)
+        assert abs((labels[idx] == c).sum() - exact) < 1.0
+
+
+def test_shap_values_add_up_to_the_boosters_margin(tmp_path):
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(300, 6))
+    y = np.where(X[:, 0] > 0.5, 2, np.where(X[:, 1] > 0, 1, 3))  # class 0 absent
+    model = AllClasses(build("xgboost", {"n_estimators": 30, "max_depth": 3}, 0), "xgboost", 4)
+    model.fit(X, y, np.ones(len(y)))
+    features = [f"f{i}" for i in range(6)]
+    labels = np.array(["A", "B", "C", "D"], dtype=object)[y]
+    ex = explain.explain(model, features, ["A", "B", "C", "D"], X, labels, seed=0)
+    margin = model.model.predict(X[np.sort(np.arange(300))], output_margin=True)
+    total = ex.values.sum(axis=1) + ex.base_values
+    np.testing.assert_allclose(total[:, model.present_], margin, atol=1e-4)
+    assert not ex.values[:, :, 0].any()  # the absent class explains nothing
+    assert ex.global_ranking().index[0] in ("f0", "f1")
+
+    explain.save(ex, tmp_path, seed=0)
+    back = explain.load(tmp_path)
+    np.testing.assert_array_equal(back.values, ex.values)
+    assert back.features == features and list(back.labels) == list(labels)
+
+
+def test_load_without_shap_names_the_file(tmp_path):
+    with pytest.raises(Exception, match=r"shap_values\.npz"):
+        explain.load(tmp_path)

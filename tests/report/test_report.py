@@ -1,0 +1,116 @@
+import re
+from html.parser import HTMLParser
+
+import numpy as np
+import pytest
+from PIL import Image
+from typer.testing import CliRunner
+
+from fdd.cli import app
+from tests.helpers import run_train
+
+runner = CliRunner()
+SECTIONS = (
+    "dataset",
+    "protocol",
+    "per-class",
+    "models",
+    "confusion",
+    "roc",
+    "shap",
+    "delays",
+    "timelines",
+    "provenance",
+)
+
+
+class _Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.ids, self.images, self.links = set(), [], []
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if "id" in a:
+            self.ids.add(a["id"])
+        if tag == "img":
+            self.images.append(a)
+        if tag == "a":
+            self.links.append(a.get("href", ""))
+
+
+def parse(path) -> _Page:
+    page = _Page()
+    page.feed(path.read_text(encoding="utf-8"))
+    return page
+
+
+def report(artifacts, *args):
+    return runner.invoke(app, ["report", "--artifacts", str(artifacts), *args])
+
+
+@pytest.fixture(scope="module")
+def built(demo_experiment, tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    result = report(demo_experiment.parent, "--exp", demo_experiment.name, "--out", str(out))
+    assert result.exit_code == 0, result.output
+    return out / "index.html"
+
+
+def test_every_section_and_figure_is_there(built):
+    page = parse(built)
+    assert set(SECTIONS) <= page.ids
+    assert set(page.links) >= {f"#{s}" for s in SECTIONS}
+    srcs = [img["src"] for img in page.images]
+    # confusion, ROC, SHAP bar, a beeswarm per class, delays, false alarms, a timeline per class
+    assert {"figures/confusion.png", "figures/roc.png", "figures/shap_global.png"} <= set(srcs)
+    assert sum(s.startswith("figures/shap_beeswarm_") for s in srcs) == 6
+    assert sum(s.startswith("figures/timeline_") for s in srcs) == 6
+    assert {"figures/detection_delay.png", "figures/false_alarms.png"} <= set(srcs)
+    for img in page.images:
+        path = built.parent / img["src"]
+        assert path.is_file(), f"broken image reference {img['src']}"
+        assert img.get("alt")
+        pixels = np.asarray(Image.open(path).convert("L"), dtype=float)
+        assert pixels.shape[0] > 100 and pixels.std() > 5, f"{img['src']} looks empty"
+
+
+def test_tables_sit_beside_the_papers(built):
+    text = built.read_text(encoding="utf-8")
+    assert "grouped by run: no run in both train and test" in text and "LEAKY" not in text
+    # Table III's Normal row (0.69, 0.81, 0.74) and Table IV's XGBoost 0.890 are shown.
+    assert re.search(r"Normal</td>.*?0\.69</td>.*?0\.81</td>.*?0\.74</td>", text, re.S)
+    assert '<td class="paper n">0.890</td>' in text
+    for needle in ("git_commit", "train config hash", "run config hashes", "xgboost"):
+        assert needle in text
+
+
+def test_compare_puts_experiments_side_by_side(demo_experiment, tmp_path):
+    campaign = demo_experiment.parent.parent
+    result = run_train(campaign, "--protocol", "paper", "--models", "xgboost", "--exp", "leaky")
+    assert result.exit_code == 0, result.output
+    out = tmp_path / "cmp"
+    result = report(
+        demo_experiment.parent, "--compare", demo_experiment.name, "leaky", "--out", str(out)
+    )
+    assert result.exit_code == 0, result.output
+    text = (out / "index.html").read_text(encoding="utf-8")
+    assert f"{demo_experiment.name} (xgboost)" in text and "leaky (xgboost)" in text
+    # The demo's only offset is 20 cm: the paper's Table V column is beside each experiment.
+    assert text.count('<th class="paper">paper 20 cm</th>') == 2
+    assert "Leaky (paper protocol): leaky." in text
+    assert set(parse(out / "index.html").ids) >= {"experiments", "table-v", "models"}
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--exp", "nope"], "no such experiment folder"),
+        (["--compare", "one"], "two or more"),
+        (["extra"], "only with --compare"),
+    ],
+)
+def test_bad_report_arguments_exit_2(demo_experiment, args, needle):
+    result = report(demo_experiment.parent, *args)
+    assert result.exit_code == 2
+    assert needle in result.output
