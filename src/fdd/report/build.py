@@ -46,6 +46,9 @@ def build_report(
     exp_dir: Path, out_dir: Path, on_figure: Callable[[str], None] | None = None
 ) -> Path:
     """Write ``out_dir/index.html`` for the experiment in ``exp_dir``; return its path."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, on any machine (no display needed)
     exp = load(exp_dir)
     out = Path(out_dir)
     figs = _Figures(out, on_figure or (lambda _: None))

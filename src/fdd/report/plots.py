@@ -1,13 +1,10 @@
-"""The report's figures. Each function returns a matplotlib Figure (Agg backend, no display);
-``save`` writes one as PNG."""
+"""The report's figures. Each function returns a matplotlib Figure; ``save`` writes one as
+PNG. The backend is the caller's: ``fdd report`` selects Agg, a notebook keeps its inline one."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
