@@ -54,20 +54,18 @@ paper: install
 	$(BIN)/fdd report --compare paper-grouped paper-paper --out reports/paper-protocols
 	@echo "reports: reports/paper-grouped/index.html reports/paper-paper/index.html"
 
-# Table V: XGBoost at 20, 10, 5 and 2.5 cm offsets, both protocols. The offset campaigns
-# share every other run with the paper campaign, so they go into its folder.
-OFFSETS := 20cm 10cm 5cm 2p5cm
+# Table V: XGBoost at 10, 5 and 2.5 cm offsets, grouped protocol, beside the 20 cm of
+# paper-grouped (its XGBoost is trained here first when `make paper` has not run). The offset
+# campaigns share every other run with the paper campaign, so they go into its folder.
+OFFSETS := 10cm 5cm 2p5cm
 sensitivity: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper.yaml --out $(PAPER_DATA)
-	for o in 10cm 5cm 2p5cm; do $(BIN)/fdd simulate --campaign configs/campaigns/offset_$$o.yaml --out $(PAPER_DATA) || exit 1; done
+	for o in $(OFFSETS); do $(BIN)/fdd simulate --campaign configs/campaigns/offset_$$o.yaml --out $(PAPER_DATA) || exit 1; done
 	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES)
-	for o in $(OFFSETS); do for p in grouped paper; do \
-	  c=configs/campaigns/offset_$$o.yaml; [ $$o = 20cm ] && c=configs/campaigns/paper.yaml; \
-	  $(TRAIN_PAPER) --campaign $$c --protocol $$p --models xgboost --exp offset-$$o-$$p || exit 1; \
-	done; done
-	$(BIN)/fdd report --compare $(OFFSETS:%=offset-%-grouped) --out reports/sensitivity-grouped
-	$(BIN)/fdd report --compare $(OFFSETS:%=offset-%-paper) --out reports/sensitivity-paper
-	@echo "reports: reports/sensitivity-grouped/index.html reports/sensitivity-paper/index.html"
+	test -f artifacts/paper-grouped/metrics.json || $(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol grouped --models xgboost --exp paper-grouped
+	for o in $(OFFSETS); do $(TRAIN_PAPER) --campaign configs/campaigns/offset_$$o.yaml --protocol grouped --models xgboost --exp offset-$$o-grouped || exit 1; done
+	$(BIN)/fdd report --compare paper-grouped $(OFFSETS:%=offset-%-grouped) --out reports/sensitivity
+	@echo "report: reports/sensitivity/index.html"
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.
 REPORT ?= demo/report/index.html

@@ -402,9 +402,11 @@ def train(
         features_path = features_file or data.parent / "features" / "windows.parquet"
         with err.status("features ..."):
             df = ensure_features(data, features_path, cfg)
+        run_ids = None
         if campaign is not None:
             specs = plan_campaign(load_campaign(campaign), load_sim_config())
-            df = restrict_to_runs(df, [s.run_id for s in specs], str(campaign), data)
+            run_ids = [s.run_id for s in specs]
+            df = restrict_to_runs(df, run_ids, str(campaign), data)
         digest = hashlib.sha256(
             (cfg.model_dump_json() + ",".join(sorted(df["run_id"].unique()))).encode()
         ).hexdigest()[:8]
@@ -426,6 +428,7 @@ def train(
                 exp_dir,
                 storage_url=storage,
                 data_dir=data,
+                run_ids=run_ids,
                 on_step=lambda s: progress.update(task, advance=1, description=s),
             )
     except FddError as exc:

@@ -162,7 +162,7 @@ def test_experiment_records_its_runs_and_shap_ranking(experiment, demo_raw):
     dataset = json.loads((experiment / "dataset.json").read_text())
     metrics = json.loads((experiment / "metrics.json").read_text())
     index = RunIndex(demo_raw).rows
-    assert len(dataset["runs"]) == metrics["n_runs"]
+    assert len(dataset["runs"]) == sum(r["status"] == "ok" for r in index.values())
     assert all(r["rows"] == index[r["run_id"]]["rows"] for r in dataset["runs"])
     assert sum(w["windows"] for w in dataset["windows"]) == metrics["n_windows"]
     shap = json.loads((experiment / "shap.json").read_text())

@@ -1,3 +1,5 @@
+import base64
+import io
 import re
 from html.parser import HTMLParser
 
@@ -61,18 +63,21 @@ def test_every_section_and_figure_is_there(built):
     page = parse(built)
     assert set(SECTIONS) <= page.ids
     assert set(page.links) >= {f"#{s}" for s in SECTIONS}
-    srcs = [img["src"] for img in page.images]
+    files = [f for f in page.links if f.endswith(".png")]
     # confusion, ROC, SHAP bar, a beeswarm per class, delays, false alarms, a timeline per class
-    assert {"figures/confusion.png", "figures/roc.png", "figures/shap_global.png"} <= set(srcs)
-    assert sum(s.startswith("figures/shap_beeswarm_") for s in srcs) == 6
-    assert sum(s.startswith("figures/timeline_") for s in srcs) == 6
-    assert {"figures/detection_delay.png", "figures/false_alarms.png"} <= set(srcs)
-    for img in page.images:
-        path = built.parent / img["src"]
-        assert path.is_file(), f"broken image reference {img['src']}"
+    assert {"figures/confusion.png", "figures/roc.png", "figures/shap_global.png"} <= set(files)
+    assert sum(f.startswith("figures/shap_beeswarm_") for f in files) == 6
+    assert sum(f.startswith("figures/timeline_") for f in files) == 6
+    assert {"figures/detection_delay.png", "figures/false_alarms.png"} <= set(files)
+    assert len(page.images) == len(files)
+    for img, file in zip(page.images, files, strict=True):
         assert img.get("alt")
-        pixels = np.asarray(Image.open(path).convert("L"), dtype=float)
-        assert pixels.shape[0] > 100 and pixels.std() > 5, f"{img['src']} looks empty"
+        head, data = img["src"].split(",", 1)
+        assert head == "data:image/png;base64", "every image is inline: the page stands alone"
+        inline = base64.b64decode(data)
+        assert inline == (built.parent / file).read_bytes(), f"broken link to {file}"
+        pixels = np.asarray(Image.open(io.BytesIO(inline)).convert("L"), dtype=float)
+        assert pixels.shape[0] > 100 and pixels.std() > 5, f"{file} looks empty"
 
 
 def test_tables_sit_beside_the_papers(built):

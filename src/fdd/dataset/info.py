@@ -43,14 +43,14 @@ def summarize(out: Path) -> list[ScenarioSummary]:
     return sorted(table.values(), key=lambda s: (s.cls, s.scenario))
 
 
-def finished_runs(out: Path, run_ids: set[str]) -> list[dict]:
+def finished_runs(out: Path, run_ids: set[str] | None = None) -> list[dict]:
     """Index rows (run_id, scenario, class, rows, duration_s, end_reason, config_hash) of
-    the finished runs among ``run_ids``: what an experiment records of the data it used."""
+    the finished runs (among ``run_ids`` when given): what an experiment records of its data."""
     keep = ("run_id", "scenario", "class", "end_reason", "config_hash")
     return [
         {k: r[k] for k in keep} | {"rows": int(r["rows"]), "duration_s": float(r["duration_s"])}
         for r in _index_rows(Path(out))
-        if r["run_id"] in run_ids and r["status"] == "ok"
+        if (run_ids is None or r["run_id"] in run_ids) and r["status"] == "ok"
     ]
 
 

@@ -62,12 +62,14 @@ def train(
     *,
     storage_url: str | None = None,
     data_dir: Path | None = None,
+    run_ids: list[str] | None = None,
     on_step: Callable[[str], None] | None = None,
 ) -> Experiment:
     """Train and evaluate every model of ``cfg`` on the windows ``df``; write the experiment.
 
     ``data_dir``, the run folder the windows came from, adds each run's samples, end reason
-    and config hash to the experiment's dataset record.
+    and config hash to the experiment's dataset record; ``run_ids`` (default: every finished
+    run there) are the runs the windows were taken from, including any that gave no window.
     """
     import optuna
 
@@ -174,7 +176,7 @@ def train(
     }
     exp_dir = Path(exp_dir)
     _save(exp_dir, cfg, metrics, selected, finals, pd.concat(predictions), classes)
-    _write_json(exp_dir / "dataset.json", _dataset_record(df, data_dir))
+    _write_json(exp_dir / "dataset.json", _dataset_record(df, data_dir, run_ids))
     if "xgboost" in finals:
         rows = X[test_idx][:, kept["xgboost"]]
         explanation = explain.explain(
@@ -185,16 +187,21 @@ def train(
     return Experiment(exp_dir, metrics, protocol == "paper")
 
 
-def _dataset_record(df: pd.DataFrame, data_dir: Path | None) -> dict:
+def _dataset_record(df: pd.DataFrame, data_dir: Path | None, run_ids: list[str] | None) -> dict:
     """The runs and windows an experiment used, per scenario and class, for its report."""
     from fdd.dataset.info import finished_runs
 
     windows = df.groupby(["scenario", "label"]).size().rename("windows").reset_index()
-    run_ids = df[["run_id", "scenario"]].drop_duplicates()
-    runs = finished_runs(data_dir, set(run_ids["run_id"])) if data_dir else []
+    with_windows = df[["run_id", "scenario"]].drop_duplicates()
+    runs = []
+    if data_dir:
+        wanted = set(run_ids) if run_ids is not None else None
+        runs = finished_runs(data_dir, wanted)
     known = {r["run_id"] for r in runs}
     runs += [
-        {"run_id": r, "scenario": s} for r, s in run_ids.itertuples(index=False) if r not in known
+        {"run_id": r, "scenario": s}
+        for r, s in with_windows.itertuples(index=False)
+        if r not in known
     ]
     return {
         "data": str(Path(data_dir).resolve()) if data_dir else None,

@@ -1,8 +1,8 @@
 """``fdd report``: an experiment (or several side by side) as one offline HTML page.
 
-The page and its PNG figures go to one folder; figures are files, not inline data, so they
-can be reused in a paper. Everything shown is read from the experiment folder (and, for the
-run timelines, the run files it names); nothing is recomputed but plots.
+The page is self-contained (figures inline); each figure is also a PNG file beside it, for
+reuse in a paper. Everything shown is read from the experiment folder (and, for the run
+timelines, the run files it names); nothing is recomputed but plots.
 """
 
 from __future__ import annotations
@@ -27,19 +27,18 @@ def _f(x: float | None, digits: int = 2) -> str:
 
 
 class _Figures:
-    """Writes figures under ``out/figures`` and returns their <figure> html."""
+    """Writes figures under ``out/figures`` and returns their <figure> html (inline PNG)."""
 
     def __init__(self, out: Path, on_figure: Callable[[str], None]):
-        self.out, self.on_figure, self.names = out, on_figure, []
+        self.out, self.on_figure = out, on_figure
 
     def add(self, name: str, fig, caption: str) -> str:
         from fdd.report.plots import save
 
         rel = f"{FIG_DIR}/{name}.png"
-        save(fig, self.out / rel)
-        self.names.append(rel)
+        path = save(fig, self.out / rel)
         self.on_figure(rel)
-        return html.figure(rel, caption, name.replace("_", " "))
+        return html.figure(path.read_bytes(), rel, caption, name.replace("_", " "))
 
 
 def build_report(
@@ -233,26 +232,43 @@ def _protocol(exp: Experiment) -> str:
     return html.para(text) + html.table(["setting", "value"], details)
 
 
+def _paper_reference(exp: Experiment) -> tuple[dict, tuple, dict, str]:
+    """The paper's per-class (P, R, F1), macro (P, R, F1), per-model macro-F1 and their source
+    for this experiment's offset: Tables III-IV at 20 cm, Table V's F1 at 10, 5 or 2.5 cm."""
+    off = exp.offset_cm()
+    if off in TABLE_V and off != 20.0:
+        col = TABLE_V[off]
+        per_class = {c: (None, None, col[c]) for c in TABLE_III}
+        return (
+            per_class,
+            (None, None, col["macro"]),
+            {"xgboost": col["macro"]},
+            f"Table V, {off:g} cm",
+        )
+    return TABLE_III, TABLE_III_MACRO, TABLE_IV, "Tables III-IV, 20 cm"
+
+
 def _per_class(exp: Experiment, model: str) -> str:
     t = exp.metrics["test"][model]
+    per_class, macro, _, source = _paper_reference(exp)
     rows = []
     for c in exp.metrics["classes"]:
         s = t["per_class"][c]
-        paper = TABLE_III.get(c, (None, None, None))
+        paper = per_class.get(c, (None, None, None))
         rows.append([c, _f(s["precision"]), _f(s["recall"]), _f(s["f1"]), s["support"],
                      *map(_f, paper)])  # fmt: skip
     p, r = (np.mean([t["per_class"][c][k] for c in exp.metrics["classes"]])
             for k in ("precision", "recall"))  # fmt: skip
     rows.append(["Macro avg", _f(p), _f(r), _f(t["macro_f1"]), sum(x[4] for x in rows),
-                 *map(_f, TABLE_III_MACRO)])  # fmt: skip
+                 *map(_f, macro)])  # fmt: skip
     header = ["class", "precision", "recall", "F1", "test windows",
               "paper precision", "paper recall", "paper F1"]  # fmt: skip
     return (
-        html.para(f"{MODEL_NAMES[model]} on the test set, beside the paper's Table III.")
+        html.para(f"{MODEL_NAMES[model]} on the test set, beside the paper ({source}).")
         + html.table(header, rows, paper_cols={5, 6, 7}, total_last=True)
         + html.para(
-            "Shaded: the paper (20 cm offset, random window split: leaky). Macro F1 is taken "
-            "over the classes present in the test truth or predictions.",
+            f"Shaded: the paper's XGBoost ({source}; a random window split, so leaky). Macro F1 "
+            "is taken over the classes present in the test truth or predictions.",
             "note",
         )
     )
@@ -260,6 +276,7 @@ def _per_class(exp: Experiment, model: str) -> str:
 
 def _models(exp: Experiment) -> str:
     m = exp.metrics
+    _, _, paper, source = _paper_reference(exp)
     rows = []
     for name in exp.models:
         f, t = m["folds"][name], m["test"][name]
@@ -267,12 +284,12 @@ def _models(exp: Experiment) -> str:
         rows.append([
             MODEL_NAMES[name], f"{f['macro_f1_mean']:.3f} ± {f['macro_f1_std']:.3f}",
             _f(t["macro_f1"], 3), _f(t["accuracy"], 3), _f(t["roc_auc_macro"], 3),
-            _f(fa, 0), _f(TABLE_IV.get(name), 3),
+            _f(fa, 0), _f(paper.get(name), 3),
         ])  # fmt: skip
     header = ["model", "CV macro-F1 (outer folds)", "test macro-F1", "test accuracy",
               "test ROC AUC (OvR)", "false alarms / h", "paper test macro-F1"]  # fmt: skip
     return html.table(header, rows, paper_cols={6}) + html.para(
-        "All models see the same selected features per fold; shaded: the paper's Table IV.",
+        f"All models see the same selected features per fold; shaded: the paper ({source}).",
         "note",
     )
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 import re
 from html import escape
 
@@ -56,10 +57,12 @@ def table(
     return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
 
 
-def figure(src: str, caption: str, alt: str) -> str:
+def figure(png: bytes, file: str, caption: str, alt: str) -> str:
+    """The PNG inline (the page stands alone), with a link to its file for reuse."""
+    data = base64.b64encode(png).decode("ascii")
     return (
-        f'<figure><img src="{escape(src)}" alt="{escape(alt)}">'
-        f"<figcaption>{escape(caption)}</figcaption></figure>"
+        f'<figure><img src="data:image/png;base64,{data}" alt="{escape(alt)}">'
+        f'<figcaption>{escape(caption)} <a href="{escape(file)}">PNG</a></figcaption></figure>'
     )
 
 
