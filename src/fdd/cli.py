@@ -383,7 +383,7 @@ def train(
 
     from fdd.config import load_campaign, load_sim_config, load_train_config
     from fdd.dataset.batch import plan_campaign
-    from fdd.learn.train import ensure_features, restrict_to_runs
+    from fdd.learn.train import ensure_features, require_finished, restrict_to_runs
     from fdd.learn.train import train as run_training
 
     overrides = {
@@ -400,13 +400,14 @@ def train(
     try:
         cfg = load_train_config(config, overrides)
         features_path = features_file or data.parent / "features" / "windows.parquet"
-        with err.status("features ..."):
-            df = ensure_features(data, features_path, cfg)
         run_ids = None
         if campaign is not None:
-            specs = plan_campaign(load_campaign(campaign), load_sim_config())
-            run_ids = [s.run_id for s in specs]
-            df = restrict_to_runs(df, run_ids, str(campaign), data)
+            run_ids = [s.run_id for s in plan_campaign(load_campaign(campaign), load_sim_config())]
+            require_finished(run_ids, str(campaign), data)
+        with err.status("features ..."):
+            df = ensure_features(data, features_path, cfg)
+        if run_ids is not None:
+            df = restrict_to_runs(df, run_ids)
         digest = hashlib.sha256(
             (cfg.model_dump_json() + ",".join(sorted(df["run_id"].unique()))).encode()
         ).hexdigest()[:8]
@@ -476,21 +477,25 @@ def report(
 
     `fdd report --compare A B C` puts experiments side by side (the paper's Table V).
     """
+    import matplotlib
+
     from fdd.report.build import build_comparison, build_report
     from fdd.report.experiment import latest
+
+    matplotlib.use("Agg")  # figures go to files; no display needed
 
     def resolve(name: str) -> Path:
         p = Path(name)
         return p if p.is_dir() and (p / "metrics.json").exists() else artifacts / name
 
-    if compare != bool(experiments):
+    if experiments and not compare:
         raise typer.BadParameter(
             "give experiment names only with --compare, e.g. fdd report --compare A B",
             param_hint="--compare",
         )
     try:
         if compare:
-            if len(experiments) < 2 or exp is not None:
+            if len(experiments or []) < 2 or exp is not None:
                 raise typer.BadParameter(
                     "--compare takes two or more experiment names and no --exp",
                     param_hint="--compare",

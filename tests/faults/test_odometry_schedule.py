@@ -70,3 +70,9 @@ def test_on_phases_are_exactly_where_the_fault_is_active(onset, duration, period
     for t in np.arange(0.05, 250.0, 0.1):
         inside = any(a <= t < b for a, b in phases)
         assert inside == active(t, onset=onset, duration=duration, **timing)
+
+
+@pytest.mark.parametrize("duration", [8.3, 34.1])
+def test_on_phases_has_no_empty_phase_at_the_end(duration):
+    phases = on_phases(250.0, onset=0.0, duration=duration, interval=4.0, on_time=0.3)
+    assert all(b - a > 1e-6 for a, b in phases)

@@ -24,12 +24,17 @@ def test_detection_delay_and_false_alarms():
     pred = np.array(
         ["Normal", "Normal", "Normal", "ACC_Fault", "ACC_Fault", "Normal", "Normal", "Normal"]
     )
+    t_start = t_end - 5.9
     episodes = {"a": ("ACC_Fault", [(10.0, 18.0)]), "b": ("Dropout", [(6.0, 12.0)])}
-    delays = detection_delays(run, t_end, pred, episodes, 6.0)
+    delays = detection_delays(run, t_start, t_end, pred, episodes)
     assert [d["delay_s"] for d in delays] == [pytest.approx(4.9), None]
-    # A window ending more than one window length after its episode does not count.
-    late = detection_delays(run, t_end, pred, {"a": ("ACC_Fault", [(2.0, 5.0)])}, 6.0)
-    assert late[0]["delay_s"] is None
+    assert [d["scored"] for d in delays] == [True, True]
+    # A window that starts after its episode ended holds none of it: it does not count.
+    late = detection_delays(run, t_start, t_end, pred, {"a": ("ACC_Fault", [(2.0, 8.5)])})
+    assert late[0]["delay_s"] is None and late[0]["scored"]
+    # No window overlaps an episode between windows: not scored, rather than missed.
+    gap = detection_delays(run, t_start, t_end, pred, {"a": ("ACC_Fault", [(30.0, 31.0)])})
+    assert gap[0] == gap[0] | {"delay_s": None, "scored": False}
     scenario = np.array(["normal"] * 4 + ["imu_drift"] * 4)
     alarms = np.array(["Normal", "Dropout", "Normal", "Normal"] + ["ACC_Fault"] * 4)
     # One false alarm in 4 windows x 3 s of Normal data = 1 per 12 s = 300 per hour.

@@ -31,7 +31,7 @@ def test_shap_values_add_up_to_the_boosters_margin(tmp_path):
     features = [f"f{i}" for i in range(6)]
     labels = np.array(["A", "B", "C", "D"], dtype=object)[y]
     ex = explain.explain(model, features, ["A", "B", "C", "D"], X, labels, seed=0)
-    margin = model.model.predict(X[np.sort(np.arange(300))], output_margin=True)
+    margin = model.model.predict(X, output_margin=True)  # all 300 windows are explained
     total = ex.values.sum(axis=1) + ex.base_values
     np.testing.assert_allclose(total[:, model.present_], margin, atol=1e-4)
     assert not ex.values[:, :, 0].any()  # the absent class explains nothing
@@ -46,3 +46,18 @@ def test_shap_values_add_up_to_the_boosters_margin(tmp_path):
 def test_load_without_shap_names_the_file(tmp_path):
     with pytest.raises(Exception, match=r"shap_values\.npz"):
         explain.load(tmp_path)
+
+
+def test_two_classes_get_opposite_shap_values():
+    rng = np.random.default_rng(1)
+    X = rng.normal(size=(200, 4))
+    y = np.where(X[:, 0] > 0, 1, 3)
+    model = AllClasses(build("xgboost", {"n_estimators": 20, "max_depth": 2}, 0), "xgboost", 4)
+    model.fit(X, y, np.ones(len(y)))
+    labels = np.array(["A", "B", "C", "D"], dtype=object)[y]
+    ex = explain.explain(model, [f"f{i}" for i in range(4)], ["A", "B", "C", "D"], X, labels, 0)
+    margin = model.model.predict(X, output_margin=True)  # log-odds of class code 3 (D)
+    np.testing.assert_allclose(
+        ex.values[:, :, 3].sum(axis=1) + ex.base_values[3], margin, atol=1e-4
+    )
+    np.testing.assert_array_equal(ex.values[:, :, 1], -ex.values[:, :, 3])

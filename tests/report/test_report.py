@@ -83,10 +83,10 @@ def test_every_section_and_figure_is_there(built):
 def test_tables_sit_beside_the_papers(built):
     text = built.read_text(encoding="utf-8")
     assert "grouped by run: no run in both train and test" in text and "LEAKY" not in text
-    # Table III's Normal row (0.69, 0.81, 0.74) and Table IV's XGBoost 0.890 are shown.
+    # Table III's Normal row (0.69, 0.81, 0.74) and Table IV's XGBoost 89 % are shown.
     assert re.search(r"Normal</td>.*?0\.69</td>.*?0\.81</td>.*?0\.74</td>", text, re.S)
-    assert '<td class="paper n">0.890</td>' in text
-    for needle in ("git_commit", "train config hash", "run config hashes", "xgboost"):
+    assert '<td class="paper n">89</td>' in text
+    for needle in ("git_commit", "train config hash", "config hash (scenario, seed", "xgboost"):
         assert needle in text
 
 

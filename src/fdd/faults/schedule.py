@@ -46,6 +46,8 @@ def on_phases(
     :func:`active`: the fault episodes a detector should catch."""
     stop = end if duration is None else min(end, onset + duration)
     if interval is None or on_time is None:
-        return [(onset, stop)] if onset < stop else []
-    starts = np.arange(onset + interval, stop, interval + on_time)
-    return [(float(a), float(min(a + on_time, stop))) for a in starts]
+        return [(onset, stop)] if onset < stop - _EPS else []
+    period = interval + on_time
+    count = max(0, math.ceil((stop - onset - interval) / period - _EPS))
+    starts = onset + interval + period * np.arange(count)
+    return [(float(a), float(min(a + on_time, stop))) for a in starts if a < stop - _EPS]

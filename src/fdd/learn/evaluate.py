@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 from sklearn.metrics import (
     accuracy_score,
     confusion_matrix,
@@ -52,25 +53,59 @@ def classification_metrics(
 
 def detection_delays(
     run_id: np.ndarray,
+    t_start: np.ndarray,
     t_end: np.ndarray,
     y_pred: np.ndarray,
     episodes: dict[str, tuple[str, list[tuple[float, float]]]],
-    window_s: float,
 ) -> list[dict]:
     """One record per fault episode (run, class, ON phase start and stop): seconds from its
-    start to the end of the first window predicted as its class, counting windows that end
-    within the episode or up to one window after it (they still hold faulty samples); None
-    when no such window is."""
+    start to the end of the first window that overlaps it and is predicted as its class
+    (None when none is). ``scored`` is False when no scored window overlaps the episode at
+    all (a short ON phase has no pure window), so it cannot count as missed."""
     out = []
     for run, (cls, phases) in episodes.items():
         mine = run_id == run
         for start, stop in phases:
-            near = mine & (t_end > start) & (t_end <= stop + window_s)
-            hits = np.flatnonzero(near & (y_pred == cls))
+            overlap = mine & (t_end > start) & (t_start < stop)
+            hits = np.flatnonzero(overlap & (y_pred == cls))
             delay = float(t_end[hits].min() - start) if len(hits) else None
             out.append(
-                {"run_id": run, "class": cls, "start": start, "stop": stop, "delay_s": delay}
+                {
+                    "run_id": run,
+                    "class": cls,
+                    "start": start,
+                    "stop": stop,
+                    "delay_s": delay,
+                    "scored": bool(overlap.any()),
+                }
             )
+    return out
+
+
+def fault_episodes(df: pd.DataFrame) -> dict[str, tuple[str, list[tuple[float, float]]]]:
+    """(class, ON phases) of the first fault of every faulty run among the windows ``df``
+    (run_id, scenario, t_end), up to the run's last window."""
+    from fdd.config import load_scenario, scenario_names
+    from fdd.faults.schedule import on_phases
+
+    known = set(scenario_names())
+    ends = df.groupby("run_id")["t_end"].max()
+    out = {}
+    for run, scenario in df[["run_id", "scenario"]].drop_duplicates().itertuples(index=False):
+        if scenario not in known:
+            continue
+        s = load_scenario(scenario)
+        if not s.faults:
+            continue
+        f = s.faults[0]
+        phases = on_phases(
+            float(ends[run]),
+            onset=f.onset,
+            duration=f.duration,
+            interval=f.schedule.interval,
+            on_time=f.schedule.duration,
+        )
+        out[run] = (s.class_, phases)
     return out
 
 

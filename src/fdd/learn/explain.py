@@ -68,13 +68,19 @@ def explain(
 
     idx = stratified_sample(labels, SAMPLE, seed)
     explainer = shap.TreeExplainer(model.model)
-    values = np.asarray(explainer.shap_values(X[idx]))
+    values = np.asarray(explainer.shap_values(X[idx]), dtype=float)
     base = np.atleast_1d(np.asarray(explainer.expected_value, dtype=float))
+    present = model.present_
+    if values.ndim == 2:  # two classes: one logistic output, the log-odds of present[1]
+        values = np.stack([-values, values], axis=-1)
+        base = np.array([-base[0], base[0]])
+    if values.shape[-1] != len(present):
+        raise ValueError(f"SHAP gave {values.shape[-1]} outputs for {len(present)} classes")
     # The booster knows only the classes its training part held; absent ones explain nothing.
     full = np.zeros((len(idx), len(features), len(classes)))
     full_base = np.zeros(len(classes))
-    full[:, :, model.present_] = values.reshape(len(idx), len(features), -1)
-    full_base[model.present_] = base
+    full[:, :, present] = values
+    full_base[present] = base
     return Explanation(list(features), list(classes), full, X[idx], labels[idx], full_base)
 
 

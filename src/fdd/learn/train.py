@@ -23,7 +23,12 @@ from fdd.errors import DataContractError
 from fdd.features.registry import load_all
 from fdd.features.select import FeatureSelector
 from fdd.learn import explain, split
-from fdd.learn.evaluate import classification_metrics, detection_delays, false_alarms_per_hour
+from fdd.learn.evaluate import (
+    classification_metrics,
+    detection_delays,
+    false_alarms_per_hour,
+    fault_episodes,
+)
 from fdd.learn.tune import Part, fit_model, storage_for, tune
 
 
@@ -145,10 +150,10 @@ def train(
         )
         m["detection_delay_s"] = detection_delays(
             groups[test_idx],
+            df["t_start"].to_numpy()[test_idx],
             df["t_end"].to_numpy()[test_idx],
             predicted,
-            _episodes(df.iloc[test_idx]),
-            cfg.window.size / 10.0,
+            fault_episodes(df.iloc[test_idx]),
         )
         test_metrics[name] = m
         selected[name] = [f for f, kept in zip(features, keep, strict=True) if kept]
@@ -177,6 +182,9 @@ def train(
     exp_dir = Path(exp_dir)
     _save(exp_dir, cfg, metrics, selected, finals, pd.concat(predictions), classes)
     _write_json(exp_dir / "dataset.json", _dataset_record(df, data_dir, run_ids))
+    for stale in (explain.VALUES_FILE, explain.RANKING_FILE, "model_xgboost.json"):
+        if "xgboost" not in finals:
+            (exp_dir / stale).unlink(missing_ok=True)  # from an earlier run of this --exp
     if "xgboost" in finals:
         rows = X[test_idx][:, kept["xgboost"]]
         explanation = explain.explain(
@@ -208,32 +216,6 @@ def _dataset_record(df: pd.DataFrame, data_dir: Path | None, run_ids: list[str] 
         "runs": sorted(runs, key=lambda r: r["run_id"]),
         "windows": windows.to_dict(orient="records"),
     }
-
-
-def _episodes(df: pd.DataFrame) -> dict[str, tuple[str, list[tuple[float, float]]]]:
-    """(class, ON phases) of the first fault of every faulty run, up to its last window."""
-    from fdd.config import load_scenario, scenario_names
-    from fdd.faults.schedule import on_phases
-
-    known = set(scenario_names())
-    ends = df.groupby("run_id")["t_end"].max()
-    out = {}
-    for run, scenario in df[["run_id", "scenario"]].drop_duplicates().itertuples(index=False):
-        if scenario not in known:
-            continue
-        s = load_scenario(scenario)
-        if not s.faults:
-            continue
-        f = s.faults[0]
-        phases = on_phases(
-            float(ends[run]),
-            onset=f.onset,
-            duration=f.duration,
-            interval=f.schedule.interval,
-            on_time=f.schedule.duration,
-        )
-        out[run] = (s.class_, phases)
-    return out
 
 
 def _prediction_frame(df, rows, model, split_name, fold, pred, s, classes) -> pd.DataFrame:
@@ -277,10 +259,10 @@ def _library_versions() -> dict[str, str]:
     }
 
 
-def restrict_to_runs(df: pd.DataFrame, run_ids: list[str], source: str, data: Path) -> pd.DataFrame:
-    """The windows of ``run_ids`` only (a campaign's runs out of a shared dataset folder);
-    every one of them must have finished in ``data``, though some yield no window (a
-    dropout scenario whose ON phases are shorter than a window has no pure window)."""
+def require_finished(run_ids: list[str], source: str, data: Path) -> None:
+    """Every run of ``run_ids`` (a campaign's) must have finished in ``data``; checked before
+    any feature extraction. Some may yield no window: a dropout scenario whose ON phases are
+    shorter than a window has no pure window."""
     from fdd.dataset.info import finished_runs
 
     done = {r["run_id"] for r in finished_runs(data, set(run_ids))}
@@ -291,6 +273,10 @@ def restrict_to_runs(df: pd.DataFrame, run_ids: list[str], source: str, data: Pa
             f"{source} plans {len(run_ids)} runs; {len(missing)} are not finished in {data} "
             f"({shown}); simulate the campaign into that folder first"
         )
+
+
+def restrict_to_runs(df: pd.DataFrame, run_ids: list[str]) -> pd.DataFrame:
+    """The windows of ``run_ids`` only (a campaign's runs out of a shared dataset folder)."""
     return df[df["run_id"].isin(set(run_ids))].reset_index(drop=True)
 
 

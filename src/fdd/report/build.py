@@ -2,13 +2,16 @@
 
 The page is self-contained (figures inline); each figure is also a PNG file beside it, for
 reuse in a paper. Everything shown is read from the experiment folder (and, for the run
-timelines, the run files it names); nothing is recomputed but plots.
+timelines, the run files it names); detection delays are recomputed from the stored test
+predictions, so experiments trained by older versions use the current definition.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from html import escape
 from pathlib import Path
+from urllib.parse import quote
 
 import numpy as np
 import pandas as pd
@@ -24,6 +27,11 @@ FIG_DIR = "figures"
 
 def _f(x: float | None, digits: int = 2) -> str:
     return "-" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{digits}f}"
+
+
+def _percent(x: float | None) -> str:
+    """A paper's score as it printed it: a percentage with up to two decimals."""
+    return "-" if x is None else f"{round(x * 100, 2):g}"
 
 
 class _Figures:
@@ -45,11 +53,10 @@ def build_report(
     exp_dir: Path, out_dir: Path, on_figure: Callable[[str], None] | None = None
 ) -> Path:
     """Write ``out_dir/index.html`` for the experiment in ``exp_dir``; return its path."""
-    import matplotlib
-
-    matplotlib.use("Agg")  # files only, on any machine (no display needed)
     exp = load(exp_dir)
     out = Path(out_dir)
+    for old in (out / FIG_DIR).glob("*.png"):
+        old.unlink()  # figures of an earlier report that this one may not draw
     figs = _Figures(out, on_figure or (lambda _: None))
     primary = exp.primary
     sections = [
@@ -118,7 +125,8 @@ def build_comparison(exp_dirs: list[Path], out_dir: Path) -> Path:
         for m in models
     ]
     links = "".join(
-        f'<li><a href="../{e.name}/index.html">{e.name}</a> (if its report was built)</li>'
+        f'<li><a href="../{escape(quote(e.name))}/index.html">{escape(e.name)}</a>'
+        " (if its report was built)</li>"
         for e in exps
     )
     sections = [
@@ -166,7 +174,7 @@ def _dataset(exp: Experiment) -> str:
     )
     labels = [c for c in TABLE_III if c in per_scenario.columns]
     samples = runs.groupby("scenario")["rows"].sum() if "rows" in runs else None
-    cls = runs.groupby("scenario")["class"].first() if "class" in runs else None
+    cls = runs.groupby("scenario")["class"].first().fillna("-") if "class" in runs else None
     n_runs = runs.groupby("scenario").size()
     rows = []
     for s in sorted(n_runs.index, key=lambda s: (cls[s] if cls is not None else "", s)):
@@ -186,8 +194,10 @@ def _dataset(exp: Experiment) -> str:
     total += [int(per_scenario[c].sum()) for c in labels] + [int(per_scenario.values.sum())]
     rows.append(total)
     header = ["scenario", "class", "runs", "samples", *[f"{c} windows" for c in labels], "windows"]
+    w = exp.config["window"]
     note = (
-        "Windows are 60 samples (6 s) with stride 30, labelled by the policy in the protocol; "
+        f"Windows are {w['size']} samples with stride {w['stride']}, labelled by the "
+        f"{w['policy']} policy; "
         "a dropout run's OFF phases give Normal windows, and a run whose ON phases are shorter "
         "than a window gives none of its class."
     )
@@ -236,7 +246,9 @@ def _paper_reference(exp: Experiment) -> tuple[dict, tuple, dict, str]:
     """The paper's per-class (P, R, F1), macro (P, R, F1), per-model macro-F1 and their source
     for this experiment's offset: Tables III-IV at 20 cm, Table V's F1 at 10, 5 or 2.5 cm."""
     off = exp.offset_cm()
-    if off in TABLE_V and off != 20.0:
+    if off not in TABLE_V:
+        return {}, (None, None, None), {}, "no table of the paper has this experiment's offset"
+    if off != 20.0:
         col = TABLE_V[off]
         per_class = {c: (None, None, col[c]) for c in TABLE_III}
         return (
@@ -251,14 +263,16 @@ def _paper_reference(exp: Experiment) -> tuple[dict, tuple, dict, str]:
 def _per_class(exp: Experiment, model: str) -> str:
     t = exp.metrics["test"][model]
     per_class, macro, _, source = _paper_reference(exp)
+    confusion = np.array(t["confusion"])
+    seen = (confusion.sum(axis=0) + confusion.sum(axis=1)) > 0  # in the truth or predicted
+    present = [c for c, s in zip(t["classes"], seen, strict=True) if s]
     rows = []
     for c in exp.metrics["classes"]:
         s = t["per_class"][c]
+        ours = [_f(s[k]) for k in ("precision", "recall", "f1")] if c in present else ["-"] * 3
         paper = per_class.get(c, (None, None, None))
-        rows.append([c, _f(s["precision"]), _f(s["recall"]), _f(s["f1"]), s["support"],
-                     *map(_f, paper)])  # fmt: skip
-    p, r = (np.mean([t["per_class"][c][k] for c in exp.metrics["classes"]])
-            for k in ("precision", "recall"))  # fmt: skip
+        rows.append([c, *ours, s["support"], *map(_f, paper)])
+    p, r = (np.mean([t["per_class"][c][k] for c in present]) for k in ("precision", "recall"))
     rows.append(["Macro avg", _f(p), _f(r), _f(t["macro_f1"]), sum(x[4] for x in rows),
                  *map(_f, macro)])  # fmt: skip
     header = ["class", "precision", "recall", "F1", "test windows",
@@ -267,8 +281,9 @@ def _per_class(exp: Experiment, model: str) -> str:
         html.para(f"{MODEL_NAMES[model]} on the test set, beside the paper ({source}).")
         + html.table(header, rows, paper_cols={5, 6, 7}, total_last=True)
         + html.para(
-            f"Shaded: the paper's XGBoost ({source}; a random window split, so leaky). Macro F1 "
-            "is taken over the classes present in the test truth or predictions.",
+            f"Shaded: the paper's XGBoost ({source}; a random window split, so leaky). Macro "
+            "averages are over the classes present in the test truth or predictions; '-' marks "
+            "a class that is neither.",
             "note",
         )
     )
@@ -284,10 +299,10 @@ def _models(exp: Experiment) -> str:
         rows.append([
             MODEL_NAMES[name], f"{f['macro_f1_mean']:.3f} ± {f['macro_f1_std']:.3f}",
             _f(t["macro_f1"], 3), _f(t["accuracy"], 3), _f(t["roc_auc_macro"], 3),
-            _f(fa, 0), _f(paper.get(name), 3),
+            _f(fa, 0), _percent(paper.get(name)),
         ])  # fmt: skip
     header = ["model", "CV macro-F1 (outer folds)", "test macro-F1", "test accuracy",
-              "test ROC AUC (OvR)", "false alarms / h", "paper test macro-F1"]  # fmt: skip
+              "test ROC AUC (OvR)", "false alarms / h", "paper test macro-F1 (%)"]  # fmt: skip
     return html.table(header, rows, paper_cols={6}) + html.para(
         f"All models see the same selected features per fold; shaded: the paper ({source}).",
         "note",
@@ -313,8 +328,14 @@ def _shap(exp: Experiment, figs: _Figures) -> str:
     from fdd.learn.explain import load as load_shap
     from fdd.report import plots
 
-    if not exp.has_shap:
+    if "xgboost" not in exp.models:
         return html.para("No XGBoost model in this experiment, so no SHAP explanation.", "note")
+    if not exp.has_shap:
+        return html.para(
+            "The experiment has an XGBoost model but no SHAP values (its training stopped "
+            "before them); rerun `fdd train` with this --exp.",
+            "note",
+        )
     ex = load_shap(exp.path)
     top = ex.global_ranking().head(10)
     rows = [[i + 1, f, f"{v:.3f}"] for i, (f, v) in enumerate(top.items())]
@@ -338,17 +359,25 @@ def _shap(exp: Experiment, figs: _Figures) -> str:
 
 
 def _delays(exp: Experiment, model: str, figs: _Figures) -> str:
+    from fdd.learn.evaluate import detection_delays, fault_episodes
     from fdd.report import plots
 
     t = exp.metrics["test"]
-    records = t[model].get("detection_delay_s") or []
+    test = exp.test_predictions(model)
+    records = detection_delays(
+        test["run_id"].to_numpy(dtype=object),
+        test["t_start"].to_numpy(),
+        test["t_end"].to_numpy(),
+        test["predicted"].to_numpy(dtype=object),
+        fault_episodes(test),
+    )
     if records:
         out = figs.add(
             "detection_delay",
             plots.detection_delays(records, exp.metrics["classes"], MODEL_NAMES[model]),
             "Every fault episode of the test runs: a periodic fault's every ON phase, or the "
-            "whole fault from its onset. A window counts if it ends within the episode or up to "
-            "one window after it.",
+            "whole fault from its onset. A window counts if it overlaps the episode; episodes "
+            "that no scored window overlaps (short ON phases have no pure window) are left out.",
         )
     else:
         out = html.para("The test runs hold no fault episode.", "note")
@@ -357,7 +386,8 @@ def _delays(exp: Experiment, model: str, figs: _Figures) -> str:
         out += figs.add(
             "false_alarms",
             plots.false_alarms(rates, "false alarms on Normal test runs"),
-            "Each window adds 3 s of new data, so one hour of Normal driving is 1,200 windows.",
+            f"A false alarm is a window of a Normal-scenario test run predicted as a fault; each "
+            f"window adds one stride ({exp.config['window']['stride']} samples) of new data.",
         )
     else:
         out += html.para("No Normal-scenario run in the test set: no false-alarm rate.", "note")
@@ -370,7 +400,9 @@ def _timelines(exp: Experiment, model: str, figs: _Figures) -> str:
     from fdd.report import plots
 
     data = exp.dataset.get("data")
-    if not data or not Path(data).is_dir():
+    if not data:
+        return html.para("The experiment does not record its run folder: no timelines.", "note")
+    if not Path(data).is_dir():
         return html.para(f"The run folder {data} is not available here: no timelines.", "note")
     test = exp.test_predictions(model)
     runs = pd.DataFrame(exp.dataset["runs"]).set_index("run_id")
@@ -416,6 +448,8 @@ def _provenance(exp: Experiment) -> str:
     v = exp.versions
     rows = [["experiment folder", str(exp.path)], ["train config hash", exp.config_hash]]
     rows += [[k, v[k]] for k in sorted(v)]
-    hashes = sorted({r["config_hash"] for r in exp.dataset["runs"] if r.get("config_hash")})
-    rows.append(["run config hashes", ", ".join(hashes) or "not recorded"])
+    runs = exp.dataset["runs"]
+    hashes = {r["config_hash"] for r in runs if r.get("config_hash")}
+    rows.append(["runs", f"{len(runs)}; each run's config hash (scenario, seed, sim config) is "
+                         f"in dataset.json ({len(hashes)} distinct)"])  # fmt: skip
     return html.table(["what", "value"], rows)

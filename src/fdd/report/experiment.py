@@ -54,9 +54,11 @@ class Experiment:
 
     @property
     def has_shap(self) -> bool:
+        """Whether this experiment's XGBoost model was explained (train removes the values
+        when an --exp is retrained without XGBoost)."""
         from fdd.learn.explain import VALUES_FILE
 
-        return (self.path / VALUES_FILE).exists()
+        return "xgboost" in self.models and (self.path / VALUES_FILE).exists()
 
     def offset_cm(self) -> float | None:
         """The radial offset (cm) of the experiment's only offset scenario, if it has one."""

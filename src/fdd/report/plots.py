@@ -19,9 +19,11 @@ COLORS = dict(zip(CLASSES, plt.get_cmap("tab10").colors, strict=False))
 
 
 def save(fig: Figure, path: Path) -> Path:
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=100)
-    plt.close(fig)
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format="png", dpi=100)
+    finally:
+        plt.close(fig)
     return Path(path)
 
 
@@ -121,10 +123,11 @@ def shap_beeswarm(exp: Explanation, cls: str, top: int = 15) -> Figure:
 
 def detection_delays(records: list[dict], classes: list[str], title: str) -> Figure:
     """Seconds from each fault episode's start to its first correct window, per class, with
-    the share of episodes detected at all."""
-    df = pd.DataFrame(records, columns=["run_id", "class", "start", "stop", "delay_s"])
-    shown = [c for c in classes if c in set(df["class"])]
-    fig, ax = plt.subplots(figsize=(8, 0.6 * max(len(shown), 1) + 1.6))
+    the share of the scored episodes (those some test window overlaps) detected at all."""
+    every = pd.DataFrame(records)
+    df = every[every["scored"]]
+    shown = [c for c in classes if c in set(every["class"])]
+    fig, ax = plt.subplots(figsize=(9.5, 0.6 * max(len(shown), 1) + 1.6))
     rng = np.random.default_rng(0)
     for i, c in enumerate(shown):
         d = df.loc[df["class"] == c, "delay_s"]
@@ -140,6 +143,9 @@ def detection_delays(records: list[dict], classes: list[str], title: str) -> Fig
                 zorder=3,
             )
         med = f"median {np.median(hit):.1f} s" if len(hit) else "never detected"
+        unscored = int(((every["class"] == c) & ~every["scored"]).sum())
+        if unscored:
+            med += f"; {unscored} without a window"
         ax.annotate(
             f"{len(hit)}/{len(d)} detected, {med}",
             (1.0, i),

@@ -1,0 +1,62 @@
+"""Print the README's result tables (ours beside the paper's, by protocol) as Markdown, from
+the experiments that `make paper` and `make sensitivity` write."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from fdd.errors import FddError
+from fdd.report.experiment import load
+from fdd.report.paper import MODEL_NAMES, TABLE_III, TABLE_IV, TABLE_V
+
+OFFSETS = {20.0: "paper-grouped", 10.0: "offset-10cm-grouped", 5.0: "offset-5cm-grouped",
+           2.5: "offset-2p5cm-grouped"}  # fmt: skip
+
+
+def _f(x) -> str:
+    return "-" if x is None else f"{x:.2f}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
+    args = parser.parse_args()
+    try:
+        grouped = load(args.artifacts / "paper-grouped")
+        leaky = load(args.artifacts / "paper-paper")
+        offsets = {o: load(args.artifacts / name) for o, name in OFFSETS.items()}
+    except FddError as exc:
+        sys.exit(f"error: {exc}")
+    g, p = grouped.metrics["test"]["xgboost"], leaky.metrics["test"]["xgboost"]
+    print("| class | grouped (ours) | paper protocol, leaky (ours) | paper (leaky) |")
+    print("|---|---|---|---|")
+    for c in TABLE_III:
+        print(f"| {c} | {_f(g['per_class'][c]['f1'])} | {_f(p['per_class'][c]['f1'])} "
+              f"| {_f(TABLE_III[c][2])} |")  # fmt: skip
+    print(f"| **macro F1** | **{_f(g['macro_f1'])}** | **{_f(p['macro_f1'])}** | **0.89** |")
+    print()
+    print("| model | grouped: CV | grouped: test | paper protocol: CV | paper protocol: test "
+          "| paper |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
+    for m in grouped.models:
+        cells = [MODEL_NAMES[m]]
+        for e in (grouped, leaky):
+            f, t = e.metrics["folds"].get(m), e.metrics["test"].get(m)
+            cells += [f"{f['macro_f1_mean']:.2f} ± {f['macro_f1_std']:.2f}" if f else "-",
+                      _f(t["macro_f1"]) if t else "-"]  # fmt: skip
+        cells.append(_f(TABLE_IV[m]))
+        print("| " + " | ".join(cells) + " |")
+    print()
+    print("| offset | XGBoost test macro-F1, grouped (ours) | Lidar_Offset F1 (ours) "
+          "| macro-F1, paper (leaky) | Lidar_Offset F1, paper |")  # fmt: skip
+    print("|---|---|---|---|---|")
+    for o, e in offsets.items():
+        t = e.metrics["test"]["xgboost"]
+        print(f"| {o:g} cm | {_f(t['macro_f1'])} | {_f(t['per_class']['Lidar_Offset']['f1'])} "
+              f"| {_f(TABLE_V[o]['macro'])} | {_f(TABLE_V[o]['Lidar_Offset'])} |")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
