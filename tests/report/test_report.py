@@ -100,7 +100,7 @@ def test_compare_puts_experiments_side_by_side(demo_experiment, tmp_path):
     )
     assert result.exit_code == 0, result.output
     text = (out / "index.html").read_text(encoding="utf-8")
-    assert f"{demo_experiment.name} (xgboost)" in text and "leaky (xgboost)" in text
+    assert f"{demo_experiment.name} (xgboost)" in text and "leaky (xgboost, LEAKY)" in text
     # The demo's only offset is 20 cm: the paper's Table V column is beside each experiment.
     assert text.count('<th class="paper">paper 20 cm</th>') == 2
     assert "Leaky (paper protocol): leaky." in text

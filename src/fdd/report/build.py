@@ -91,7 +91,7 @@ def build_comparison(exp_dirs: list[Path], out_dir: Path) -> Path:
     offsets = [e.offset_cm() for e in exps]
     header, paper_cols = ["class"], set()
     for e, off in zip(exps, offsets, strict=True):
-        header.append(f"{e.name} ({e.primary})")
+        header.append(f"{e.name} ({e.primary}{', LEAKY' if e.metrics['leaky'] else ''})")
         if off in TABLE_V:
             header.append(f"paper {off:g} cm")
             paper_cols.add(len(header) - 1)
@@ -124,11 +124,15 @@ def build_comparison(exp_dirs: list[Path], out_dir: Path) -> Path:
         + [_f(e.metrics["test"][m]["macro_f1"]) if m in e.models else "-" for e in exps]
         for m in models
     ]
-    links = "".join(
-        f'<li><a href="../{escape(quote(e.name))}/index.html">{escape(e.name)}</a>'
-        " (if its report was built)</li>"
-        for e in exps
-    )
+    items = []
+    for e in exps:
+        page = Path(out_dir).parent / e.name / "index.html"
+        if page.exists():
+            items.append(f'<a href="../{escape(quote(e.name))}/index.html">{escape(e.name)}</a>')
+        else:
+            items.append(f"{escape(e.name)}: <code>fdd report --exp {escape(e.name)}</code> "
+                         "builds its page")  # fmt: skip
+    links = "".join(f"<li>{i}</li>" for i in items)
     sections = [
         (
             "experiments",
