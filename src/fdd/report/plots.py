@@ -156,7 +156,7 @@ def detection_delays(records: list[dict], classes: list[str], title: str) -> Fig
             fontsize=8,
         )
     ax.set_yticks(range(len(shown)), shown)
-    ax.set_ylim(-0.6, len(shown) - 0.4)
+    ax.set_ylim(len(shown) - 0.4, -0.6)  # first class on top, as in the tables
     ax.set_xlabel("detection delay (s): episode start to the end of the first correct window")
     ax.set_title(title)
     fig.tight_layout()
@@ -172,6 +172,7 @@ def false_alarms(rates: dict[str, float | None], title: str) -> Figure:
     ax.bar_label(bars, labels=[f"{v:.0f}/h" for v in values], padding=3, fontsize=8)
     ax.set_yticks(range(len(names)), names)
     ax.set_xlim(0, max(values + [1.0]) * 1.25)
+    ax.invert_yaxis()  # first model on top, as in the tables
     ax.set_xlabel("windows of Normal runs predicted as a fault, per hour")
     ax.set_title(title)
     fig.tight_layout()
