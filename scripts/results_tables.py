@@ -49,12 +49,15 @@ def main() -> None:
         cells.append(_f(TABLE_IV[m]))
         print("| " + " | ".join(cells) + " |")
     print()
-    print("| offset | XGBoost test macro-F1, grouped (ours) | Lidar_Offset F1 (ours) "
-          "| macro-F1, paper (leaky) | Lidar_Offset F1, paper |")  # fmt: skip
-    print("|---|---|---|---|---|")
+    print(
+        "| offset | grouped: CV macro-F1 | grouped: test macro-F1 | grouped: test Lidar_Offset F1 "
+        "| paper (leaky): macro-F1 | paper: Lidar_Offset F1 |"
+    )
+    print("|---|---|---|---|---|---|")
     for o, e in offsets.items():
-        t = e.metrics["test"]["xgboost"]
-        print(f"| {o:g} cm | {_f(t['macro_f1'])} | {_f(t['per_class']['Lidar_Offset']['f1'])} "
+        t, f = e.metrics["test"]["xgboost"], e.metrics["folds"]["xgboost"]
+        print(f"| {o:g} cm | {f['macro_f1_mean']:.2f} ± {f['macro_f1_std']:.2f} "
+              f"| {_f(t['macro_f1'])} | {_f(t['per_class']['Lidar_Offset']['f1'])} "
               f"| {_f(TABLE_V[o]['macro'])} | {_f(TABLE_V[o]['Lidar_Offset'])} |")  # fmt: skip
 
 
