@@ -138,7 +138,16 @@ def build_comparison(exp_dirs: list[Path], out_dir: Path) -> Path:
             "experiments",
             "Experiments",
             html.table(
-                ["experiment", "protocol", "leaky", "offset cm", "runs", "windows", "models"], about
+                [
+                    "experiment",
+                    "protocol",
+                    "leaky",
+                    "offset cm",
+                    "runs with windows",
+                    "windows",
+                    "models",
+                ],
+                about,
             )
             + f"<ul>{links}</ul>",
         ),
