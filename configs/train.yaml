@@ -11,6 +11,7 @@ early_stopping_rounds: 30   # on mlogloss
 normal_weight: 2.0          # multiplier of the balanced class weight of Normal
 window: {size: 60, stride: 30, policy: pure}
 selection: {threshold: 0.95, k: 50}
+shap_windows: 1000          # stratified test windows explained by SHAP (the paper's Fig. 2)
 spaces:                     # [low, high] ints or floats; a third entry "log" samples on a log scale
   xgboost:
     n_estimators: [400, 1400, 100]   # ints: a third number is the step

@@ -479,6 +479,7 @@ def report(
     """
     import matplotlib
 
+    from fdd.errors import ConfigError
     from fdd.report.build import build_comparison, build_report
     from fdd.report.experiment import latest
 
@@ -511,6 +512,9 @@ def report(
                 path = build_report(exp_dir, target, lambda f: status.update(f"drew {f}"))
     except FddError as exc:
         raise _fail(exc) from None
+    except OSError as exc:  # the experiment loaded; writing the report failed
+        msg = f"--out: cannot write to {target} ({exc.strerror or exc})"
+        raise _fail(ConfigError(msg)) from None
     err.print(f"report -> {path}", highlight=False)
     print(path)
 

@@ -525,6 +525,7 @@ class TrainConfig(_Strict):
     normal_weight: PositiveFloat
     window: WindowConfig
     selection: SelectionConfig
+    shap_windows: Annotated[int, Field(ge=1)]  # test windows SHAP explains (stratified)
     spaces: dict[Literal["xgboost", "adaboost", "svm", "mlp"], dict[str, Range]]
 
     @model_validator(mode="after")

@@ -30,7 +30,7 @@ def test_shap_values_add_up_to_the_boosters_margin(tmp_path):
     model.fit(X, y, np.ones(len(y)))
     features = [f"f{i}" for i in range(6)]
     labels = np.array(["A", "B", "C", "D"], dtype=object)[y]
-    ex = explain.explain(model, features, ["A", "B", "C", "D"], X, labels, seed=0)
+    ex = explain.explain(model, features, ["A", "B", "C", "D"], X, labels, seed=0, n_windows=1000)
     margin = model.model.predict(X, output_margin=True)  # all 300 windows are explained
     total = ex.values.sum(axis=1) + ex.base_values
     np.testing.assert_allclose(total[:, model.present_], margin, atol=1e-4)
@@ -55,7 +55,9 @@ def test_two_classes_get_opposite_shap_values():
     model = AllClasses(build("xgboost", {"n_estimators": 20, "max_depth": 2}, 0), "xgboost", 4)
     model.fit(X, y, np.ones(len(y)))
     labels = np.array(["A", "B", "C", "D"], dtype=object)[y]
-    ex = explain.explain(model, [f"f{i}" for i in range(4)], ["A", "B", "C", "D"], X, labels, 0)
+    ex = explain.explain(
+        model, [f"f{i}" for i in range(4)], ["A", "B", "C", "D"], X, labels, 0, n_windows=1000
+    )
     margin = model.model.predict(X, output_margin=True)  # log-odds of class code 3 (D)
     np.testing.assert_allclose(
         ex.values[:, :, 3].sum(axis=1) + ex.base_values[3], margin, atol=1e-4

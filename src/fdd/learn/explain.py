@@ -1,9 +1,9 @@
 """SHAP explanations of the final XGBoost model, as the paper's Fig. 2 (section V).
 
 TreeExplainer gives exact SHAP values of the booster's raw (log-odds) output per class, on a
-stratified sample of the test windows (1,000 in the paper). The global ranking is the mean
-|SHAP| summed over the class outputs (the length of a stacked multi-class SHAP bar); each
-class's ranking is the mean |SHAP| of that class's output.
+stratified sample of the test windows (``shap_windows`` in configs/train.yaml; the paper's
+1,000). The global ranking is the mean |SHAP| summed over the class outputs (the length of a
+stacked multi-class SHAP bar); each class's ranking is the mean |SHAP| of that class's output.
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ import pandas as pd
 from fdd.atomic import atomic_path
 from fdd.errors import DataContractError
 
-SAMPLE = 1000
 VALUES_FILE = "shap_values.npz"
 RANKING_FILE = "shap.json"
 
@@ -61,12 +60,19 @@ def stratified_sample(labels: np.ndarray, n: int, seed: int) -> np.ndarray:
 
 
 def explain(
-    model, features: list[str], classes: list[str], X: np.ndarray, labels: np.ndarray, seed: int
+    model,
+    features: list[str],
+    classes: list[str],
+    X: np.ndarray,
+    labels: np.ndarray,
+    seed: int,
+    n_windows: int,
 ) -> Explanation:
-    """SHAP values of ``model`` (an ``AllClasses`` XGBoost) on a stratified sample of ``X``."""
+    """SHAP values of ``model`` (an ``AllClasses`` XGBoost) on a stratified sample of
+    ``n_windows`` rows of ``X``."""
     import shap
 
-    idx = stratified_sample(labels, SAMPLE, seed)
+    idx = stratified_sample(labels, n_windows, seed)
     explainer = shap.TreeExplainer(model.model)
     values = np.asarray(explainer.shap_values(X[idx]), dtype=float)
     base = np.atleast_1d(np.asarray(explainer.expected_value, dtype=float))

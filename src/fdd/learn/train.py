@@ -182,13 +182,19 @@ def train(
     exp_dir = Path(exp_dir)
     _save(exp_dir, cfg, metrics, selected, finals, pd.concat(predictions), classes)
     _write_json(exp_dir / "dataset.json", _dataset_record(df, data_dir, run_ids))
-    for stale in (explain.VALUES_FILE, explain.RANKING_FILE, "model_xgboost.json"):
-        if "xgboost" not in finals:
-            (exp_dir / stale).unlink(missing_ok=True)  # from an earlier run of this --exp
+    if "xgboost" not in finals:  # files an earlier run of this --exp may have left
+        for stale in (explain.VALUES_FILE, explain.RANKING_FILE, "model_xgboost.json"):
+            (exp_dir / stale).unlink(missing_ok=True)
     if "xgboost" in finals:
         rows = X[test_idx][:, kept["xgboost"]]
         explanation = explain.explain(
-            finals["xgboost"], selected["xgboost"], classes, rows, labels[test_idx], seed
+            finals["xgboost"],
+            selected["xgboost"],
+            classes,
+            rows,
+            labels[test_idx],
+            seed,
+            cfg.shap_windows,
         )
         explain.save(explanation, exp_dir, seed)
         step("xgboost SHAP done")
