@@ -7,7 +7,7 @@ import time
 import mujoco
 import numpy as np
 
-from fdd.config import load_sim_config
+from fdd.config.sim import load_sim_config
 from fdd.localization.amcl import Amcl
 from fdd.sim.lidar import Lidar, beam_angles
 from fdd.sim.robot import RobotHandles, laser_pose, place_robot

@@ -5,7 +5,8 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from fdd.config import load_campaign, load_sim_config
+from fdd.config.campaign import load_campaign
+from fdd.config.sim import load_sim_config
 from fdd.dataset.batch import plan_campaign, run_campaign
 from fdd.paths import CONFIG_DIR
 

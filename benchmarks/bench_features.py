@@ -6,7 +6,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from fdd.config import load_scenario, load_sim_config
+from fdd.config.scenario import load_scenario
+from fdd.config.sim import load_sim_config
 from fdd.dataset.batch import plan, run_campaign
 from fdd.features.extract import run_windows
 from fdd.features.registry import load_all

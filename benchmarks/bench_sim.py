@@ -7,7 +7,7 @@ import time
 import mujoco
 import numpy as np
 
-from fdd.config import load_sim_config
+from fdd.config.sim import load_sim_config
 from fdd.episode import run_episode
 from fdd.sim.simulator import Simulator
 from fdd.sim.world import make_world

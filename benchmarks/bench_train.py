@@ -9,7 +9,9 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 
-from fdd.config import load_campaign, load_sim_config, load_train_config
+from fdd.config.campaign import load_campaign
+from fdd.config.sim import load_sim_config
+from fdd.config.train import load_train_config
 from fdd.dataset.batch import plan_campaign, run_campaign
 from fdd.features.extract import extract_features
 from fdd.learn.diagnose import Diagnoser

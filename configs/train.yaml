@@ -9,8 +9,15 @@ validation_fraction: 0.2    # inner split of each training part, for Optuna
 early_stopping_fraction: 0.1  # grouped share of the fitting data that drives XGBoost early stopping
 early_stopping_rounds: 30   # on mlogloss
 normal_weight: 2.0          # multiplier of the balanced class weight of Normal
-window: {size: 60, stride: 30, policy: pure}
-selection: {threshold: 0.95, k: 50}
+selection:
+  threshold: 0.95           # of each pair with |Pearson| above this, one feature is dropped
+  k: 50                     # features kept by the ranker's gain importance (DESIGN section 6)
+  ranker:                   # the XGBoost ranking features by gain, fitted with balanced weights on training runs only;
+    n_estimators: 300       # all five values are the predecessor's ranker (reference/predecessor.md, selection)
+    max_depth: 6
+    learning_rate: 0.05
+    subsample: 0.8
+    colsample_bytree: 0.8
 shap_windows: 1000          # stratified test windows explained by SHAP (the paper's Fig. 2)
 spaces:                     # [low, high] ints or floats; a third entry "log" samples on a log scale
   xgboost:
@@ -34,3 +41,6 @@ spaces:                     # [low, high] ints or floats; a third entry "log" sa
     hidden: [16, 256]
     alpha: [0.000001, 0.01, log]
     learning_rate_init: [0.0001, 0.01, log]
+fixed:                      # parameters that are not tuned, per model
+  mlp:
+    max_iter: 300           # Adam epochs: fdd's value since its first trainings (scikit-learn's default is 200); an assumption, not tuned

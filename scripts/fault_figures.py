@@ -19,7 +19,8 @@ import mujoco
 import numpy as np
 
 from fdd.atomic import atomic_path
-from fdd.config import load_scenario, load_sim_config
+from fdd.config.scenario import load_scenario
+from fdd.config.sim import load_sim_config
 from fdd.episode import run_episode
 from fdd.faults.injector import ScenarioFaults
 from fdd.sim.lidar import Lidar
@@ -48,7 +49,7 @@ def lidar_figure(world, name: str, t: float, out: Path) -> None:
     lidar = Lidar(world, h, cfg.lidar)
     place_robot(m, d, h, cfg.room.start_pose)
     clean = lidar.scan(d, np.random.default_rng(0))
-    faults = ScenarioFaults(load_scenario(name), np.random.default_rng(1), cfg.lidar.r_inf)
+    faults = ScenarioFaults(load_scenario(name).faults, np.random.default_rng(1), cfg.lidar.r_inf)
     faulty = faults.scan(clean, lidar.angles, t)
     deg = np.degrees(lidar.angles)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5), sharex=True, height_ratios=[3, 1.4])

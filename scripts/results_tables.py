@@ -7,8 +7,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from fdd.errors import FddError
 from fdd.report.experiment import load
+
+from fdd.errors import FddError
 from fdd.report.paper import MODEL_NAMES, TABLE_III, TABLE_IV, TABLE_V
 
 OFFSETS = {20.0: "paper-grouped", 10.0: "offset-10cm-grouped", 5.0: "offset-5cm-grouped",

@@ -1,6 +1,6 @@
 import pytest
 
-from fdd.config import load_sim_config
+from fdd.config.sim import load_sim_config
 from fdd.sim.world import make_world
 
 

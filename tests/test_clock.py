@@ -1,6 +1,7 @@
 import pytest
 
-from fdd.sim.clock import EventClock, substeps
+from fdd.sim.clock import EventClock
+from fdd.timing import substeps
 
 
 def test_substeps_whole_numbers():

@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from fdd.config import load_sim_config
+from fdd.config.sim import load_sim_config
 from fdd.errors import ConfigError
 from fdd.paths import DEFAULT_SIM_CONFIG
 

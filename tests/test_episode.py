@@ -1,4 +1,5 @@
 import numpy as np
+import pyarrow as pa
 import pytest
 
 from fdd.episode import run_episode
@@ -53,7 +54,14 @@ def test_columns_follow_the_data_contract(world, cfg):
     assert c["ranges"].shape == (101, cfg.lidar.n_logged) and c["ranges"].dtype == np.float32
     np.testing.assert_allclose(np.diff(c["t"]), 0.1)
     assert set(c["label"]) == {NORMAL} and not c["fault_active"].any()
-    assert all(labels == () for labels in result.labels)
+    assert all(labels == () for labels in c["labels"]) and result.faults == []
+    # Every recorded column is a column of the run-file schema, with the schema's kind.
+    from fdd.dataset import schema
+
+    assert set(c) == set(schema.NAMES) - set(schema.CONSTANTS)
+    for col in schema.COLUMNS:
+        if col.type is not None and col.name in c and pa.types.is_floating(col.type):
+            assert c[col.name].dtype == np.float64, col.name
     np.testing.assert_allclose(c["tf_x"], c["odom_x"])  # no fault: TF is the wheel odometry
     for name, values in c.items():
         if values.dtype.kind == "f":
@@ -69,7 +77,7 @@ def test_same_seed_same_run(world):
 
 
 def test_faults_in_the_closed_loop(world, cfg):
-    from fdd.config import load_scenario
+    from fdd.config.scenario import load_scenario
 
     # Dropout high: OFF 9 s, ON 10 s; the logged scan of ON samples loses about p of its beams.
     c = run_episode(world, 40.0, 1, load_scenario("dropout_high")).columns

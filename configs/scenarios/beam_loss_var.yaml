@@ -5,3 +5,4 @@ duration: 250.0
 faults:
   - type: beam_loss
     percent: {uniform: [1.0, 10.0]}
+    hold_scans: [2, 5]  # scans a lost block is kept, uniform inclusive: the predecessor's 1 + randint(1, 4) (reference/predecessor.md)

@@ -6,3 +6,4 @@ faults:
   - type: imu_drift
     accel: 8.7e-5
     onset: 60.0
+    warmup: 0.2        # s after the onset before the drift starts: the predecessor's launch file (reference/predecessor.md)

@@ -7,3 +7,4 @@ faults:
     offset: 0.10
   - type: imu_drift
     accel: 8.7e-5
+    warmup: 0.2        # s after the onset before the drift starts: the predecessor's launch file (reference/predecessor.md)

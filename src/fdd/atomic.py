@@ -28,3 +28,16 @@ def atomic_path(path: Path | str) -> Iterator[Path]:
         os.replace(tmp_path, path)
     finally:
         tmp_path.unlink(missing_ok=True)
+
+
+def check_writable(folder: Path, option: str) -> None:
+    """Raise a one-line ConfigError naming ``option`` unless files can be created in
+    ``folder`` (created if missing): checked before long work, not after it."""
+    from fdd.errors import ConfigError
+
+    try:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise ConfigError(f"{option}: cannot write to {folder} ({exc.strerror or exc})") from None

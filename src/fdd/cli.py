@@ -1,11 +1,10 @@
-"""The ``fdd`` command line. Commands only parse, load config, call one library function, print.
+"""The ``fdd`` command line. Each command parses, calls one library function, and prints.
 
 Exit codes: 0 success; 1 the work failed; 2 a usage or configuration error.
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Annotated
 
@@ -23,15 +22,26 @@ app = typer.Typer(
 )
 err = Console(stderr=True)
 
-ConfigOption = Annotated[
+# Options shared by several commands, declared once.
+SimConfigOption = Annotated[
     Path | None,
     typer.Option(
-        "--config",
-        exists=True,
-        dir_okay=False,
-        help="Simulation config (default: configs/sim.yaml).",
+        "--config", exists=True, dir_okay=False, help="Simulation config (configs/sim.yaml)."
     ),
 ]
+DataOption = Annotated[Path, typer.Option(help="Folder of run files.")]
+ArtifactsOption = Annotated[Path, typer.Option(help="Folder of experiments.")]
+WorkersOption = Annotated[
+    int | None, typer.Option(min=1, help="Parallel workers (default: one per core).")
+]
+CampaignOption = Annotated[
+    Path | None,
+    typer.Option(
+        exists=True, dir_okay=False, help="Campaign file, e.g. configs/campaigns/paper.yaml."
+    ),
+]
+DATA = Path("data/raw")
+ARTIFACTS = Path("artifacts")
 
 
 def _version(value: bool) -> None:
@@ -56,6 +66,12 @@ def _fail(exc: FddError) -> typer.Exit:
     return typer.Exit(code=2)
 
 
+def _progress(label: str, *columns):
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+    return Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), *columns, console=err)
+
+
 @app.command()
 def preview(
     out: Annotated[Path, typer.Option(help="PNG to write.")] = Path("demo/preview.png"),
@@ -71,30 +87,24 @@ def preview(
         int | None,
         typer.Option(min=0, help="Draw obstacle poses from this seed (default: the config's)."),
     ] = None,
-    config: ConfigOption = None,
+    config: SimConfigOption = None,
 ) -> None:
     """Run one navigated episode of a fault scenario and plot its paths, goals and last scan."""
-    from fdd.config import load_scenario, load_sim_config
-    from fdd.episode import run_episode
-    from fdd.report.figures import plot_episode
-    from fdd.sim.world import make_world
+    from fdd.report.figures import preview_run
 
     try:
-        scenario = load_scenario(fault)
-        world = make_world(load_sim_config(config), layout_seed)
-        with err.status(f"simulating {duration:g} s of {scenario.name} ..."):
-            result = run_episode(world, duration, seed, scenario)
+        with err.status(f"simulating {duration:g} s of {fault} ..."):
+            summary = preview_run(
+                out,
+                fault=fault,
+                duration=duration,
+                seed=seed,
+                layout_seed=layout_seed,
+                sim_config=config,
+            )
     except FddError as exc:
         raise _fail(exc) from None
-    plot_episode(world, result, out, scenario.name)
-    c = result.columns
-    err_m = math.dist((c["map_x"][-1], c["map_y"][-1]), (c["gt_x"][-1], c["gt_y"][-1]))
-    err.print(
-        f"simulated {c['t'][-1]:.1f} s: {result.goals_reached} goals reached, "
-        f"{result.goals_abandoned} abandoned, {int(c['collision'].sum())} scans in contact, "
-        f"final AMCL error {err_m:.3f} m; end: {result.end_reason}",
-        highlight=False,
-    )
+    err.print(summary, highlight=False)
     print(out)
 
 
@@ -103,7 +113,7 @@ def faults() -> None:
     """List the fault scenarios: class, default runs and duration, faults and parameters."""
     from rich.table import Table
 
-    from fdd.config import load_scenario, scenario_names
+    from fdd.config.scenario import describe_faults, load_scenario, scenario_names
 
     table = Table(title="fault scenarios (configs/scenarios)")
     for col in ("scenario", "class", "runs", "duration s", "faults"):
@@ -111,31 +121,10 @@ def faults() -> None:
     try:
         for name in scenario_names():
             s = load_scenario(name)
-            table.add_row(
-                name, s.class_, str(s.runs), f"{s.duration:g}", _describe_faults(s) or "none"
-            )
+            table.add_row(name, s.class_, str(s.runs), f"{s.duration:g}", describe_faults(s))
     except FddError as exc:
         raise _fail(exc) from None
     Console().print(table)
-
-
-def _describe_faults(scenario) -> str:
-    from fdd.config import MAGNITUDE_FIELD
-
-    parts = []
-    for f in scenario.faults:
-        field, unit = MAGNITUDE_FIELD[f.type]
-        value = getattr(f, field)
-        shown = f"U{list(value.uniform)}" if hasattr(value, "uniform") else f"{value:g}"
-        text = f"{f.type} {field}={shown}{(' ' + unit) if unit else ''}"
-        if f.schedule.mode == "periodic":
-            text += f", OFF {f.schedule.interval:g} s / ON {f.schedule.duration:g} s"
-        if f.onset:
-            text += f", onset {f.onset:g} s"
-        if f.duration is not None:
-            text += f", for {f.duration:g} s"
-        parts.append(text)
-    return "; ".join(parts)
 
 
 @app.command()
@@ -144,12 +133,7 @@ def simulate(
         list[str] | None,
         typer.Option("--fault", help="Scenario to simulate (repeatable); see `fdd faults`."),
     ] = None,
-    campaign: Annotated[
-        Path | None,
-        typer.Option(
-            exists=True, dir_okay=False, help="Campaign file, e.g. configs/campaigns/paper.yaml."
-        ),
-    ] = None,
+    campaign: CampaignOption = None,
     runs: Annotated[
         int | None, typer.Option(min=1, help="Runs per scenario (default: the scenario's).")
     ] = None,
@@ -160,10 +144,8 @@ def simulate(
     seed: Annotated[
         int | None, typer.Option(min=0, help="Campaign seed (default: the campaign's, else 0).")
     ] = None,
-    workers: Annotated[
-        int | None, typer.Option(min=1, help="Parallel workers (default: one per core).")
-    ] = None,
-    out: Annotated[Path, typer.Option(help="Dataset folder.")] = Path("data/raw"),
+    workers: WorkersOption = None,
+    out: Annotated[Path, typer.Option(help="Dataset folder.")] = DATA,
     backend: Annotated[
         str, typer.Option(help="pool (local processes) or dask (LocalCluster).")
     ] = "pool",
@@ -173,35 +155,42 @@ def simulate(
     overwrite: Annotated[
         bool, typer.Option(help="Replace stored runs whose configuration changed.")
     ] = False,
-    config: ConfigOption = None,
+    config: SimConfigOption = None,
 ) -> None:
     """Simulate runs into Parquet files, in parallel; finished runs are skipped on a rerun.
 
     Exit code 1 when a run failed (the others are kept), 2 on bad input, 130 when interrupted.
     """
-    from fdd.config import load_campaign, load_scenario, load_sim_config
-    from fdd.dataset.batch import BACKENDS, plan, plan_campaign
+    from rich.progress import TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-    if (campaign is None) == (not fault):
-        raise typer.BadParameter(
-            "give either --fault (one or more) or --campaign", param_hint="--fault"
-        )
-    if backend not in BACKENDS:
-        raise typer.BadParameter(
-            f"must be one of {set(BACKENDS)}; got {backend!r}", param_hint="--backend"
-        )
+    from fdd.atomic import check_writable
+    from fdd.dataset.batch import plan_request, run_campaign
+
+    progress = _progress(
+        "simulating",
+        TextColumn("runs  {task.fields[samples]:,} samples  {task.fields[rate]} samples/s"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+    )
+
+    def on_progress(outcome, report):
+        elapsed = max(progress.tasks[0].elapsed or 1e-9, 1e-9)
+        done = report.skipped + report.finished + len(report.failed)
+        rate = f"{report.samples / elapsed:,.0f}"
+        progress.update(0, completed=done, samples=report.samples, rate=rate)
+
     try:
-        sim = load_sim_config(config)
-        if campaign is not None:
-            specs = plan_campaign(
-                load_campaign(campaign), sim, runs=runs, duration=duration, seed=seed
-            )
-        else:
-            scenarios = [load_scenario(name) for name in fault]
-            entries = [(s, runs or s.runs, duration or s.duration) for s in scenarios]
-            specs = plan(entries, sim, seed=seed or 0)
-        _check_writable(out)
-        report = _run_with_progress(specs, out, workers, backend, scheduler, overwrite)
+        specs = plan_request(
+            faults=fault, campaign=campaign, runs=runs, duration=duration, seed=seed,
+            sim_config=config,
+        )  # fmt: skip
+        check_writable(out, "--out")
+        with progress:
+            progress.add_task("runs", total=len(specs), samples=0, rate="-")
+            report = run_campaign(
+                specs, out, workers=workers, backend=backend, scheduler=scheduler,
+                overwrite=overwrite, on_progress=on_progress,
+            )  # fmt: skip
     except FddError as exc:
         raise _fail(exc) from None
     err.print(
@@ -220,121 +209,48 @@ def simulate(
         raise typer.Exit(code=1)
 
 
-def _check_writable(out: Path) -> None:
-    import tempfile
-
-    from fdd.errors import ConfigError
-
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=out, prefix=".write-test-"):
-            pass
-    except OSError as exc:
-        raise ConfigError(f"--out: cannot write to {out} ({exc.strerror or exc})") from None
-
-
-def _run_with_progress(specs, out, workers, backend, scheduler, overwrite):
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    from fdd.dataset.batch import run_campaign
-
-    progress = Progress(
-        TextColumn("simulating"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("runs  {task.fields[samples]:,} samples  {task.fields[rate]} samples/s"),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-        console=err,
-    )
-    with progress:
-        task = progress.add_task("runs", total=len(specs), samples=0, rate="-")
-
-        def on_progress(outcome, report):
-            elapsed = max(progress.tasks[task].elapsed or 1e-9, 1e-9)
-            progress.update(
-                task,
-                completed=report.skipped + report.finished + len(report.failed),
-                samples=report.samples,
-                rate=f"{report.samples / elapsed:,.0f}",
-            )
-
-        report = run_campaign(
-            specs,
-            out,
-            workers=workers,
-            backend=backend,
-            scheduler=scheduler,
-            overwrite=overwrite,
-            on_progress=on_progress,
-        )
-    return report
-
-
 @app.command()
 def features(
-    data: Annotated[Path, typer.Option(help="Folder of run files.")] = Path("data/raw"),
+    data: DataOption = DATA,
     out: Annotated[Path, typer.Option(help="Windows file to write.")] = Path(
         "data/features/windows.parquet"
     ),
     policy: Annotated[
-        str, typer.Option(help="pure (drop mixed-label windows, the paper's) or majority.")
-    ] = "pure",
-    workers: Annotated[
-        int | None, typer.Option(min=1, help="Parallel workers (default: one per core).")
+        str | None,
+        typer.Option(help="pure (drop mixed-label windows) or majority; default: the config's."),
     ] = None,
+    workers: WorkersOption = None,
 ) -> None:
-    """Extract sliding-window features (60 samples, stride 30) of every run."""
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeRemainingColumn,
-    )
+    """Extract sliding-window features of every run (windows as in configs/features.yaml)."""
+    from rich.progress import TimeRemainingColumn
 
+    from fdd.config.features import load_features_config
     from fdd.features.extract import extract_features
-    from fdd.features.windows import POLICIES
+    from fdd.features.table import META
 
-    if policy not in POLICIES:
-        raise typer.BadParameter(
-            f"must be one of {set(POLICIES)}; got {policy!r}", param_hint="--policy"
-        )
-    progress = Progress(
-        TextColumn("features"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("runs"),
-        TimeRemainingColumn(),
-        console=err,
-    )
+    progress = _progress("features", TimeRemainingColumn())
     try:
+        overrides = {"window": {"policy": policy}} if policy else None
+        window = load_features_config(overrides=overrides).window
         with progress:
             task = progress.add_task("runs", total=None)
             table = extract_features(
                 data,
                 out,
-                policy=policy,
+                window,
                 workers=workers,
                 on_run=lambda k, n: progress.update(task, completed=k, total=n),
             )
     except FddError as exc:
         raise _fail(exc) from None
-    n_features = table.num_columns - 7
+    n_features = table.num_columns - len(META)
     err.print(f"{table.num_rows:,} windows x {n_features} features -> {out}", highlight=False)
     print(out)
 
 
 @app.command()
 def train(
-    data: Annotated[Path, typer.Option(help="Folder of run files.")] = Path("data/raw"),
+    data: DataOption = DATA,
     features_file: Annotated[
         Path | None,
         typer.Option(
@@ -358,15 +274,8 @@ def train(
     seed: Annotated[
         int | None, typer.Option(min=0, help="Seed of splits, sampler and models.")
     ] = None,
-    artifacts: Annotated[Path, typer.Option(help="Folder of experiments.")] = Path("artifacts"),
-    campaign: Annotated[
-        Path | None,
-        typer.Option(
-            exists=True,
-            dir_okay=False,
-            help="Train on this campaign's runs only (the data folder may hold several).",
-        ),
-    ] = None,
+    artifacts: ArtifactsOption = ARTIFACTS,
+    campaign: CampaignOption = None,
     config: Annotated[
         Path | None,
         typer.Option(exists=True, dir_okay=False, help="Train config (configs/train.yaml)."),
@@ -374,17 +283,15 @@ def train(
 ) -> None:
     """Nested cross-validation of Optuna-tuned classifiers, then one score on held-out runs.
 
-    Features are computed first when missing or stale. Exit code 2 on unusable data.
+    Features are computed first when missing or stale. With --campaign, only that
+    campaign's runs are used, each checked to be simulated as the campaign plans it.
+    Exit code 2 on unusable data.
     """
-    import hashlib
-
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import TextColumn, TimeElapsedColumn
     from rich.table import Table
 
-    from fdd.config import load_campaign, load_sim_config, load_train_config
-    from fdd.dataset.batch import plan_campaign
-    from fdd.learn.train import ensure_features, require_finished, restrict_to_runs
-    from fdd.learn.train import train as run_training
+    from fdd.config.train import load_train_config
+    from fdd.learn.train import total_steps, train_dataset
 
     overrides = {
         k: v
@@ -397,50 +304,32 @@ def train(
         }.items()
         if v is not None
     }
+    progress = _progress("training", TextColumn("{task.description}"), TimeElapsedColumn())
     try:
-        cfg = load_train_config(config, overrides)
-        features_path = features_file or data.parent / "features" / "windows.parquet"
-        run_ids = None
-        if campaign is not None:
-            run_ids = [s.run_id for s in plan_campaign(load_campaign(campaign), load_sim_config())]
-            require_finished(run_ids, str(campaign), data)
-        with err.status("features ..."):
-            df = ensure_features(data, features_path, cfg)
-        if run_ids is not None:
-            df = restrict_to_runs(df, run_ids)
-        digest = hashlib.sha256(
-            (cfg.model_dump_json() + ",".join(sorted(df["run_id"].unique()))).encode()
-        ).hexdigest()[:8]
-        exp_dir = artifacts / (exp or f"{cfg.protocol}-{digest}")
-        total = (cfg.folds + 1) * len(cfg.models) * (cfg.trials + 1) + ("xgboost" in cfg.models)
-        progress = Progress(
-            TextColumn("training"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("{task.description}"),
-            TimeElapsedColumn(),
-            console=err,
-        )
+        steps = total_steps(load_train_config(config, overrides))
         with progress:
-            task = progress.add_task("", total=total)
-            result = run_training(
-                df,
-                cfg,
-                exp_dir,
+            feats = progress.add_task("features", total=None)
+            task = progress.add_task("", total=steps)
+            result = train_dataset(
+                data,
+                artifacts=artifacts,
+                features=features_file,
+                exp=exp,
+                campaign=campaign,
+                config=config,
+                overrides=overrides,
                 storage_url=storage,
-                data_dir=data,
-                run_ids=run_ids,
+                on_features=lambda k, n: progress.update(feats, completed=k, total=n),
                 on_step=lambda s: progress.update(task, advance=1, description=s),
             )
     except FddError as exc:
         raise _fail(exc) from None
     m = result.metrics
     leak = " (LEAKY: windows of one run on both sides)" if result.leaky else ""
-    title = f"{m['protocol']} protocol{leak}"
-    table = Table(title=title)
+    table = Table(title=f"{m['protocol']} protocol{leak}")
     for col in ("model", "CV macro-F1", "test macro-F1", "test accuracy", "test ROC AUC"):
         table.add_column(col)
-    for name in cfg.models:
+    for name in result.models:
         f, t = m["folds"][name], m["test"][name]
         table.add_row(
             name,
@@ -467,7 +356,7 @@ def report(
     compare: Annotated[
         bool, typer.Option("--compare", help="Put the EXPERIMENTS side by side.")
     ] = False,
-    artifacts: Annotated[Path, typer.Option(help="Folder of experiments.")] = Path("artifacts"),
+    artifacts: ArtifactsOption = ARTIFACTS,
     out: Annotated[
         Path | None,
         typer.Option(help="Report folder (default: reports/<exp>, or reports/compare-<names>)."),
@@ -479,49 +368,37 @@ def report(
     """
     import matplotlib
 
-    from fdd.errors import ConfigError
-    from fdd.report.build import build_comparison, build_report
-    from fdd.report.experiment import latest
+    from fdd.report.build import write_comparison, write_report
 
     matplotlib.use("Agg")  # figures go to files; no display needed
-
-    def resolve(name: str) -> Path:
-        p = Path(name)
-        return p if p.is_dir() and (p / "metrics.json").exists() else artifacts / name
-
     if experiments and not compare:
         raise typer.BadParameter(
             "give experiment names only with --compare, e.g. fdd report --compare A B",
             param_hint="--compare",
         )
+    if compare and exp is not None:
+        raise typer.BadParameter("--compare takes experiment names, not --exp", "--compare")
     try:
         if compare:
-            if len(experiments or []) < 2 or exp is not None:
-                raise typer.BadParameter(
-                    "--compare takes two or more experiment names and no --exp",
-                    param_hint="--compare",
-                )
-            dirs = [resolve(e) for e in experiments]
-            target = out or Path("reports") / ("compare-" + "-vs-".join(d.name for d in dirs))
-            with err.status(f"comparing {len(dirs)} experiments ..."):
-                path = build_comparison(dirs, target)
+            with err.status(f"comparing {len(experiments or [])} experiments ..."):
+                path = write_comparison(experiments or [], artifacts=artifacts, out=out)
         else:
-            exp_dir = resolve(exp) if exp else latest(artifacts)
-            target = out or Path("reports") / exp_dir.name
-            with err.status(f"report of {exp_dir} ...") as status:
-                path = build_report(exp_dir, target, lambda f: status.update(f"drew {f}"))
+            with err.status(f"report of {exp or 'the latest experiment'} ...") as status:
+                path = write_report(
+                    exp,
+                    artifacts=artifacts,
+                    out=out,
+                    on_figure=lambda f: status.update(f"drew {f}"),
+                )
     except FddError as exc:
         raise _fail(exc) from None
-    except OSError as exc:  # the experiment loaded; writing the report failed
-        msg = f"--out: cannot write to {target} ({exc.strerror or exc})"
-        raise _fail(ConfigError(msg)) from None
     err.print(f"report -> {path}", highlight=False)
     print(path)
 
 
 @app.command()
 def info(
-    data: Annotated[Path, typer.Argument(help="Dataset folder.")] = Path("data/raw"),
+    data: Annotated[Path, typer.Argument(help="Dataset folder.")] = DATA,
 ) -> None:
     """Summarise a dataset: runs, samples, simulated hours, disk size and failures."""
     from rich.table import Table
@@ -536,15 +413,8 @@ def info(
     for col in ("class", "scenario", "runs", "samples", "sim h", "MB", "failed"):
         table.add_column(col, justify="left" if col in ("class", "scenario") else "right")
     for r in rows:
-        table.add_row(
-            r.cls,
-            r.scenario,
-            str(r.runs),
-            f"{r.samples:,}",
-            f"{r.sim_hours:.2f}",
-            f"{r.bytes / 1e6:.1f}",
-            str(r.failed),
-        )
+        table.add_row(r.cls, r.scenario, str(r.runs), f"{r.samples:,}", f"{r.sim_hours:.2f}",
+                      f"{r.bytes / 1e6:.1f}", str(r.failed))  # fmt: skip
     table.add_row(
         "all",
         "",

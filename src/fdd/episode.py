@@ -13,13 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fdd.config import ScenarioConfig
+from fdd.config.scenario import ScenarioConfig
 from fdd.faults.base import NORMAL, FaultModel, NoFault
 from fdd.faults.injector import ScenarioFaults
 from fdd.localization.amcl import Amcl
 from fdd.navigation.costmap import inflate
 from fdd.navigation.navigator import Navigator, sample_goals
 from fdd.navigation.planner import Planner
+from fdd.recorder import Recorder
 from fdd.seeding import run_streams
 from fdd.sim.robot import laser_pose
 from fdd.sim.simulator import Simulator
@@ -30,26 +31,19 @@ def fault_model(scenario: ScenarioConfig | None, rng, r_inf: float) -> FaultMode
     """The run's fault model: the scenario's faults, or none."""
     if scenario is None or not scenario.faults:
         return NoFault()
-    return ScenarioFaults(scenario, rng, r_inf)
+    return ScenarioFaults(scenario.faults, rng, r_inf)
 
 
-_FLOAT_COLUMNS = (
-    "t gt_x gt_y gt_yaw odom_x odom_y odom_yaw tf_x tf_y tf_yaw "
-    "amcl_x amcl_y amcl_yaw amcl_cov_xx amcl_cov_xy amcl_cov_yy amcl_cov_yaw amcl_cov_trace "
-    "map_x map_y map_yaw particle_mean_x particle_mean_y particle_mean_yaw "
-    "particle_std_x particle_std_y particle_std_yaw n_eff "
-    "cmd_v cmd_w cmd_wheel_left cmd_wheel_right wheel_rate_left wheel_rate_right "
-    "imu_acc_x imu_acc_y imu_acc_z imu_gyro_z fault_magnitude goal_x goal_y"
-).split()
-_INT_COLUMNS = ("particle_count", "n_clusters", "goal_index", "goals_reached")
-_BOOL_COLUMNS = ("amcl_updated", "fault_active", "collision")
-_STR_COLUMNS = ("label", "nav_state")
+def _pose(prefix: str, pose) -> dict[str, float]:
+    x, y, yaw = pose
+    return {f"{prefix}_x": x, f"{prefix}_y": y, f"{prefix}_yaw": yaw}
 
 
 @dataclass(frozen=True)
 class EpisodeResult:
-    columns: dict[str, np.ndarray]  # one row per LiDAR scan; ``ranges`` is (n, n_logged)
-    labels: list[tuple[str, ...]]  # per row, every active class
+    columns: dict[str, np.ndarray]  # by schema name, one row per LiDAR scan; ``ranges`` is
+    # (n, n_logged) and ``labels`` holds per row the tuple of every active class
+    faults: list[dict]  # per fault: type, class, magnitude and ON phases (FaultModel.episodes)
     end_reason: str  # time_limit, stuck (no real progress for episode.stuck_time) or collision
     goals: np.ndarray  # (n_goals, 2) m, map frame
     goals_reached: int
@@ -91,16 +85,9 @@ def run_episode(
     nav.reset(start, 0.0)
 
     n_steps = sim.clock.n_steps(duration)
-    n_rows = n_steps // sim.clock.lidar_every + 1
-    floats = np.zeros((n_rows, len(_FLOAT_COLUMNS)))
-    ints = np.zeros((n_rows, len(_INT_COLUMNS)), dtype=np.int64)
-    bools = np.zeros((n_rows, len(_BOOL_COLUMNS)), dtype=bool)
-    strs = np.empty((n_rows, len(_STR_COLUMNS)), dtype=object)
-    ranges = np.zeros((n_rows, cfg.lidar.n_logged), dtype=np.float32)
-    labels: list[tuple[str, ...]] = []
+    rec = Recorder(n_steps // sim.clock.lidar_every + 1)
     wl, wr = (int(i) for i in h.wheel_qvel)
 
-    row = 0
     cmd = (0.0, 0.0)
     stuck_ref, stuck_t = start[:2].copy(), 0.0
     end_reason = "time_limit"
@@ -128,24 +115,22 @@ def run_episode(
         st = est.stats
         goal = nav.goal
         qvel = sim.data.qvel
-        floats[row] = (
-            t, *gt, *odom, *tf, *est.pose,
-            st.cov_xx, st.cov_xy, st.cov_yy, st.cov_yaw, est.cov_trace,
-            *map_pose, *st.mean, *st.std, est.n_eff,
-            *cmd, *sim.drive.target, qvel[wl], qvel[wr],
-            *acc, gyro[2], lab.magnitude, *goal,
+        rec.append(
+            t=t, **_pose("gt", gt), **_pose("odom", odom), **_pose("tf", tf),
+            **_pose("amcl", est.pose), amcl_cov_xx=st.cov_xx, amcl_cov_xy=st.cov_xy,
+            amcl_cov_yy=st.cov_yy, amcl_cov_yaw=st.cov_yaw, amcl_cov_trace=est.cov_trace,
+            **_pose("map", map_pose), **_pose("particle_mean", st.mean),
+            **_pose("particle_std", st.std), n_eff=est.n_eff,
+            cmd_v=cmd[0], cmd_w=cmd[1], cmd_wheel_left=sim.drive.target[0],
+            cmd_wheel_right=sim.drive.target[1], wheel_rate_left=qvel[wl],
+            wheel_rate_right=qvel[wr], imu_acc_x=acc[0], imu_acc_y=acc[1], imu_acc_z=acc[2],
+            imu_gyro_z=gyro[2], fault_magnitude=lab.magnitude, goal_x=goal[0], goal_y=goal[1],
+            particle_count=est.particle_count, n_clusters=st.n_clusters,
+            goal_index=nav.status.goal_index, goals_reached=nav.status.goals_reached,
+            amcl_updated=est.updated, fault_active=lab.label != NORMAL, collision=collision,
+            label=lab.label, nav_state=nav.status.mode, labels=lab.labels,
+            ranges=sim.lidar.downsample(scan).astype(np.float32),
         )  # fmt: skip
-        ints[row] = (
-            est.particle_count,
-            st.n_clusters,
-            nav.status.goal_index,
-            nav.status.goals_reached,
-        )
-        bools[row] = (est.updated, lab.label != NORMAL, collision)
-        strs[row] = (lab.label, nav.status.mode)
-        ranges[row] = sim.lidar.downsample(scan)
-        labels.append(lab.labels)
-        row += 1
         if collision and cfg.episode.stop_on_collision:
             end_reason = "collision"
             break
@@ -155,18 +140,9 @@ def run_episode(
             end_reason = "stuck"
             break
 
-    columns: dict[str, np.ndarray] = {}
-    for block, names in (
-        (floats, _FLOAT_COLUMNS),
-        (ints, _INT_COLUMNS),
-        (bools, _BOOL_COLUMNS),
-        (strs, _STR_COLUMNS),
-    ):
-        columns.update({name: block[:row, i].copy() for i, name in enumerate(names)})
-    columns["ranges"] = ranges[:row]
     return EpisodeResult(
-        columns=columns,
-        labels=labels,
+        columns=rec.columns(),
+        faults=fault.episodes(sim.time),
         end_reason=end_reason,
         goals=goals,
         goals_reached=nav.status.goals_reached,

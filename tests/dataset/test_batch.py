@@ -13,7 +13,8 @@ import yaml
 from typer.testing import CliRunner
 
 from fdd.cli import app
-from fdd.config import load_scenario, load_sim_config
+from fdd.config.scenario import load_scenario
+from fdd.config.sim import load_sim_config
 from fdd.dataset import schema
 from fdd.dataset.batch import plan, run_campaign, run_seed
 from fdd.dataset.info import summarize
@@ -65,23 +66,23 @@ def test_files_follow_the_schema_and_carry_provenance(demo):
     assert pa.types.is_dictionary(table.schema.field("label").type)
     assert pq.ParquetFile(path).metadata.row_group(0).column(0).compression == "ZSTD"
     meta = read_metadata(path)
-    for key in (
-        "schema_version",
-        "fdd_version",
-        "git_commit",
-        "mujoco_version",
-        "scenario_config",
-        "sim_config",
-        "config_hash",
-        "seed",
-        "run_id",
-        "rows",
-    ):
-        assert meta[key], key
-    assert meta["schema_version"] == schema.SCHEMA_VERSION
-    assert yaml.safe_load(meta["scenario_config"])["faults"][0]["type"] == "dropout"
-    assert int(meta["seed"]) == table.column("seed")[0].as_py()
-    assert set(table.column("run_id").to_pylist()) == {meta["run_id"]}
+    for key in ("fdd_version", "git_commit", "mujoco_version", "numpy_version"):
+        assert meta.provenance[key], key
+    assert meta.schema_version == schema.SCHEMA_VERSION and meta.config_hash
+    assert meta.scenario_config["faults"][0]["type"] == "dropout"
+    assert meta.sim_config["lidar"]["n_logged"] == 350 and meta.rows == table.num_rows
+    assert meta.seed == table.column("seed")[0].as_py()
+    assert set(table.column("run_id").to_pylist()) == {meta.run_id}
+    # The metadata round-trips, and its fault episodes are exactly the labelled samples.
+    assert schema.RunMetadata.from_parquet(table.schema.metadata, "x") == meta
+    (fault,) = meta.faults
+    assert fault["type"] == "dropout" and fault["class"] == "Dropout" and fault["fixed"]
+    assert fault["phases"][0] == [9.0, min(19.0, meta.duration_s)]  # OFF 9 s, then ON 10 s
+    t = table.column("t").to_numpy()
+    inside = np.zeros(len(t), dtype=bool)
+    for a, b in fault["phases"]:  # [start, stop), but a phase cut by the run's end holds it
+        inside |= (t >= a - 1e-9) & ((t < b - 1e-9) | (b >= t[-1]))
+    np.testing.assert_array_equal(inside, table.column("fault_active").to_numpy())
     labels = table.column("label").to_pylist()
     assert set(labels) == {"Normal", "Dropout"}  # OFF 9 s, then ON 10 s
 
@@ -246,7 +247,7 @@ def test_campaign_that_does_not_parse(tmp_path):
 
 
 def test_paper_campaign_has_the_papers_size():
-    from fdd.config import load_campaign
+    from fdd.config.campaign import load_campaign
     from fdd.dataset.batch import plan_campaign
 
     specs = plan_campaign(load_campaign(CONFIG_DIR / "campaigns" / "paper.yaml"), load_sim_config())

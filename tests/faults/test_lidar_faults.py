@@ -72,7 +72,7 @@ def test_beam_loss_blocks_of_table_2(percent, size, n_blocks):
     r = np.full(2000, 3.0)
     seen_starts, holds, current, run = set(), [], None, 0
     for _ in range(3000):
-        out = lidar.beam_loss(r, percent, rng, state, R_INF)
+        out = lidar.beam_loss(r, percent, rng, state, R_INF, (2, 5))
         lost = np.flatnonzero(out == R_INF)
         assert lost[0] % size == 0 and np.all(np.diff(lost) == 1)
         assert len(lost) == min(size, 2000 - lost[0])  # 6 %: the tail block is 80 beams
@@ -93,7 +93,7 @@ def test_beam_loss_holds_are_two_to_five_scans():
     holds = []
     for _ in range(2000):
         redraw = state.scans_left == 0
-        lidar.beam_loss(np.ones(2000), 2.0, rng, state, R_INF)
+        lidar.beam_loss(np.ones(2000), 2.0, rng, state, R_INF, (2, 5))
         if redraw:
             holds.append(state.scans_left + 1)
     assert set(holds) == {2, 3, 4, 5}

@@ -6,11 +6,15 @@ import yaml
 from typer.testing import CliRunner
 
 from fdd.cli import app
-from fdd.config import FAULT_CLASS, UniformRange, load_scenario, scenario_names
+from fdd.config.scenario import load_scenario, scenario_names
 from fdd.errors import ConfigError
 from fdd.faults.base import NORMAL
+from fdd.faults.catalog import FAULT_TYPES
 from fdd.faults.injector import ScenarioFaults, magnitude_of
+from fdd.faults.spec import UniformRange
 from fdd.sim.lidar import beam_angles
+
+FAULT_CLASS = {name: t.label for name, t in FAULT_TYPES.items()}
 
 PAPER = {
     "normal": ("Normal", None),
@@ -98,8 +102,16 @@ BAD = {
         "faults.0.dropout.schedule.duration",
         "greater than 0",
     ),
-    "beam_loss_zero": (base(type="beam_loss", percent=0.0), "faults.0.beam_loss", "(0, 100)"),
-    "beam_loss_100": (base(type="beam_loss", percent=100.0), "faults.0.beam_loss", "(0, 100)"),
+    "beam_loss_zero": (
+        base(type="beam_loss", percent=0.0, hold_scans=[2, 5]),
+        "faults.0.beam_loss",
+        "(0, 100)",
+    ),
+    "beam_loss_100": (
+        base(type="beam_loss", percent=100.0, hold_scans=[2, 5]),
+        "faults.0.beam_loss",
+        "(0, 100)",
+    ),
     "missing": (base(type="imu_drift"), "faults.0.imu_drift.accel", "Field required"),
     "bad_range": (
         base(type="radial_offset", offset={"uniform": [0.2, 0.1]}),
@@ -139,7 +151,7 @@ def test_class_must_match_the_first_fault(tmp_path):
 
 
 def faults_for(name, seed=0):
-    return ScenarioFaults(load_scenario(name), np.random.default_rng(seed), 20.0)
+    return ScenarioFaults(load_scenario(name).faults, np.random.default_rng(seed), 20.0)
 
 
 def test_dropout_off_phases_are_normal():

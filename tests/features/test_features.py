@@ -3,12 +3,17 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from fdd.config.features import load_features_config
+from fdd.config.train import load_train_config
 from fdd.features.base import Batch
 from fdd.features.extract import extract_features, run_windows
-from fdd.features.registry import compute, load_all
+from fdd.features.pool import compute, pool
 from fdd.features.select import CorrelationFilter, FeatureSelector
 from fdd.features.windows import make_windows
 from fdd.paths import REPO_ROOT
+
+WINDOW = load_features_config().window
+RANKER = load_train_config().selection.ranker.model_dump()
 
 T, B, W = 60, 350, 3
 
@@ -48,14 +53,14 @@ def synthetic(**overrides):
 
 
 def test_pool_size_and_predecessor_names():
-    pool = load_all()
-    assert len(pool) >= 240
-    assert sum(f.predecessor for f in pool.values()) == 49
-    assert {f.family for f in pool.values()} == {"lidar", "pose", "residual", "temporal"}
+    features = pool()
+    assert len(features) >= 240
+    assert sum(f.predecessor for f in features.values()) == 49
+    assert {f.family for f in features.values()} == {"lidar", "pose", "residual", "temporal"}
 
 
 def test_features_doc_matches_the_registry():
-    from fdd.features.registry import markdown
+    from fdd.features.pool import markdown
 
     assert markdown() in (REPO_ROOT / "docs" / "features.md").read_text()
 
@@ -179,9 +184,9 @@ def demo_runs(demo_raw):
 
 
 def test_every_feature_is_finite_on_every_class(demo_runs, tmp_path):
-    table = extract_features(demo_runs, tmp_path / "w.parquet", workers=1).to_pandas()
+    table = extract_features(demo_runs, tmp_path / "w.parquet", WINDOW, workers=1).to_pandas()
     assert set(table["label"]) >= {"Normal", "G_Noise", "Lidar_Offset", "Beam_Loss", "ACC_Fault"}
-    values = table[list(load_all())].to_numpy()
+    values = table[list(pool())].to_numpy()
     assert np.all(np.isfinite(values))
     # Runs never mix: every window's rows come from one run.
     assert table.groupby("run_id")["window_start"].apply(lambda s: s.is_monotonic_increasing).all()
@@ -189,7 +194,7 @@ def test_every_feature_is_finite_on_every_class(demo_runs, tmp_path):
 
 def test_time_shift_and_run_order_do_not_change_features(demo_runs, tmp_path):
     path = next(demo_runs.glob("scenario=gaussian_noise/*.parquet"))
-    base = run_windows(path)
+    base, _ = run_windows(path, WINDOW)
     table = pq.read_table(path)
     shifted = table.set_column(
         table.schema.get_field_index("t"), "t", pa_array(table.column("t").to_numpy() + 1000.0)
@@ -197,11 +202,11 @@ def test_time_shift_and_run_order_do_not_change_features(demo_runs, tmp_path):
     moved = tmp_path / "scenario=gaussian_noise" / path.name
     moved.parent.mkdir()
     pq.write_table(shifted, moved)
-    again = run_windows(moved)
-    for name in load_all():
+    again, _ = run_windows(moved, WINDOW)
+    for name in pool():
         np.testing.assert_allclose(again[name], base[name], rtol=1e-6, atol=1e-9, err_msg=name)
-    one = extract_features(demo_runs, tmp_path / "a.parquet", workers=1).to_pandas()
-    two = extract_features(demo_runs, tmp_path / "b.parquet", workers=2).to_pandas()
+    one = extract_features(demo_runs, tmp_path / "a.parquet", WINDOW, workers=1).to_pandas()
+    two = extract_features(demo_runs, tmp_path / "b.parquet", WINDOW, workers=2).to_pandas()
     key = ["run_id", "window_start"]
     pd.testing.assert_frame_equal(
         one.sort_values(key).reset_index(drop=True), two.sort_values(key).reset_index(drop=True)
@@ -234,11 +239,11 @@ def test_selection_learns_only_from_its_fit_data():
             **{f"noise_{i}": rng.normal(size=200) for i in range(8)},
         }
     )
-    sel = FeatureSelector(k=3).fit(X, y)
+    sel = FeatureSelector(0.95, 3, RANKER).fit(X, y)
     kept = list(sel.get_feature_names_out())
     assert "const" not in kept and "signal" in kept and "copy" not in kept and len(kept) == 3
     # Transforming other data neither refits nor looks at it.
     other = pd.DataFrame(rng.normal(size=X.shape), columns=X.columns)
     assert sel.transform(other).shape == (200, 3)
     assert list(sel.get_feature_names_out()) == kept
-    assert list(FeatureSelector(k=3).fit(X, y).get_feature_names_out()) == kept
+    assert list(FeatureSelector(0.95, 3, RANKER).fit(X, y).get_feature_names_out()) == kept

@@ -4,7 +4,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fdd.learn import explain
-from fdd.learn.models import AllClasses, build
+from fdd.learn.artifacts import read_explanation, write_explanation
+from fdd.learn.models import MODELS, AllClasses
+
+
+def booster(params: dict):
+    return MODELS["xgboost"].build(params, 0, None)
 
 
 @settings(max_examples=60, deadline=None)
@@ -26,7 +31,7 @@ def test_shap_values_add_up_to_the_boosters_margin(tmp_path):
     rng = np.random.default_rng(0)
     X = rng.normal(size=(300, 6))
     y = np.where(X[:, 0] > 0.5, 2, np.where(X[:, 1] > 0, 1, 3))  # class 0 absent
-    model = AllClasses(build("xgboost", {"n_estimators": 30, "max_depth": 3}, 0), "xgboost", 4)
+    model = AllClasses(booster({"n_estimators": 30, "max_depth": 3}), "xgboost", 4)
     model.fit(X, y, np.ones(len(y)))
     features = [f"f{i}" for i in range(6)]
     labels = np.array(["A", "B", "C", "D"], dtype=object)[y]
@@ -37,22 +42,22 @@ def test_shap_values_add_up_to_the_boosters_margin(tmp_path):
     assert not ex.values[:, :, 0].any()  # the absent class explains nothing
     assert ex.global_ranking().index[0] in ("f0", "f1")
 
-    explain.save(ex, tmp_path, seed=0)
-    back = explain.load(tmp_path)
+    write_explanation(tmp_path, "xgboost", ex, seed=0)
+    back = read_explanation(tmp_path)
     np.testing.assert_array_equal(back.values, ex.values)
     assert back.features == features and list(back.labels) == list(labels)
 
 
 def test_load_without_shap_names_the_file(tmp_path):
     with pytest.raises(Exception, match=r"shap_values\.npz"):
-        explain.load(tmp_path)
+        read_explanation(tmp_path)
 
 
 def test_two_classes_get_opposite_shap_values():
     rng = np.random.default_rng(1)
     X = rng.normal(size=(200, 4))
     y = np.where(X[:, 0] > 0, 1, 3)
-    model = AllClasses(build("xgboost", {"n_estimators": 20, "max_depth": 2}, 0), "xgboost", 4)
+    model = AllClasses(booster({"n_estimators": 20, "max_depth": 2}), "xgboost", 4)
     model.fit(X, y, np.ones(len(y)))
     labels = np.array(["A", "B", "C", "D"], dtype=object)[y]
     ex = explain.explain(

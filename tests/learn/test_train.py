@@ -8,7 +8,8 @@ from sklearn.metrics import accuracy_score, confusion_matrix, f1_score
 from typer.testing import CliRunner
 
 from fdd.cli import app
-from fdd.config import load_train_config
+from fdd.config.features import WindowConfig
+from fdd.config.train import load_train_config
 from fdd.learn import split
 from fdd.learn.diagnose import Diagnoser
 from tests.helpers import run_train
@@ -98,6 +99,10 @@ def test_same_seed_same_experiment(campaign, experiment):
     assert a == b
 
 
+def diag_window(experiment) -> dict:
+    return json.loads((experiment / "config.json").read_text())["window"]
+
+
 def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
     from fdd.features.extract import run_windows
 
@@ -106,7 +111,8 @@ def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
     table = pq.read_table(path)
     rows = table.to_pylist()
     streamed = [p for p in (diag.push(r) for r in rows) if p is not None]
-    batch = run_windows(path, policy="majority")
+    window = WindowConfig.model_validate(diag_window(experiment) | {"policy": "majority"})
+    batch, _ = run_windows(path, window)
     x = np.column_stack([batch[f] for f in diag.features])
     expected = [diag.classes[i] for i in diag.model.predict(x)]
     assert streamed == expected and len(streamed) == len(batch["run_id"])
@@ -175,7 +181,7 @@ def test_experiment_records_its_runs_and_shap_ranking(experiment, demo_raw):
 def test_campaign_option_trains_on_its_runs_only(campaign, tmp_path):
     small = tmp_path / "two.yaml"
     small.write_text(
-        "description: two classes\nseed: 0\nlayout: fixed\nscenarios:\n"
+        "description: two classes\nseed: 0\nlayout: fixed\nduration: 30\nscenarios:\n"
         + "".join(f"  - {{scenario: {s}, runs: 4}}\n" for s in ("normal", "gaussian_noise"))
     )
     result = run_train(campaign, "--campaign", str(small), "--models", "xgboost", "--exp", "two")
@@ -187,11 +193,26 @@ def test_campaign_option_trains_on_its_runs_only(campaign, tmp_path):
 def test_campaign_with_unsimulated_runs_exits_2(campaign, tmp_path):
     more = tmp_path / "more.yaml"
     more.write_text(
-        "description: d\nseed: 0\nlayout: fixed\nscenarios:\n  - {scenario: normal, runs: 9}\n"
+        "description: d\nseed: 0\nlayout: fixed\nduration: 30\n"
+        "scenarios:\n  - {scenario: normal, runs: 9}\n"
     )
     result = run_train(campaign, "--campaign", str(more))
     assert result.exit_code == 2
     assert "5 are not finished" in result.output and "normal-0004" in result.output
+
+
+@pytest.mark.parametrize("change", ["duration: 31", "duration: 30\nseed: 1"])
+def test_campaign_of_runs_simulated_otherwise_exits_2(campaign, tmp_path, change):
+    """Same run ids, but another run length or seed: the stored runs are not the campaign's."""
+    other = tmp_path / "other.yaml"
+    seed = "" if "seed" in change else "seed: 0\n"
+    other.write_text(
+        f"description: d\n{seed}layout: fixed\n{change}\n"
+        "scenarios:\n  - {scenario: normal, runs: 2}\n"
+    )
+    result = run_train(campaign, "--campaign", str(other))
+    assert result.exit_code == 2, result.output
+    assert "normal-0000, normal-0001" in result.output and "--overwrite" in result.output
 
 
 def test_paper_split_of_a_class_with_one_window_does_not_fail():

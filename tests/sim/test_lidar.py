@@ -2,7 +2,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from fdd.config import BoxObstacle, load_sim_config
+from fdd.config.sim import BoxObstacle, load_sim_config
 from fdd.se2 import wrap_angle as wrap
 from fdd.sim.layout import Box
 from fdd.sim.lidar import Lidar, beam_angles, logged_indices

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from fdd.config import load_sim_config
+from fdd.config.sim import load_sim_config
 from fdd.errors import ConfigError
 from fdd.sim.layout import Box, Cylinder, make_layout
 from fdd.sim.world import WORLD_GROUP, make_world

@@ -8,9 +8,7 @@ writes, atomically, so a killed worker can leave nothing behind that looks compl
 from __future__ import annotations
 
 import hashlib
-import json
 import os
-import subprocess
 import time
 import traceback
 import zlib
@@ -22,19 +20,26 @@ from pathlib import Path
 
 import numpy as np
 
-from fdd.config import CampaignConfig, ScenarioConfig, SimConfig, load_scenario
-from fdd.dataset.schema import SCHEMA_VERSION, to_table
+from fdd.config.campaign import CampaignConfig, load_campaign
+from fdd.config.scenario import ScenarioConfig, load_scenario
+from fdd.config.sim import SimConfig, load_sim_config
+from fdd.dataset.schema import (
+    SCHEMA_VERSION,
+    RunMetadata,
+    SchemaVersionError,
+    canonical_json,
+    to_table,
+)
 from fdd.dataset.store import (
     RunIndex,
     clean_partials,
     parquet_bytes,
-    provenance_json,
     read_metadata,
     run_path,
     write_bytes,
 )
 from fdd.errors import ConfigError, DataContractError
-from fdd.paths import REPO_ROOT
+from fdd.provenance import provenance
 
 BACKENDS = ("pool", "dask")
 
@@ -69,34 +74,7 @@ class RunSpec:
             "seed": self.seed,
             "layout_seed": self.layout_seed,
         }
-        return hashlib.sha256(provenance_json(payload).encode()).hexdigest()[:16]
-
-
-def provenance() -> dict[str, str]:
-    """Versions and the git commit of this checkout ('+dirty' with uncommitted changes)."""
-    import mujoco
-    import pyarrow
-
-    from fdd import __version__
-
-    def git(*args: str) -> str:
-        try:
-            return subprocess.run(
-                ["git", "-C", str(REPO_ROOT), *args], capture_output=True, text=True, timeout=10
-            ).stdout.strip()
-        except (OSError, subprocess.SubprocessError):
-            return ""
-
-    commit = git("rev-parse", "HEAD") or "unknown"
-    if commit != "unknown" and git("status", "--porcelain", "--untracked-files=no"):
-        commit += "+dirty"
-    return {
-        "fdd_version": __version__,
-        "git_commit": commit,
-        "mujoco_version": mujoco.__version__,
-        "numpy_version": np.__version__,
-        "pyarrow_version": pyarrow.__version__,
-    }
+        return hashlib.sha256(canonical_json(payload).encode()).hexdigest()[:16]
 
 
 def plan(
@@ -144,6 +122,53 @@ def plan_campaign(
     return plan(entries, sim, seed=campaign.seed if seed is None else seed, layout=campaign.layout)
 
 
+def plan_request(
+    *,
+    faults: list[str] | None = None,
+    campaign: Path | None = None,
+    runs: int | None = None,
+    duration: float | None = None,
+    seed: int | None = None,
+    sim_config: Path | None = None,
+) -> list[RunSpec]:
+    """The runs of a ``fdd simulate`` request: a campaign file, or named scenarios."""
+    if (campaign is None) == (not faults):
+        raise ConfigError("--fault: give either --fault (one or more) or --campaign")
+    sim = load_sim_config(sim_config)
+    if campaign is not None:
+        return plan_campaign(load_campaign(campaign), sim, runs=runs, duration=duration, seed=seed)
+    scenarios = [load_scenario(name) for name in faults]
+    entries = [(s, runs or s.runs, duration or s.duration) for s in scenarios]
+    return plan(entries, sim, seed=seed or 0)
+
+
+def campaign_runs(campaign: Path, data: Path) -> list[str]:
+    """The run ids of ``campaign``, each checked to be finished in ``data`` with the config
+    hash the campaign plans today (same seed, duration, scenario and sim config)."""
+    from fdd.dataset.info import finished_runs
+
+    specs = plan_campaign(load_campaign(campaign), load_sim_config())
+    stored = {r["run_id"]: r["config_hash"] for r in finished_runs(data)}
+    missing = [s.run_id for s in specs if s.run_id not in stored]
+    if missing:
+        raise DataContractError(
+            f"{campaign} plans {len(specs)} runs; {len(missing)} are not finished in {data} "
+            f"({_some(missing)}); simulate the campaign into that folder first"
+        )
+    changed = [s.run_id for s in specs if stored[s.run_id] != s.config_hash]
+    if changed:
+        raise DataContractError(
+            f"{campaign}: {len(changed)} of its {len(specs)} runs in {data} were simulated with "
+            f"another seed, duration or config ({_some(changed)}); rerun `fdd simulate "
+            f"--campaign {campaign} --out {data} --overwrite`, or train on another folder"
+        )
+    return [s.run_id for s in specs]
+
+
+def _some(ids: list[str], n: int = 5) -> str:
+    return ", ".join(ids[:n]) + (f" and {len(ids) - n} more" if len(ids) > n else "")
+
+
 @dataclass(frozen=True)
 class RunOutcome:
     run_id: str
@@ -166,38 +191,29 @@ def simulate_run(spec: RunSpec) -> RunOutcome:
 
     start = time.perf_counter()
     try:
-        key = (provenance_json(spec.sim.model_dump(mode="json")), spec.layout_seed)
+        key = (canonical_json(spec.sim.model_dump(mode="json")), spec.layout_seed)
         if key not in _WORLDS:
             _WORLDS[key] = make_world(spec.sim, spec.layout_seed)
         result = run_episode(_WORLDS[key], spec.duration, spec.seed, spec.scenario)
-        meta = {
-            "schema_version": SCHEMA_VERSION,
-            **spec.provenance,
-            "run_id": spec.run_id,
-            "scenario": spec.scenario.name,
-            "class": spec.scenario.class_,
-            "seed": str(spec.seed),
-            "layout_seed": "" if spec.layout_seed is None else str(spec.layout_seed),
-            "duration_s": repr(spec.duration),
-            "rows": str(result.n_rows),
-            "end_reason": result.end_reason,
-            "goals": json.dumps(result.goals.tolist()),
-            "goals_reached": str(result.goals_reached),
-            "goals_abandoned": str(result.goals_abandoned),
-            "config_hash": spec.config_hash,
-            "scenario_config": provenance_json(
-                spec.scenario.model_dump(mode="json", by_alias=True)
-            ),
-            "sim_config": provenance_json(spec.sim.model_dump(mode="json")),
-        }
-        table = to_table(
-            result.columns,
-            result.labels,
+        meta = RunMetadata(
             run_id=spec.run_id,
             scenario=spec.scenario.name,
+            cls=spec.scenario.class_,
             seed=spec.seed,
-            metadata=meta,
+            layout_seed=spec.layout_seed,
+            duration_s=spec.duration,
+            rows=result.n_rows,
+            end_reason=result.end_reason,
+            goals=result.goals.tolist(),
+            goals_reached=result.goals_reached,
+            goals_abandoned=result.goals_abandoned,
+            config_hash=spec.config_hash,
+            scenario_config=spec.scenario.model_dump(mode="json", by_alias=True),
+            sim_config=spec.sim.model_dump(mode="json"),
+            faults=result.faults,
+            provenance=spec.provenance,
         )
+        table = to_table(result.columns, meta)
         data = parquet_bytes(table)
         wall = time.perf_counter() - start
         return RunOutcome(
@@ -237,9 +253,7 @@ def _index_row(spec: RunSpec, out: Path, outcome: RunOutcome) -> dict:
 def _stored_outcome(spec: RunSpec, out: Path) -> RunOutcome:
     """The outcome of a run already on disk, from the file's own metadata."""
     meta = read_metadata(run_path(out, spec.scenario.name, spec.run_id))
-    return RunOutcome(
-        spec.run_id, True, None, int(meta["rows"]), float("nan"), meta["end_reason"], ""
-    )
+    return RunOutcome(spec.run_id, True, None, meta.rows, float("nan"), meta.end_reason, "")
 
 
 @dataclass
@@ -268,7 +282,11 @@ def _pending(specs: list[RunSpec], out: Path, overwrite: bool) -> tuple[list[Run
             todo.append(spec)
             continue
         try:
-            stored = read_metadata(path).get("config_hash")
+            stored = read_metadata(path).config_hash
+        except SchemaVersionError as exc:
+            if not overwrite:
+                raise ConfigError(f"{exc}, or use another --out") from None
+            stored = None
         except DataContractError:
             stored = None  # unreadable: run it again
         if stored == spec.config_hash:

@@ -43,15 +43,9 @@ def summarize(out: Path) -> list[ScenarioSummary]:
     return sorted(table.values(), key=lambda s: (s.cls, s.scenario))
 
 
-def finished_runs(out: Path, run_ids: set[str] | None = None) -> list[dict]:
-    """Index rows (run_id, scenario, class, rows, duration_s, end_reason, config_hash) of
-    the finished runs (among ``run_ids`` when given): what an experiment records of its data."""
-    keep = ("run_id", "scenario", "class", "end_reason", "config_hash")
-    return [
-        {k: r[k] for k in keep} | {"rows": int(r["rows"]), "duration_s": float(r["duration_s"])}
-        for r in _index_rows(Path(out))
-        if (run_ids is None or r["run_id"] in run_ids) and r["status"] == "ok"
-    ]
+def finished_runs(out: Path) -> list[dict]:
+    """Index rows of the finished runs in ``out`` (run_id, scenario, class, rows, config_hash)."""
+    return [r for r in _index_rows(Path(out)) if r["status"] == "ok"]
 
 
 def _index_rows(out: Path) -> list[dict]:
@@ -68,12 +62,12 @@ def _index_rows(out: Path) -> list[dict]:
 def _row_from_file(path: Path) -> dict:
     meta = read_metadata(path)
     return {
-        "run_id": meta["run_id"],
-        "scenario": meta["scenario"],
-        "class": meta["class"],
+        "run_id": meta.run_id,
+        "scenario": meta.scenario,
+        "class": meta.cls,
         "status": "ok",
-        "rows": meta["rows"],
-        "duration_s": meta["duration_s"],
-        "end_reason": meta["end_reason"],
-        "config_hash": meta["config_hash"],
+        "rows": meta.rows,
+        "duration_s": meta.duration_s,
+        "end_reason": meta.end_reason,
+        "config_hash": meta.config_hash,
     }

@@ -1,121 +1,138 @@
-"""The raw run file's schema (DESIGN section 5), defined once: names, Arrow types, units, frames.
+"""The raw run file's contract (DESIGN section 5), defined once: its columns (names, Arrow
+types, units, frames, roles) and its metadata (``RunMetadata``, written and read here only).
 
 Column names are a contract: add columns freely, but renaming or removing one needs a bump of
 ``SCHEMA_VERSION``. ``docs/dataset.md`` is generated from ``COLUMNS`` (``python -m
-fdd.dataset.schema``) and a test keeps the two equal.
+fdd.dataset.schema``) and a test keeps the two equal. A column's role says who may read it:
+features read only ``input`` columns (what a deployed robot has); ground truth, labels and
+the navigator's goals never reach them.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
 
-SCHEMA_VERSION = "1"
+from fdd.errors import DataContractError
+
+SCHEMA_VERSION = "2"  # 2: run metadata holds the fault episodes (``faults``)
 COMPRESSION = "zstd"
 
+
+class SchemaVersionError(DataContractError):
+    """A run file written under another schema version."""
+
+
 _STR = pa.dictionary(pa.int32(), pa.string())
+F64, I32, BOOL = pa.float64(), pa.int32(), pa.bool_()
+
+ROLES = {
+    "key": "identifies the run; constant in a file",
+    "label": "the truth to learn: never a feature input",
+    "truth": "simulator ground truth, unavailable on a robot: never a feature input",
+    "nav": "the navigator's goals, which identify a run: never a feature input",
+    "input": "what a deployed robot has: the only columns features may read",
+}
+KEY, LABEL, TRUTH, NAV, INPUT = ROLES
 
 
 @dataclass(frozen=True)
 class Column:
     name: str
-    type: pa.DataType
+    type: pa.DataType | None  # None: ``ranges``, a fixed-size list of n_logged float32
     unit: str
     frame: str
+    role: str
     description: str
 
 
-def _c(name, type_, unit, frame, description) -> Column:
-    return Column(name, type_, unit, frame, description)
-
-
-F64, I32, BOOL = pa.float64(), pa.int32(), pa.bool_()
-
+# fmt: off
 COLUMNS: tuple[Column, ...] = (
-    _c("t", F64, "s", "", "simulated time of the scan; rows are 10 Hz, the first at t = 0"),
-    _c("run_id", _STR, "", "", "`<scenario>-<index>`, unique in a dataset"),
-    _c("scenario", _STR, "", "", "scenario name (file name in configs/scenarios)"),
-    _c("seed", pa.int64(), "", "", "the run's seed: every random draw of the run follows it"),
-    _c("label", _STR, "", "", "class of the sample; the first-listed active fault wins"),
-    _c("labels", pa.list_(_STR), "", "", "classes of every fault active at the sample"),
-    _c("fault_active", BOOL, "", "", "a fault is active at the sample (label != Normal)"),
-    _c(
-        "fault_magnitude",
-        F64,
-        "fault unit",
-        "",
-        "magnitude of the labelled fault (m, p, %, m/s^2); 0 if Normal",
-    ),
-    _c(
-        "ranges",
-        None,
-        "m",
-        "laser",
-        "the logged scan: the faulty raw scan downsampled to n_logged beams; "
-        "r_inf (20 m) where no return or dropped",
-    ),
-    _c("gt_x", F64, "m", "map", "ground-truth base_link x from the simulator"),
-    _c("gt_y", F64, "m", "map", "ground-truth base_link y"),
-    _c("gt_yaw", F64, "rad", "map", "ground-truth base_link yaw, in [-pi, pi)"),
-    _c("odom_x", F64, "m", "odom", "wheel odometry (encoders at 50 Hz) x; odom = the start pose"),
-    _c("odom_y", F64, "m", "odom", "wheel odometry y"),
-    _c("odom_yaw", F64, "rad", "odom", "wheel odometry yaw, unwrapped"),
-    _c("tf_x", F64, "m", "odom", "published odom -> base_link x (drifted under ACC_Fault)"),
-    _c("tf_y", F64, "m", "odom", "published odom -> base_link y"),
-    _c("tf_yaw", F64, "rad", "odom", "published odom -> base_link yaw, unwrapped"),
-    _c("amcl_x", F64, "m", "map", "last published amcl_pose x (mean of the heaviest cluster)"),
-    _c("amcl_y", F64, "m", "map", "last published amcl_pose y"),
-    _c("amcl_yaw", F64, "rad", "map", "last published amcl_pose yaw"),
-    _c("amcl_cov_xx", F64, "m^2", "map", "whole-set particle covariance, x x"),
-    _c("amcl_cov_xy", F64, "m^2", "map", "whole-set particle covariance, x y"),
-    _c("amcl_cov_yy", F64, "m^2", "map", "whole-set particle covariance, y y"),
-    _c("amcl_cov_yaw", F64, "rad^2", "map", "-2 ln of the mean resultant length of particle yaws"),
-    _c("amcl_cov_trace", F64, "m^2 + rad^2", "map", "amcl_cov_xx + amcl_cov_yy + amcl_cov_yaw"),
-    _c(
-        "map_x",
-        F64,
-        "m",
-        "map",
-        "pose the navigator drives on: map -> odom composed with the published TF",
-    ),
-    _c("map_y", F64, "m", "map", "see map_x"),
-    _c("map_yaw", F64, "rad", "map", "see map_x"),
-    _c("particle_count", I32, "", "", "particles in the set (KLD sampling, 500 to 2000)"),
-    _c("particle_mean_x", F64, "m", "map", "particle mean x"),
-    _c("particle_mean_y", F64, "m", "map", "particle mean y"),
-    _c("particle_mean_yaw", F64, "rad", "map", "circular mean of particle yaws"),
-    _c("particle_std_x", F64, "m", "map", "population std of particle x"),
-    _c("particle_std_y", F64, "m", "map", "population std of particle y"),
-    _c("particle_std_yaw", F64, "rad", "map", "circular std of particle yaws, sqrt(amcl_cov_yaw)"),
-    _c("n_eff", F64, "", "", "effective sample size 1 / sum(w^2) at the last filter update"),
-    _c("n_clusters", I32, "", "", "clusters of 26-connected KLD bins"),
-    _c("amcl_updated", BOOL, "", "", "the filter ran on this scan (odometry moved past its gate)"),
-    _c("cmd_v", F64, "m/s", "base_link", "commanded forward speed"),
-    _c("cmd_w", F64, "rad/s", "base_link", "commanded yaw rate"),
-    _c(
-        "cmd_wheel_left",
-        F64,
-        "m/s",
-        "",
-        "commanded left wheel surface speed after the wheel limits",
-    ),
-    _c("cmd_wheel_right", F64, "m/s", "", "commanded right wheel surface speed"),
-    _c("wheel_rate_left", F64, "rad/s", "", "measured left wheel rate"),
-    _c("wheel_rate_right", F64, "rad/s", "", "measured right wheel rate"),
-    _c("imu_acc_x", F64, "m/s^2", "imu", "accelerometer x (specific force, with noise)"),
-    _c("imu_acc_y", F64, "m/s^2", "imu", "accelerometer y"),
-    _c("imu_acc_z", F64, "m/s^2", "imu", "accelerometer z (about +9.81 at rest)"),
-    _c("imu_gyro_z", F64, "rad/s", "imu", "gyro z (yaw rate, with noise)"),
-    _c("nav_state", _STR, "", "", "navigator mode: navigate, spin or backup"),
-    _c("goal_index", I32, "", "", "index of the current goal in the run's goal loop"),
-    _c("goals_reached", I32, "", "", "goals reached so far"),
-    _c("goal_x", F64, "m", "map", "current goal x"),
-    _c("goal_y", F64, "m", "map", "current goal y"),
-    _c("collision", BOOL, "", "", "a robot geom touches a wall or obstacle at this scan"),
+    Column("t", F64, "s", "", INPUT,
+           "simulated time of the scan; rows are 10 Hz, the first at t = 0"),
+    Column("run_id", _STR, "", "", KEY, "`<scenario>-<index>`, unique in a dataset"),
+    Column("scenario", _STR, "", "", KEY, "scenario name (file name in configs/scenarios)"),
+    Column("seed", pa.int64(), "", "", KEY,
+           "the run's seed: every random draw of the run follows it"),
+    Column("label", _STR, "", "", LABEL, "class of the sample; the first-listed active fault wins"),
+    Column("labels", pa.list_(_STR), "", "", LABEL, "classes of every fault active at the sample"),
+    Column("fault_active", BOOL, "", "", LABEL,
+           "a fault is active at the sample (label != Normal)"),
+    Column("fault_magnitude", F64, "fault unit", "", LABEL,
+           "magnitude of the labelled fault (m, p, %, m/s^2); 0 if Normal"),
+    Column("ranges", None, "m", "laser", INPUT,
+           "the logged scan: the faulty raw scan downsampled to n_logged beams; "
+           "r_inf (20 m) where no return or dropped"),
+    Column("gt_x", F64, "m", "map", TRUTH, "ground-truth base_link x from the simulator"),
+    Column("gt_y", F64, "m", "map", TRUTH, "ground-truth base_link y"),
+    Column("gt_yaw", F64, "rad", "map", TRUTH, "ground-truth base_link yaw, in [-pi, pi)"),
+    Column("odom_x", F64, "m", "odom", TRUTH,
+           "wheel odometry (encoders at 50 Hz) x; odom = the start pose"),
+    Column("odom_y", F64, "m", "odom", TRUTH, "wheel odometry y"),
+    Column("odom_yaw", F64, "rad", "odom", TRUTH, "wheel odometry yaw, unwrapped"),
+    Column("tf_x", F64, "m", "odom", INPUT,
+           "published odom -> base_link x (drifted under ACC_Fault)"),
+    Column("tf_y", F64, "m", "odom", INPUT, "published odom -> base_link y"),
+    Column("tf_yaw", F64, "rad", "odom", INPUT, "published odom -> base_link yaw, unwrapped"),
+    Column("amcl_x", F64, "m", "map", INPUT,
+           "last published amcl_pose x (mean of the heaviest cluster)"),
+    Column("amcl_y", F64, "m", "map", INPUT, "last published amcl_pose y"),
+    Column("amcl_yaw", F64, "rad", "map", INPUT, "last published amcl_pose yaw"),
+    Column("amcl_cov_xx", F64, "m^2", "map", INPUT, "whole-set particle covariance, x x"),
+    Column("amcl_cov_xy", F64, "m^2", "map", INPUT, "whole-set particle covariance, x y"),
+    Column("amcl_cov_yy", F64, "m^2", "map", INPUT, "whole-set particle covariance, y y"),
+    Column("amcl_cov_yaw", F64, "rad^2", "map", INPUT,
+           "-2 ln of the mean resultant length of particle yaws"),
+    Column("amcl_cov_trace", F64, "m^2 + rad^2", "map", INPUT,
+           "amcl_cov_xx + amcl_cov_yy + amcl_cov_yaw"),
+    Column("map_x", F64, "m", "map", INPUT,
+           "pose the navigator drives on: map -> odom composed with the published TF"),
+    Column("map_y", F64, "m", "map", INPUT, "see map_x"),
+    Column("map_yaw", F64, "rad", "map", INPUT, "see map_x"),
+    Column("particle_count", I32, "", "", INPUT,
+           "particles in the set (KLD sampling, 500 to 2000)"),
+    Column("particle_mean_x", F64, "m", "map", INPUT, "particle mean x"),
+    Column("particle_mean_y", F64, "m", "map", INPUT, "particle mean y"),
+    Column("particle_mean_yaw", F64, "rad", "map", INPUT, "circular mean of particle yaws"),
+    Column("particle_std_x", F64, "m", "map", INPUT, "population std of particle x"),
+    Column("particle_std_y", F64, "m", "map", INPUT, "population std of particle y"),
+    Column("particle_std_yaw", F64, "rad", "map", INPUT,
+           "circular std of particle yaws, sqrt(amcl_cov_yaw)"),
+    Column("n_eff", F64, "", "", INPUT,
+           "effective sample size 1 / sum(w^2) at the last filter update"),
+    Column("n_clusters", I32, "", "", INPUT, "clusters of 26-connected KLD bins"),
+    Column("amcl_updated", BOOL, "", "", INPUT,
+           "the filter ran on this scan (odometry moved past its gate)"),
+    Column("cmd_v", F64, "m/s", "base_link", INPUT, "commanded forward speed"),
+    Column("cmd_w", F64, "rad/s", "base_link", INPUT, "commanded yaw rate"),
+    Column("cmd_wheel_left", F64, "m/s", "", INPUT,
+           "commanded left wheel surface speed after the wheel limits"),
+    Column("cmd_wheel_right", F64, "m/s", "", INPUT, "commanded right wheel surface speed"),
+    Column("wheel_rate_left", F64, "rad/s", "", INPUT, "measured left wheel rate"),
+    Column("wheel_rate_right", F64, "rad/s", "", INPUT, "measured right wheel rate"),
+    Column("imu_acc_x", F64, "m/s^2", "imu", INPUT, "accelerometer x (specific force, with noise)"),
+    Column("imu_acc_y", F64, "m/s^2", "imu", INPUT, "accelerometer y"),
+    Column("imu_acc_z", F64, "m/s^2", "imu", INPUT, "accelerometer z (about +9.81 at rest)"),
+    Column("imu_gyro_z", F64, "rad/s", "imu", INPUT, "gyro z (yaw rate, with noise)"),
+    Column("nav_state", _STR, "", "", INPUT, "navigator mode: navigate, spin or backup"),
+    Column("goal_index", I32, "", "", NAV, "index of the current goal in the run's goal loop"),
+    Column("goals_reached", I32, "", "", NAV, "goals reached so far"),
+    Column("goal_x", F64, "m", "map", NAV, "current goal x"),
+    Column("goal_y", F64, "m", "map", NAV, "current goal y"),
+    Column("collision", BOOL, "", "", TRUTH,
+           "a robot geom touches a wall or obstacle at this scan"),
 )
+# fmt: on
 NAMES = tuple(c.name for c in COLUMNS)
+CONSTANTS = ("run_id", "scenario", "seed")  # filled from the run's metadata, not recorded
+FEATURE_INPUTS = tuple(c.name for c in COLUMNS if c.role == INPUT)
+SIGNALS = tuple(  # the numeric feature inputs, one value per row
+    c.name for c in COLUMNS if c.role == INPUT and c.type is not None and c.type != _STR
+)
 
 
 def arrow_schema(n_logged: int) -> pa.Schema:
@@ -127,48 +144,167 @@ def arrow_schema(n_logged: int) -> pa.Schema:
     return pa.schema(fields)
 
 
-def to_table(
-    columns: dict[str, np.ndarray],
-    labels: list[tuple[str, ...]],
-    *,
-    run_id: str,
-    scenario: str,
-    seed: int,
-    metadata: dict[str, str],
-) -> pa.Table:
-    """An episode's columns as an Arrow table of the schema, with key-value metadata."""
+@dataclass(frozen=True)
+class RunMetadata:
+    """What a run file says about itself, beside its rows: who it is, how it was made, and
+    its fault episodes, so no later stage re-reads ``configs/`` to know it.
+
+    ``faults`` lists per fault, in the scenario's order: ``type``, ``class``, ``magnitude``
+    (this run's, in the fault's unit), ``fixed`` (configured as one value rather than drawn
+    from a range) and ``phases``, the [start, stop] s of every ON phase before the run ended.
+    """
+
+    run_id: str
+    scenario: str
+    cls: str
+    seed: int
+    layout_seed: int | None
+    duration_s: float  # planned
+    rows: int
+    end_reason: str  # time_limit, stuck or collision
+    goals: list[list[float]]  # (n_goals, 2) m, map frame
+    goals_reached: int
+    goals_abandoned: int
+    config_hash: str
+    scenario_config: dict
+    sim_config: dict
+    faults: list[dict]
+    provenance: dict[str, str] = field(default_factory=dict)  # versions, git commit
+    schema_version: str = SCHEMA_VERSION
+
+    @property
+    def start_pose(self) -> tuple[float, float, float]:
+        """(x m, y m, yaw rad) of the odom frame in the map frame: where the run started."""
+        x, y, yaw = self.sim_config["room"]["start_pose"]
+        return float(x), float(y), float(yaw)
+
+    @property
+    def range_max(self) -> float:
+        """m; LiDAR returns at or beyond are not valid."""
+        return float(self.sim_config["lidar"]["range_max"])
+
+    def record(self) -> dict[str, Any]:
+        """The run as later stages carry it (features table, experiment): everything but the
+        full configs and the goals."""
+        out = {k: v for k, v in asdict(self).items() if k not in _HEAVY}
+        out["class"] = out.pop("cls")
+        return out | {"start_pose": list(self.start_pose), "range_max": self.range_max}
+
+    def to_parquet(self) -> dict[str, str]:
+        """Key-value metadata of the run file (keys prefixed ``fdd.``)."""
+        values = {
+            **self.provenance,
+            "schema_version": self.schema_version,
+            "run_id": self.run_id,
+            "scenario": self.scenario,
+            "class": self.cls,
+            "seed": str(self.seed),
+            "layout_seed": "" if self.layout_seed is None else str(self.layout_seed),
+            "duration_s": repr(self.duration_s),
+            "rows": str(self.rows),
+            "end_reason": self.end_reason,
+            "goals": json.dumps(self.goals),
+            "goals_reached": str(self.goals_reached),
+            "goals_abandoned": str(self.goals_abandoned),
+            "config_hash": self.config_hash,
+            "scenario_config": canonical_json(self.scenario_config),
+            "sim_config": canonical_json(self.sim_config),
+            "faults": canonical_json(self.faults),
+        }
+        return {f"fdd.{k}": v for k, v in values.items()}
+
+    @classmethod
+    def from_parquet(cls, meta: dict[bytes, bytes] | None, where: str) -> RunMetadata:
+        """Parse a run file's key-value metadata; a DataContractError names what is wrong."""
+        kv = {k.decode()[4:]: v.decode() for k, v in (meta or {}).items() if k.startswith(b"fdd.")}
+        if "schema_version" not in kv:
+            raise DataContractError(f"{where}: no fdd metadata; not a run file written by fdd")
+        if kv["schema_version"] != SCHEMA_VERSION:
+            raise SchemaVersionError(
+                f"{where}: schema version {kv['schema_version']}; this fdd reads "
+                f"{SCHEMA_VERSION}: simulate it again (fdd simulate --overwrite)"
+            )
+        try:
+            layout = kv.pop("layout_seed")
+            return cls(
+                run_id=kv.pop("run_id"),
+                scenario=kv.pop("scenario"),
+                cls=kv.pop("class"),
+                seed=int(kv.pop("seed")),
+                layout_seed=int(layout) if layout else None,
+                duration_s=float(kv.pop("duration_s")),
+                rows=int(kv.pop("rows")),
+                end_reason=kv.pop("end_reason"),
+                goals=json.loads(kv.pop("goals")),
+                goals_reached=int(kv.pop("goals_reached")),
+                goals_abandoned=int(kv.pop("goals_abandoned")),
+                config_hash=kv.pop("config_hash"),
+                scenario_config=json.loads(kv.pop("scenario_config")),
+                sim_config=json.loads(kv.pop("sim_config")),
+                faults=json.loads(kv.pop("faults")),
+                schema_version=kv.pop("schema_version"),
+                provenance=kv,
+            )
+        except KeyError as exc:
+            raise DataContractError(f"{where}: run metadata lacks {exc.args[0]!r}") from None
+        except ValueError as exc:
+            raise DataContractError(f"{where}: malformed run metadata ({exc})") from None
+
+
+_HEAVY = ("scenario_config", "sim_config", "goals")
+
+
+def canonical_json(value) -> str:
+    """Sorted, compact JSON: the form hashed and stored, so equal values give equal text."""
+    return json.dumps(value, sort_keys=True, separators=(",", ":"))
+
+
+def to_table(columns: dict[str, np.ndarray], metadata: RunMetadata) -> pa.Table:
+    """An episode's columns (by schema name) as an Arrow table of the schema, with metadata.
+
+    Every recorded column of the schema must be there and nothing else; a floating column
+    recorded as integers (a value typed wrongly at the first row) is refused.
+    """
+    expected = set(NAMES) - set(CONSTANTS)
+    if set(columns) != expected:
+        missing, extra = sorted(expected - set(columns)), sorted(set(columns) - expected)
+        raise DataContractError(f"episode columns differ from the schema: missing {missing}, "
+                                f"not in the schema {extra}")  # fmt: skip
     n = len(columns["t"])
     ranges = np.ascontiguousarray(columns["ranges"], dtype=np.float32)
     schema = arrow_schema(ranges.shape[1])
-    constants = {"run_id": run_id, "scenario": scenario, "seed": seed}
+    constants = {"run_id": metadata.run_id, "scenario": metadata.scenario, "seed": metadata.seed}
     arrays = []
-    for field in schema:
-        name = field.name
+    for f in schema:
+        name = f.name
         if name == "ranges":
             flat = pa.array(ranges.ravel(), pa.float32())
             arrays.append(pa.FixedSizeListArray.from_arrays(flat, ranges.shape[1]))
         elif name == "labels":
-            arrays.append(
-                pa.array([list(x) for x in labels], pa.list_(pa.string())).cast(field.type)
-            )
+            labels = [list(x) for x in columns[name]]
+            arrays.append(pa.array(labels, pa.list_(pa.string())).cast(f.type))
         elif name in constants:
-            arrays.append(pa.array([constants[name]] * n).cast(field.type))
-        elif pa.types.is_dictionary(field.type):
-            arrays.append(pa.array(columns[name].astype(str)).cast(field.type))
+            arrays.append(pa.array([constants[name]] * n).cast(f.type))
+        elif pa.types.is_dictionary(f.type):
+            arrays.append(pa.array(columns[name].astype(str)).cast(f.type))
         else:
-            arrays.append(pa.array(columns[name]).cast(field.type))
-    meta = {f"fdd.{k}": v for k, v in metadata.items()}
-    return pa.Table.from_arrays(arrays, schema=schema.with_metadata(meta))
+            values = columns[name]
+            if pa.types.is_floating(f.type) and not np.issubdtype(values.dtype, np.floating):
+                raise DataContractError(f"column {name!r} was recorded as {values.dtype}")
+            arrays.append(pa.array(values).cast(f.type))
+    return pa.Table.from_arrays(arrays, schema=schema.with_metadata(metadata.to_parquet()))
 
 
 def markdown() -> str:
-    """docs/dataset.md's column table."""
+    """docs/dataset.md's column table and the roles."""
     rows = [
         f"| `{c.name}` | {'float32 x n_logged' if c.name == 'ranges' else _type_name(c.type)} "
-        f"| {c.unit} | {c.frame} | {c.description} |"
+        f"| {c.unit} | {c.frame} | {c.role} | {c.description} |"
         for c in COLUMNS
     ]
-    return "\n".join(["| column | type | unit | frame | meaning |", "|---|---|---|---|---|", *rows])
+    roles = [f"- `{r}`: {text}" for r, text in ROLES.items()]
+    table = ["| column | type | unit | frame | role | meaning |", "|---|---|---|---|---|---|"]
+    return "\n".join([*table, *rows, "", "Roles:", "", *roles])
 
 
 def _type_name(t: pa.DataType) -> str:

@@ -8,14 +8,13 @@ ever appears by an atomic rename of a complete one, so a reader never sees a par
 from __future__ import annotations
 
 import io
-import json
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 from fdd.atomic import atomic_path
-from fdd.dataset.schema import COMPRESSION, SCHEMA_VERSION
+from fdd.dataset.schema import COMPRESSION, RunMetadata
 from fdd.errors import DataContractError
 
 INDEX_NAME = "runs.parquet"
@@ -75,31 +74,24 @@ def write_bytes(path: Path, data: bytes) -> None:
         tmp.write_bytes(data)
 
 
-def read_metadata(path: Path) -> dict[str, str]:
-    """The ``fdd.*`` key-value metadata of a run file (without the prefix)."""
+def read_metadata(path: Path) -> RunMetadata:
+    """The typed metadata of a run file, from its footer alone (no rows are read)."""
     try:
-        meta = pq.read_schema(path).metadata or {}
+        meta = pq.read_schema(path).metadata
     except (OSError, pa.ArrowException) as exc:
         raise DataContractError(f"{path}: not a readable Parquet run file ({exc})") from None
-    out = {k.decode()[4:]: v.decode() for k, v in meta.items() if k.startswith(b"fdd.")}
-    if "schema_version" not in out:
-        raise DataContractError(f"{path}: no fdd metadata; not a run file written by fdd")
-    return out
+    return RunMetadata.from_parquet(meta, str(path))
 
 
 def read_run(path: Path) -> pa.Table:
-    """One run's table, checked: readable, of a known schema version, all rows present."""
+    """One run's table, checked: readable, of this schema version, all rows present."""
     meta = read_metadata(path)
-    if meta["schema_version"] != SCHEMA_VERSION:
-        raise DataContractError(
-            f"{path}: schema version {meta['schema_version']}; this fdd reads {SCHEMA_VERSION}"
-        )
     try:
         table = pq.read_table(path)
     except (OSError, pa.ArrowException) as exc:
         raise DataContractError(f"{path}: corrupt or truncated run file ({exc})") from None
-    if "rows" in meta and table.num_rows != int(meta["rows"]):
-        raise DataContractError(f"{path}: {table.num_rows} rows, metadata says {meta['rows']}")
+    if table.num_rows != meta.rows:
+        raise DataContractError(f"{path}: {table.num_rows} rows, metadata says {meta.rows}")
     return table
 
 
@@ -128,7 +120,3 @@ class RunIndex:
         self.rows[row["run_id"]] = {name: row.get(name) for name in INDEX_SCHEMA.names}
         table = pa.Table.from_pylist(list(self.rows.values()), schema=INDEX_SCHEMA)
         write_bytes(self.path, parquet_bytes(table))
-
-
-def provenance_json(value) -> str:
-    return json.dumps(value, sort_keys=True, separators=(",", ":"))

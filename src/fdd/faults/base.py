@@ -29,6 +29,8 @@ class FaultModel(Protocol):
 
     def label(self, t: float) -> SampleLabel: ...
 
+    def episodes(self, end: float) -> list[dict]: ...
+
 
 class NoFault:
     """The Normal class: sensors and odometry pass through unchanged."""
@@ -41,3 +43,6 @@ class NoFault:
 
     def label(self, t: float) -> SampleLabel:
         return NORMAL_LABEL
+
+    def episodes(self, end: float) -> list[dict]:
+        return []

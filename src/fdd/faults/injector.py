@@ -7,51 +7,48 @@ are active), or Normal when none is.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from fdd.config import (
-    FAULT_CLASS,
-    MAGNITUDE_FIELD,
-    BeamLossFault,
-    DropoutFault,
-    Fault,
-    GaussianNoiseFault,
-    ImuDriftFault,
-    Magnitude,
-    RadialOffsetFault,
-    ScenarioConfig,
-    UniformRange,
-)
-from fdd.faults import lidar, odometry, schedule
+from fdd.faults import schedule
 from fdd.faults.base import NORMAL_LABEL, SampleLabel
+from fdd.faults.catalog import fault_type
+from fdd.faults.registry import FaultType
+from fdd.faults.spec import FaultSpec, Magnitude, UniformRange, draw
 
 
-def magnitude_of(spec: Fault) -> Magnitude:
+def magnitude_of(spec: FaultSpec) -> Magnitude:
     """The fault's magnitude as configured: a number or a range."""
-    return getattr(spec, MAGNITUDE_FIELD[spec.type][0])
+    return getattr(spec, fault_type(spec.type).magnitude)
 
 
-def draw(value: Magnitude, rng: np.random.Generator) -> float:
-    """A fixed magnitude, or one drawn uniformly from its range."""
-    if isinstance(value, UniformRange):
-        return float(rng.uniform(*value.uniform))
-    return float(value)
+def on_phases_of(spec: FaultSpec, end: float) -> list[tuple[float, float]]:
+    """The (start, stop) s of every ON phase of ``spec`` that starts before ``end``."""
+    return schedule.on_phases(
+        end,
+        onset=spec.onset,
+        duration=spec.duration,
+        interval=spec.schedule.interval,
+        on_time=spec.schedule.duration,
+    )
 
 
 @dataclass
 class BoundFault:
-    """One fault of a run: its spec, its magnitude for this run, its stream and state."""
+    """One fault of a run: its spec and type, its magnitude for this run, stream and state."""
 
-    spec: Fault
+    spec: FaultSpec
+    kind: FaultType
     magnitude: float
     rng: np.random.Generator
-    beam_loss: lidar.BeamLossState = field(default_factory=lidar.BeamLossState)
+    state: Any = field(default=None)
 
     @property
     def cls(self) -> str:
-        return FAULT_CLASS[self.spec.type]
+        return self.kind.label
 
     def active(self, t: float) -> bool:
         s = self.spec
@@ -63,53 +60,47 @@ class BoundFault:
             on_time=s.schedule.duration,
         )
 
-    def scan(self, ranges: np.ndarray, angles: np.ndarray, r_inf: float) -> np.ndarray:
-        s, m = self.spec, self.magnitude
-        if isinstance(s, GaussianNoiseFault):
-            return lidar.gaussian_noise(ranges, m, self.rng, r_inf)
-        if isinstance(s, DropoutFault):
-            return lidar.dropout(ranges, m, self.rng, r_inf)
-        if isinstance(s, RadialOffsetFault):
-            return lidar.radial_offset(ranges, angles, m, r_inf)
-        if isinstance(s, BeamLossFault):
-            return lidar.beam_loss(ranges, m, self.rng, self.beam_loss, r_inf, s.hold_scans)
-        return ranges
-
-    def odometry(self, pose: np.ndarray, t: float) -> np.ndarray:
-        s = self.spec
-        if isinstance(s, ImuDriftFault):
-            return odometry.imu_drift(pose, t - s.onset, self.magnitude, s.warmup)
-        return pose
+    def apply(self, value: np.ndarray, arg, r_inf: float) -> np.ndarray:
+        """The fault on a scan (``arg``: beam angles) or a pose (``arg``: t in s)."""
+        return self.kind.apply(
+            value,
+            arg,
+            magnitude=self.magnitude,
+            spec=self.spec,
+            rng=self.rng,
+            state=self.state,
+            r_inf=r_inf,
+        )
 
 
 class ScenarioFaults:
-    """The ``FaultModel`` of a scenario for one run.
+    """The ``FaultModel`` of a scenario's list of faults for one run.
 
     Each fault gets its own child of the run's fault stream, so adding a fault to a compound
     scenario does not change the draws of the others; magnitudes come from a further child.
     """
 
-    def __init__(self, scenario: ScenarioConfig, rng: np.random.Generator, r_inf: float):
-        self.scenario = scenario
+    def __init__(self, faults: Sequence[FaultSpec], rng: np.random.Generator, r_inf: float):
         self.r_inf = r_inf
-        magnitude_rng, *fault_rngs = rng.spawn(len(scenario.faults) + 1)
-        self.faults = [
-            BoundFault(spec, draw(magnitude_of(spec), magnitude_rng), r)
-            for spec, r in zip(scenario.faults, fault_rngs, strict=True)
-        ]
-        self._lidar = [f for f in self.faults if not isinstance(f.spec, ImuDriftFault)]
-        self._odom = [f for f in self.faults if isinstance(f.spec, ImuDriftFault)]
+        magnitude_rng, *fault_rngs = rng.spawn(len(faults) + 1)
+        self.faults = []
+        for spec, r in zip(faults, fault_rngs, strict=True):
+            kind = fault_type(spec.type)
+            magnitude = draw(getattr(spec, kind.magnitude), magnitude_rng)
+            self.faults.append(BoundFault(spec, kind, magnitude, r, kind.new_state()))
+        self._scan = [f for f in self.faults if f.kind.acts_on == "scan"]
+        self._odom = [f for f in self.faults if f.kind.acts_on == "odometry"]
 
     def scan(self, ranges: np.ndarray, angles: np.ndarray, t: float) -> np.ndarray:
-        for f in self._lidar:
+        for f in self._scan:
             if f.active(t):
-                ranges = f.scan(ranges, angles, self.r_inf)
+                ranges = f.apply(ranges, angles, self.r_inf)
         return ranges
 
     def odometry(self, pose: np.ndarray, t: float) -> np.ndarray:
         for f in self._odom:
             if f.active(t):
-                pose = f.odometry(pose, t)
+                pose = f.apply(pose, t - f.spec.onset, self.r_inf)
         return pose
 
     def label(self, t: float) -> SampleLabel:
@@ -117,3 +108,17 @@ class ScenarioFaults:
         if not on:
             return NORMAL_LABEL
         return SampleLabel(on[0].cls, tuple(f.cls for f in on), on[0].magnitude)
+
+    def episodes(self, end: float) -> list[dict]:
+        """Per fault, in the scenario's order: its type, class, magnitude for this run, and
+        every ON phase (start, stop s) before ``end``: what a detector should catch."""
+        return [
+            {
+                "type": f.spec.type,
+                "class": f.cls,
+                "magnitude": f.magnitude,
+                "fixed": not isinstance(magnitude_of(f.spec), UniformRange),
+                "phases": [list(p) for p in on_phases_of(f.spec, end)],
+            }
+            for f in self.faults
+        ]

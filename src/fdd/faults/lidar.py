@@ -1,4 +1,5 @@
-"""LiDAR faults of the paper (section III), as pure functions on one raw scan.
+"""LiDAR faults of the paper (section III): pure functions on one raw scan, their parameter
+models, and their ``FaultType`` entries.
 
 Every function takes the raw ranges (N,) in m and returns a new array. Beams that already hold
 ``r_inf`` (no return) keep it: in the predecessor's ROS pipeline no-returns were +inf, which
@@ -8,8 +9,13 @@ stays +inf under noise and offset, and became 20.0 m only when logged.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Annotated, Literal
 
 import numpy as np
+from pydantic import Field, model_validator
+
+from fdd.faults.registry import FaultType
+from fdd.faults.spec import FaultSpec, Magnitude, check_range
 
 
 def gaussian_noise(
@@ -58,7 +64,7 @@ def beam_loss(
     rng: np.random.Generator,
     state: BeamLossState,
     r_inf: float,
-    hold: tuple[int, int] = (2, 5),
+    hold: tuple[int, int],
 ) -> np.ndarray:
     """Eq. 4: a block of consecutive raw beams set to r_inf.
 
@@ -76,3 +82,64 @@ def beam_loss(
     out = ranges.copy()
     out[state.start : state.start + size] = r_inf
     return out
+
+
+class GaussianNoise(FaultSpec):
+    type: Literal["gaussian_noise"]
+    sigma: Magnitude  # m
+
+    @model_validator(mode="after")
+    def _range(self) -> GaussianNoise:
+        check_range("sigma", self.sigma, 0.0)
+        return self
+
+
+class RadialOffset(FaultSpec):
+    type: Literal["radial_offset"]
+    offset: Magnitude  # m, d0 of eq. 5 (+d0 at theta = 0)
+
+
+class Dropout(FaultSpec):
+    type: Literal["dropout"]
+    probability: Magnitude
+
+    @model_validator(mode="after")
+    def _range(self) -> Dropout:
+        check_range("probability", self.probability, 0.0, 1.0)
+        return self
+
+
+class BeamLoss(FaultSpec):
+    type: Literal["beam_loss"]
+    percent: Magnitude  # % of the raw beams in the lost block
+    hold_scans: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]]  # [min, max]
+
+    @model_validator(mode="after")
+    def _range(self) -> BeamLoss:
+        check_range("percent", self.percent, 0.0, 100.0, open_lo=True, open_hi=True)
+        if self.hold_scans[0] > self.hold_scans[1]:
+            raise ValueError(f"hold_scans must be [min, max]; got {self.hold_scans}")
+        return self
+
+
+FAULT_TYPES = (
+    FaultType(
+        GaussianNoise, "G_Noise", "sigma", "m", "scan",
+        lambda r, a, *, magnitude, rng, r_inf, **_: gaussian_noise(r, magnitude, rng, r_inf),
+    ),
+    FaultType(
+        RadialOffset, "Lidar_Offset", "offset", "m", "scan",
+        lambda r, a, *, magnitude, r_inf, **_: radial_offset(r, a, magnitude, r_inf),
+    ),
+    FaultType(
+        Dropout, "Dropout", "probability", "", "scan",
+        lambda r, a, *, magnitude, rng, r_inf, **_: dropout(r, magnitude, rng, r_inf),
+    ),
+    FaultType(
+        BeamLoss, "Beam_Loss", "percent", "%", "scan",
+        lambda r, a, *, magnitude, spec, rng, state, r_inf: beam_loss(
+            r, magnitude, rng, state, r_inf, spec.hold_scans
+        ),
+        new_state=BeamLossState,
+    ),
+)  # fmt: skip

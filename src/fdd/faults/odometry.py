@@ -1,10 +1,16 @@
-"""IMU-induced pose drift (paper section III-E), applied to the published odom -> base_link."""
+"""IMU-induced pose drift (paper section III-E), applied to the published odom -> base_link:
+the pure function, its parameter model and its ``FaultType`` entry."""
 
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import numpy as np
+
+from fdd.faults.registry import FaultType
+from fdd.faults.spec import FaultSpec, Magnitude
+from fdd.params import NonNegativeFloat
 
 
 def drift_distance(t: float, accel: float, warmup: float) -> float:
@@ -23,3 +29,17 @@ def imu_drift(pose: np.ndarray, t: float, accel: float, warmup: float) -> np.nda
         return pose
     yaw = float(pose[2])
     return np.array([pose[0] + d * math.cos(yaw), pose[1] + d * math.sin(yaw), pose[2]])
+
+
+class ImuDrift(FaultSpec):
+    type: Literal["imu_drift"]
+    accel: Magnitude  # m/s^2, a_x of eq. 6
+    warmup: NonNegativeFloat  # s after the onset before the drift starts
+
+
+FAULT_TYPES = (
+    FaultType(
+        ImuDrift, "ACC_Fault", "accel", "m/s^2", "odometry",
+        lambda pose, t, *, magnitude, spec, **_: imu_drift(pose, t, magnitude, spec.warmup),
+    ),
+)  # fmt: skip

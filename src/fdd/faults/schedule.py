@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-_EPS = 1e-9  # s; sample times are sums of physics steps, so phase edges get a tolerance
+EPS = 1e-9  # s; sample times are sums of physics steps, so phase edges get a tolerance
 
 
 def active(
@@ -25,13 +25,13 @@ def active(
     predecessor's ROS timers did.
     """
     local = t - onset
-    if local < -_EPS or (duration is not None and local >= duration - _EPS):
+    if local < -EPS or (duration is not None and local >= duration - EPS):
         return False
     if interval is None or on_time is None:
         return True
     period = interval + on_time
-    phase = local - math.floor(local / period + _EPS) * period
-    return phase >= interval - _EPS
+    phase = local - math.floor(local / period + EPS) * period
+    return phase >= interval - EPS
 
 
 def on_phases(
@@ -46,8 +46,8 @@ def on_phases(
     :func:`active`: the fault episodes a detector should catch."""
     stop = end if duration is None else min(end, onset + duration)
     if interval is None or on_time is None:
-        return [(onset, stop)] if onset < stop - _EPS else []
+        return [(onset, stop)] if onset < stop - EPS else []
     period = interval + on_time
-    count = max(0, math.ceil((stop - onset - interval) / period - _EPS))
+    count = max(0, math.ceil((stop - onset - interval) / period - EPS))
     starts = onset + interval + period * np.arange(count)
-    return [(float(a), float(min(a + on_time, stop))) for a in starts if a < stop - _EPS]
+    return [(float(a), float(min(a + on_time, stop))) for a in starts if a < stop - EPS]

@@ -1,14 +1,14 @@
 """Run files -> one row per window with every feature of the pool (``fdd features``).
 
 Runs are processed one per worker (memory stays at one run's windows per process), and the
-windows of a run never mix with another's. Ground truth (``gt_*``), the fault-free wheel
-odometry (``odom_*``: on the robot only the published TF exists, so using it would leak the
-ACC_Fault label), the navigator's goals and the label columns are never feature inputs.
+windows of a run never mix with another's. Features read only the schema's ``input`` columns
+(``fdd.dataset.schema.FEATURE_INPUTS``): never ground truth, the fault-free wheel odometry
+(on the robot only the published TF exists, so using it would leak the ACC_Fault label), the
+navigator's goals or the labels.
 """
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -16,44 +16,46 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
-import pyarrow.parquet as pq
 
-from fdd.atomic import atomic_path
+from fdd.config.features import WindowConfig
+from fdd.dataset.schema import SIGNALS, RunMetadata
 from fdd.dataset.store import read_metadata, read_run
 from fdd.errors import DataContractError
 from fdd.features.base import Batch
-from fdd.features.registry import compute, load_all
+from fdd.features.pool import compute, pool
+from fdd.features.table import META, FeatureTable, read_header, read_table, write_table
 from fdd.features.windows import make_windows
+from fdd.provenance import provenance
 
-SIGNALS = (
-    "t tf_x tf_y tf_yaw amcl_x amcl_y amcl_yaw amcl_cov_xy amcl_cov_trace map_x map_y "
-    "particle_count particle_mean_x particle_mean_y particle_mean_yaw particle_std_x "
-    "particle_std_y particle_std_yaw n_eff n_clusters amcl_updated cmd_v cmd_w cmd_wheel_left "
-    "cmd_wheel_right wheel_rate_left wheel_rate_right imu_acc_x imu_acc_y imu_acc_z imu_gyro_z "
-    "amcl_cov_xx amcl_cov_yy map_yaw"
-).split()
-META = ("run_id", "scenario", "label", "t_start", "t_end", "fault_fraction", "window_start")
+RECOVERY_MODES = ("spin", "backup")  # navigator modes that count as a recovery
 
 
-def run_windows(path: Path, *, size: int = 60, stride: int = 30, policy: str = "pure") -> dict:
-    """Feature columns (and window metadata) of one run file."""
+def signals_of(table: pa.Table) -> dict[str, np.ndarray]:
+    """The feature inputs of a run's rows, by name: the numeric signals, and ``nav_recovery``
+    (1 while the navigator recovers) from its mode."""
+    cols = {name: table.column(name).to_numpy() for name in SIGNALS}
+    cols["nav_recovery"] = np.isin(table.column("nav_state").to_numpy(), RECOVERY_MODES)
+    return cols
+
+
+def run_windows(path: Path, window: WindowConfig) -> tuple[dict, RunMetadata]:
+    """Feature columns (and window metadata) of one run file, and the run's metadata."""
     table = read_run(path)
     meta = read_metadata(path)
-    sim = json.loads(meta["sim_config"])
-    cols = {name: table.column(name).to_numpy() for name in SIGNALS}
-    cols["nav_recovery"] = np.isin(table.column("nav_state").to_numpy(), ["spin", "backup"])
+    cols = signals_of(table)
     labels = np.asarray(table.column("label").to_pylist(), dtype=object)
+    size = window.size
     ws = make_windows(
         cols["t"],
         labels,
         table.column("fault_active").to_numpy(),
         size=size,
-        stride=stride,
-        policy=policy,
+        stride=window.stride,
+        policy=window.policy,
     )
     out = {
-        "run_id": np.full(len(ws.start), meta["run_id"], dtype=object),
-        "scenario": np.full(len(ws.start), meta["scenario"], dtype=object),
+        "run_id": np.full(len(ws.start), meta.run_id, dtype=object),
+        "scenario": np.full(len(ws.start), meta.scenario, dtype=object),
         "label": ws.label,
         "t_start": cols["t"][ws.start],
         "t_end": cols["t"][ws.start + size - 1],
@@ -61,25 +63,22 @@ def run_windows(path: Path, *, size: int = 60, stride: int = 30, policy: str = "
         "window_start": ws.start,
     }
     if len(ws.start) == 0:
-        return out | {name: np.zeros(0) for name in load_all()}
+        return out | {name: np.zeros(0) for name in pool()}, meta
     ranges = table.column("ranges").combine_chunks()
     scans = ranges.values.to_numpy().reshape(len(table), -1)
-    batch = Batch(cols, scans, ws.rows(size), sim["room"]["start_pose"], sim["lidar"]["range_max"])
-    return out | compute(batch)
+    batch = Batch(cols, scans, ws.rows(size), meta.start_pose, meta.range_max)
+    return out | compute(batch), meta
 
 
-def _one(args) -> dict:
-    path, size, stride, policy = args
-    return run_windows(path, size=size, stride=stride, policy=policy)
+def _one(args) -> tuple[dict, RunMetadata]:
+    return run_windows(*args)
 
 
 def extract_features(
     data: Path,
     out: Path,
+    window: WindowConfig,
     *,
-    size: int = 60,
-    stride: int = 30,
-    policy: str = "pure",
     workers: int | None = None,
     on_run: Callable[[int, int], None] | None = None,
 ) -> pa.Table:
@@ -88,25 +87,55 @@ def extract_features(
     if not files:
         raise DataContractError(f"{data}: no run files (scenario=*/*.parquet); run fdd simulate")
     workers = max(1, min(workers or os.cpu_count() or 1, len(files)))
-    jobs = [(p, size, stride, policy) for p in files]
-    parts = []
+    jobs = [(p, window) for p in files]
     if workers == 1:
         results = map(_one, jobs)
     else:
         import multiprocessing as mp
 
-        pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
-        results = pool.map(_one, jobs)
-    for k, part in enumerate(results, 1):
+        executor = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+        results = executor.map(_one, jobs)
+    parts, runs = [], {}
+    for k, (part, meta) in enumerate(results, 1):
         parts.append(part)
+        runs[meta.run_id] = meta.record()
         if on_run:
             on_run(k, len(files))
     if workers > 1:
-        pool.shutdown()
-    names = list(parts[0])
-    table = pa.table({n: np.concatenate([p[n] for p in parts]) for n in names})
-    window = {"size": size, "stride": stride, "policy": policy}
-    table = table.replace_schema_metadata({"fdd.window": json.dumps(window, sort_keys=True)})
-    with atomic_path(out) as tmp:
-        pq.write_table(table, tmp, compression="zstd")
-    return table
+        executor.shutdown()
+    names = [*META, *pool()]
+    columns = {n: np.concatenate([p[n] for p in parts]) for n in names}
+    return write_table(out, columns, window=window.model_dump(), runs=runs, provenance=provenance())
+
+
+def default_features_path(data: Path) -> Path:
+    """Where the features of the run folder ``data`` go by default: ``<data>/../features``."""
+    return Path(data).parent / "features" / "windows.parquet"
+
+
+def ensure_features(
+    data: Path,
+    path: Path,
+    window: WindowConfig,
+    *,
+    on_run: Callable[[int, int], None] | None = None,
+) -> FeatureTable:
+    """The features table of ``data`` at ``path``, extracted again when missing or stale (a
+    run file newer than it, a run added or removed, a feature of the pool missing, or other
+    window settings)."""
+    runs = sorted(Path(data).glob("scenario=*/*.parquet"))
+    if path.exists() and runs:
+        try:
+            stored_window, stored_runs, names = read_header(path)
+        except DataContractError:
+            stored_window, stored_runs, names = None, {}, []
+        fresh = (
+            stored_window == window.model_dump()
+            and max(p.stat().st_mtime for p in runs) <= path.stat().st_mtime
+            and set(stored_runs) == {p.stem for p in runs}
+            and set(pool()) <= set(names)
+        )
+        if fresh:
+            return read_table(path)
+    extract_features(data, path, window, on_run=on_run)
+    return read_table(path)

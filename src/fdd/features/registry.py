@@ -1,8 +1,9 @@
-"""Every feature, registered by name with its family and formula.
+"""How a feature is declared: by name, with its family and formula.
 
 A feature is a vectorised function ``Batch -> (W,)``. Family modules register theirs with the
-``feature`` decorator (or ``register`` for generated ones) at import; ``FEATURES`` is then the
-ordered pool, and ``docs/features.md`` is generated from it (``python -m fdd.features.registry``).
+``feature`` decorator (or ``register`` for generated ones) at import; this module imports no
+family, so the families depend on it and not the other way round. ``pool.py`` imports the
+families and is what everyone else reads.
 """
 
 from __future__ import annotations
@@ -48,55 +49,6 @@ def feature(name: str, family: str, formula: str, predecessor: bool = False):
         return fn
 
     return wrap
-
-
-def load_all() -> dict[str, Feature]:
-    """Import the family modules (which register their features) and return the pool."""
-    from fdd.features import lidar, pose, residual, temporal  # noqa: F401
-
-    return FEATURES
-
-
-def compute(batch: Batch, names: list[str] | None = None) -> dict[str, np.ndarray]:
-    """Feature values (W,) for every registered feature (or ``names``).
-
-    Every feature is finite by construction (guarded ratios, zero for degenerate windows);
-    a non-finite value is a bug and raises, naming the feature.
-    """
-    pool = load_all()
-    out = {}
-    for name in names or list(pool):
-        values = np.asarray(pool[name].fn(batch), dtype=np.float64)
-        if values.shape != (batch.n,):
-            raise ValueError(f"feature {name!r} returned shape {values.shape}, not ({batch.n},)")
-        bad = ~np.isfinite(values)
-        if bad.any():
-            raise FloatingPointError(f"feature {name!r} is not finite in {bad.sum()} windows")
-        out[name] = values
-    return out
-
-
-def markdown() -> str:
-    pool = load_all()
-    lines = [
-        f"{len(pool)} features in four families; the "
-        f"{sum(f.predecessor for f in pool.values())} marked * are the predecessor's selected "
-        "features under their names.",
-    ]
-    for family, title in FAMILIES.items():
-        members = [f for f in pool.values() if f.family == family]
-        lines += ["", f"## {title} ({len(members)})", "", "| feature | formula |", "|---|---|"]
-        for f in members:
-            star = " *" if f.predecessor else ""
-            formula = f.formula.replace("|", "\\|")
-            lines.append(f"| `{f.name}`{star} | {formula} |")
-    return "\n".join(lines)
-
-
-if __name__ == "__main__":  # run as a script this module is __main__, not the registry
-    from fdd.features.registry import markdown as registry_markdown
-
-    print(registry_markdown())
 
 
 _STATS = {

@@ -72,16 +72,21 @@ class ImportanceSelector(SelectorMixin, BaseEstimator):
 
     def __init__(
         self,
-        k: int = 50,
-        n_estimators: int = 300,
-        max_depth: int = 6,
-        learning_rate: float = 0.05,
+        k: int,
+        *,
+        n_estimators: int,
+        max_depth: int,
+        learning_rate: float,
+        subsample: float,
+        colsample_bytree: float,
         random_state: int = 0,
     ):
         self.k = k
         self.n_estimators = n_estimators
         self.max_depth = max_depth
         self.learning_rate = learning_rate
+        self.subsample = subsample
+        self.colsample_bytree = colsample_bytree
         self.random_state = random_state
 
     def fit(self, X, y):
@@ -97,8 +102,8 @@ class ImportanceSelector(SelectorMixin, BaseEstimator):
             n_estimators=self.n_estimators,
             max_depth=self.max_depth,
             learning_rate=self.learning_rate,
-            subsample=0.8,
-            colsample_bytree=0.8,
+            subsample=self.subsample,
+            colsample_bytree=self.colsample_bytree,
             tree_method="hist",
             importance_type="gain",
             random_state=self.random_state,
@@ -116,11 +121,16 @@ class ImportanceSelector(SelectorMixin, BaseEstimator):
 
 
 class FeatureSelector(SelectorMixin, BaseEstimator):
-    """Constant filter, then correlation filter, then the top ``k`` by importance."""
+    """Constant filter, then correlation filter, then the top ``k`` by importance.
 
-    def __init__(self, threshold: float = 0.95, k: int = 50, random_state: int = 0):
+    ``ranker`` holds the ``ImportanceSelector``'s XGBoost parameters (configs/train.yaml,
+    ``selection.ranker``).
+    """
+
+    def __init__(self, threshold: float, k: int, ranker: dict, random_state: int = 0):
         self.threshold = threshold
         self.k = k
+        self.ranker = ranker
         self.random_state = random_state
 
     def fit(self, X, y):
@@ -131,7 +141,8 @@ class FeatureSelector(SelectorMixin, BaseEstimator):
         keep = ConstantFilter().fit(X).get_support()
         corr = CorrelationFilter(self.threshold, names[keep]).fit(X[:, keep])
         keep[np.flatnonzero(keep)[~corr.get_support()]] = False
-        imp = ImportanceSelector(self.k, random_state=self.random_state).fit(X[:, keep], y)
+        imp = ImportanceSelector(self.k, **self.ranker, random_state=self.random_state)
+        imp.fit(X[:, keep], y)
         keep[np.flatnonzero(keep)[~imp.get_support()]] = False
         self.importances_ = np.zeros(self.n_features_in_)
         self.importances_[np.flatnonzero(keep)] = imp.importances_[imp.get_support()]

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-POLICIES = ("pure", "majority")
+from fdd.config.features import POLICIES
 
 
 @dataclass(frozen=True)

@@ -6,16 +6,17 @@ computes the selected features of that window with the same code as training and
 
 from __future__ import annotations
 
-import json
 from collections import deque
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
+from fdd.dataset.schema import SIGNALS
 from fdd.features.base import Batch
-from fdd.features.extract import SIGNALS
-from fdd.features.registry import compute
+from fdd.features.extract import RECOVERY_MODES
+from fdd.features.pool import compute
+from fdd.learn.artifacts import read_experiment
 
 
 class Diagnoser:
@@ -40,11 +41,8 @@ class Diagnoser:
     @classmethod
     def load(cls, exp_dir: Path, *, start_pose, range_max: float, model: str = "xgboost"):
         """The final ``model`` of an experiment folder written by ``fdd train``."""
-        import joblib
-
-        exp_dir = Path(exp_dir)
-        saved = joblib.load(exp_dir / f"model_{model}.joblib")
-        window = json.loads((exp_dir / "config.json").read_text())["window"]
+        exp = read_experiment(Path(exp_dir))
+        saved, window = exp.final_model(model), exp.window
         return cls(
             saved["model"],
             saved["features"],
@@ -60,7 +58,7 @@ class Diagnoser:
         of the window it completes, or None."""
         self._rows.append(
             {name: float(sample[name]) for name in SIGNALS}
-            | {"nav_recovery": float(sample["nav_state"] in ("spin", "backup"))}
+            | {"nav_recovery": float(sample["nav_state"] in RECOVERY_MODES)}
         )
         self._scans.append(np.asarray(sample["ranges"], dtype=np.float32))
         self.seen += 1

@@ -12,7 +12,8 @@ from sklearn.metrics import (
     roc_auc_score,
 )
 
-NORMAL = "Normal"
+from fdd.faults.base import NORMAL
+from fdd.faults.schedule import EPS
 
 
 def classification_metrics(
@@ -82,38 +83,36 @@ def detection_delays(
     return out
 
 
-def fault_episodes(df: pd.DataFrame) -> dict[str, tuple[str, list[tuple[float, float]]]]:
-    """(class, ON phases) of the first fault of every faulty run among the windows ``df``
-    (run_id, scenario, t_end), up to the run's last window."""
-    from fdd.config import load_scenario, scenario_names
-    from fdd.faults.schedule import on_phases
-
-    known = set(scenario_names())
-    ends = df.groupby("run_id")["t_end"].max()
+def fault_episodes(
+    runs: dict[str, dict], ends: dict[str, float]
+) -> dict[str, tuple[str, list[tuple[float, float]]]]:
+    """(class, ON phases) of the first fault of every faulty run in ``ends``, from the run's
+    own record (``RunMetadata.record()``), up to ``ends[run]`` s (its last scored window)."""
     out = {}
-    for run, scenario in df[["run_id", "scenario"]].drop_duplicates().itertuples(index=False):
-        if scenario not in known:
+    for run, end in ends.items():
+        faults = runs[run]["faults"]
+        if not faults:
             continue
-        s = load_scenario(scenario)
-        if not s.faults:
-            continue
-        f = s.faults[0]
-        phases = on_phases(
-            float(ends[run]),
-            onset=f.onset,
-            duration=f.duration,
-            interval=f.schedule.interval,
-            on_time=f.schedule.duration,
-        )
-        out[run] = (s.class_, phases)
+        phases = [(a, min(b, end)) for a, b in faults[0]["phases"] if a < end - EPS]
+        out[run] = (faults[0]["class"], phases)
     return out
+
+
+def window_ends(run_id: np.ndarray, t_end: np.ndarray) -> dict[str, float]:
+    """The end (s) of each run's last window."""
+    return pd.Series(t_end).groupby(np.asarray(run_id)).max().to_dict()
+
+
+def stride_seconds(t_start: np.ndarray, t_end: np.ndarray, size: int, stride: int) -> float:
+    """The new data a window adds (s): ``stride`` samples at the data's own sample period."""
+    return stride * float(np.median((np.asarray(t_end) - np.asarray(t_start)) / (size - 1)))
 
 
 def false_alarms_per_hour(
     y_pred: np.ndarray, scenario: np.ndarray, stride_s: float
 ) -> float | None:
     """Windows of Normal-scenario runs predicted as a fault, per hour of those runs (each
-    window adds ``stride_s`` s of new data)."""
+    window adds ``stride_s`` s of new data, from ``stride_seconds``)."""
     normal = scenario == "normal"
     if not normal.any():
         return None

@@ -2,24 +2,17 @@
 
 TreeExplainer gives exact SHAP values of the booster's raw (log-odds) output per class, on a
 stratified sample of the test windows (``shap_windows`` in configs/train.yaml; the paper's
-1,000). The global ranking is the mean |SHAP| summed over the class outputs (the length of a
-stacked multi-class SHAP bar); each class's ranking is the mean |SHAP| of that class's output.
+1,000). The global ranking is the mean |SHAP| over the windows and the model's class outputs
+(the paper's Fig. 2 and the predecessor's definition); each class's ranking is the mean |SHAP|
+of that class's output. ``fdd.learn.artifacts`` stores them.
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
-
-from fdd.atomic import atomic_path
-from fdd.errors import DataContractError
-
-VALUES_FILE = "shap_values.npz"
-RANKING_FILE = "shap.json"
 
 
 @dataclass(frozen=True)
@@ -38,7 +31,10 @@ class Explanation:
         )
 
     def global_ranking(self) -> pd.Series:
-        return self.per_class().sum(axis=1).sort_values(ascending=False)
+        """Mean |SHAP| over the windows and the class outputs the model has (a class absent
+        from its training part has no output, so it does not dilute the mean)."""
+        per = self.per_class()
+        return per.loc[:, per.to_numpy().any(axis=0)].mean(axis=1).sort_values(ascending=False)
 
 
 def stratified_sample(labels: np.ndarray, n: int, seed: int) -> np.ndarray:
@@ -88,48 +84,3 @@ def explain(
     full[:, :, present] = values
     full_base[present] = base
     return Explanation(list(features), list(classes), full, X[idx], labels[idx], full_base)
-
-
-def save(exp: Explanation, exp_dir: Path, seed: int) -> None:
-    exp_dir = Path(exp_dir)
-    with atomic_path(exp_dir / VALUES_FILE) as tmp:
-        with open(tmp, "wb") as f:
-            np.savez_compressed(
-                f,
-                values=exp.values,
-                data=exp.data,
-                labels=exp.labels.astype(str),
-                base_values=exp.base_values,
-                features=np.array(exp.features),
-                classes=np.array(exp.classes),
-            )
-    per_class = exp.per_class()
-    ranking = {
-        "model": "xgboost",
-        "n_windows": len(exp.labels),
-        "seed": seed,
-        "windows_per_class": {c: int((exp.labels == c).sum()) for c in exp.classes},
-        "global": _ranked(exp.global_ranking()),
-        "per_class": {c: _ranked(per_class[c].sort_values(ascending=False)) for c in exp.classes},
-    }
-    with atomic_path(exp_dir / RANKING_FILE) as tmp:
-        tmp.write_text(json.dumps(ranking, indent=2))
-
-
-def load(exp_dir: Path) -> Explanation:
-    path = Path(exp_dir) / VALUES_FILE
-    if not path.exists():
-        raise DataContractError(f"{path}: no SHAP values; the experiment has no XGBoost model")
-    with np.load(path) as z:
-        return Explanation(
-            [str(f) for f in z["features"]],
-            [str(c) for c in z["classes"]],
-            z["values"],
-            z["data"],
-            z["labels"].astype(object),
-            z["base_values"],
-        )
-
-
-def _ranked(s: pd.Series) -> list[dict]:
-    return [{"feature": f, "mean_abs_shap": float(v)} for f, v in s.items()]

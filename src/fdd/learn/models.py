@@ -1,22 +1,24 @@
-"""The four classifiers on identical features, each with its Optuna search space.
+"""The classifiers, declared once in ``MODELS``: name, display name, builder, search space,
+and whether SHAP explains it. Config validation, the experiment's files and the report's
+tables all read this registry, so a new model is one entry here plus its space in
+``configs/train.yaml``.
 
 XGBoost (hist, early stopping on mlogloss), AdaBoost on shallow trees, an SVM with a cubic
 polynomial kernel on standardised features, and an MLP on standardised features. All take the
-same sample weights (balanced, Normal x ``normal_weight``).
+same sample weights (balanced, Normal x ``normal_weight``). Heavy libraries are imported when
+a model is built, so reading the registry stays instant.
 """
 
 from __future__ import annotations
 
-import numpy as np
-import optuna
-from sklearn.ensemble import AdaBoostClassifier
-from sklearn.neural_network import MLPClassifier
-from sklearn.pipeline import make_pipeline
-from sklearn.preprocessing import StandardScaler
-from sklearn.svm import SVC
-from sklearn.tree import DecisionTreeClassifier
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
-NORMAL = "Normal"
+import numpy as np
+
+from fdd.faults.base import NORMAL
 
 
 def sample_weights(y: np.ndarray, normal_weight: float) -> np.ndarray:
@@ -28,8 +30,9 @@ def sample_weights(y: np.ndarray, normal_weight: float) -> np.ndarray:
     return np.array([w[c] for c in y])
 
 
-def suggest(trial: optuna.Trial, space: dict) -> dict:
-    """Parameters for a trial: ints where both bounds are ints, a 'log' third entry for log."""
+def suggest(trial, space: dict) -> dict:
+    """Parameters for an Optuna trial: ints where both bounds are ints, a 'log' third entry
+    for a log scale."""
     params = {}
     for name, spec in space.items():
         lo, hi, *rest = spec
@@ -40,6 +43,132 @@ def suggest(trial: optuna.Trial, space: dict) -> dict:
         else:
             params[name] = trial.suggest_float(name, float(lo), float(hi), log=log)
     return params
+
+
+def _xgboost(p: dict, seed: int, early_stopping_rounds: int | None):
+    from xgboost import XGBClassifier
+
+    return XGBClassifier(
+        **p,
+        tree_method="hist",
+        eval_metric="mlogloss",
+        early_stopping_rounds=early_stopping_rounds,
+        random_state=seed,
+        n_jobs=1,
+    )
+
+
+def _adaboost(p: dict, seed: int, _):
+    from sklearn.ensemble import AdaBoostClassifier
+    from sklearn.tree import DecisionTreeClassifier
+
+    tree = DecisionTreeClassifier(max_depth=p["max_depth"], random_state=seed)
+    return AdaBoostClassifier(
+        tree, n_estimators=p["n_estimators"], learning_rate=p["learning_rate"], random_state=seed
+    )
+
+
+def _svm(p: dict, seed: int, _):
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import SVC
+
+    svc = SVC(kernel="poly", degree=3, coef0=1.0, C=p["C"], gamma=p["gamma"], random_state=seed)
+    return make_pipeline(StandardScaler(), svc)
+
+
+def _mlp(p: dict, seed: int, _):
+    from sklearn.neural_network import MLPClassifier
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+
+    mlp = MLPClassifier(
+        hidden_layer_sizes=(p["hidden"],),
+        alpha=p["alpha"],
+        learning_rate_init=p["learning_rate_init"],
+        max_iter=p["max_iter"],
+        random_state=seed,
+    )
+    return make_pipeline(StandardScaler(), mlp)
+
+
+def _fit_booster(model, X, y, w, eval_set):
+    if eval_set is not None:
+        return model.fit(X, y, sample_weight=w, eval_set=[eval_set], verbose=False)
+    model.set_params(early_stopping_rounds=None)
+    return model.fit(X, y, sample_weight=w, verbose=False)
+
+
+def _fit_direct(model, X, y, w, eval_set):
+    return model.fit(X, y, sample_weight=w)
+
+
+def _fit_pipeline(model, X, y, w, eval_set):
+    """Sample weights go to the pipeline's last step (the scaler takes none)."""
+    return model.fit(X, y, **{f"{model.steps[-1][0]}__sample_weight": w})
+
+
+def _probabilities(model, X) -> np.ndarray:
+    return model.predict_proba(X)
+
+
+def _softmax_decision(model, X) -> np.ndarray:
+    """A softmax of the decision function: an SVM gives no calibrated probabilities without
+    an extra cross-validation."""
+    d = model.decision_function(X)
+    e = np.exp(d - d.max(axis=1, keepdims=True))
+    return e / e.sum(axis=1, keepdims=True)
+
+
+@dataclass(frozen=True)
+class ModelKind:
+    """One classifier.
+
+    ``build(params, seed, early_stopping_rounds)`` gives an unfitted estimator from the tuned
+    ``params`` merged with the config's fixed ones; ``fit(model, X, y, w, eval_set)`` fits it
+    with sample weights (``eval_set`` drives early stopping where ``early_stopping``);
+    ``scores(model, X)`` gives class scores (n, classes) summing to 1.
+    """
+
+    name: str
+    display: str  # as the paper names it
+    build: Callable[[dict, int, int | None], Any]
+    space: str  # its key under ``spaces`` (and ``fixed``) in configs/train.yaml
+    explainable: bool  # SHAP's TreeExplainer explains it
+    fit: Callable[..., Any] = _fit_direct
+    scores: Callable[[Any, np.ndarray], np.ndarray] = _probabilities
+    early_stopping: bool = False
+    save_native: Callable[[Any, Path], None] | None = None  # the library's own file format
+
+
+def _save_booster(model, path: Path) -> None:
+    model.get_booster().save_model(str(path))
+
+
+MODELS: dict[str, ModelKind] = {
+    m.name: m
+    for m in (
+        ModelKind("xgboost", "XGBoost", _xgboost, "xgboost", True, _fit_booster,
+                  early_stopping=True, save_native=_save_booster),
+        ModelKind("adaboost", "Ensemble (AdaBoost)", _adaboost, "adaboost", False),
+        ModelKind("svm", "SVM (cubic)", _svm, "svm", False, _fit_pipeline, _softmax_decision),
+        ModelKind("mlp", "ANN (MLP)", _mlp, "mlp", False, _fit_pipeline),
+    )
+}  # fmt: skip
+
+
+def model_kind(name: str) -> ModelKind:
+    """The registered model ``name``; a ValueError lists the known ones."""
+    try:
+        return MODELS[name]
+    except KeyError:
+        raise ValueError(f"model must be one of {', '.join(MODELS)}; got {name!r}") from None
+
+
+def display_name(name: str) -> str:
+    """A model's name as the paper writes it; an unregistered one (an experiment of an
+    older fdd) keeps its own."""
+    return MODELS[name].display if name in MODELS else name
 
 
 class AllClasses:
@@ -53,6 +182,10 @@ class AllClasses:
     def __init__(self, model, name: str, n_classes: int):
         self.model, self.name, self.n_classes = model, name, n_classes
 
+    @property
+    def kind(self) -> ModelKind:
+        return MODELS[self.name]
+
     def fit(self, X, y, w, eval_set=None):
         self.present_ = np.unique(y)
         code = {c: i for i, c in enumerate(self.present_)}
@@ -62,7 +195,7 @@ class AllClasses:
             eval_set = (eval_set[0][keep], np.array([code[c] for c in eval_set[1][keep]]))
             if len(eval_set[1]) == 0:
                 eval_set = None
-        fit(self.model, self.name, X, local, w, eval_set)
+        self.kind.fit(self.model, X, local, w, eval_set)
         return self
 
     def scores(self, X) -> np.ndarray:
@@ -70,81 +203,8 @@ class AllClasses:
         if len(self.present_) == 1:
             out[:, self.present_[0]] = 1.0
             return out
-        out[:, self.present_] = scores(self.model, X)
+        out[:, self.present_] = self.kind.scores(self.model, X)
         return out
 
     def predict(self, X) -> np.ndarray:
         return self.scores(X).argmax(axis=1)
-
-
-def build(name: str, params: dict, seed: int, early_stopping_rounds: int | None = None):
-    """An unfitted classifier of kind ``name`` with ``params``."""
-    if name == "xgboost":
-        from xgboost import XGBClassifier
-
-        return XGBClassifier(
-            **params,
-            tree_method="hist",
-            eval_metric="mlogloss",
-            early_stopping_rounds=early_stopping_rounds,
-            random_state=seed,
-            n_jobs=1,
-        )
-    if name == "adaboost":
-        tree = DecisionTreeClassifier(max_depth=params["max_depth"], random_state=seed)
-        return AdaBoostClassifier(
-            tree,
-            n_estimators=params["n_estimators"],
-            learning_rate=params["learning_rate"],
-            random_state=seed,
-        )
-    if name == "svm":
-        svc = SVC(
-            kernel="poly",
-            degree=3,
-            coef0=1.0,
-            C=params["C"],
-            gamma=params["gamma"],
-            random_state=seed,
-        )
-        return make_pipeline(StandardScaler(), svc)
-    if name == "mlp":
-        mlp = MLPClassifier(
-            hidden_layer_sizes=(params["hidden"],),
-            alpha=params["alpha"],
-            learning_rate_init=params["learning_rate_init"],
-            max_iter=300,
-            random_state=seed,
-        )
-        return make_pipeline(StandardScaler(), mlp)
-    raise ValueError(f"model must be one of xgboost, adaboost, svm, mlp; got {name!r}")
-
-
-def fit(model, name: str, X, y, w, eval_set=None):
-    """Fit with sample weights; XGBoost stops early on ``eval_set`` (X, y) when given."""
-    if name == "xgboost":
-        if eval_set is not None:
-            model.fit(X, y, sample_weight=w, eval_set=[eval_set], verbose=False)
-        else:
-            model.set_params(early_stopping_rounds=None)
-            model.fit(X, y, sample_weight=w, verbose=False)
-    elif name in ("svm", "mlp"):
-        step = model.steps[-1][0]
-        model.fit(X, y, **{f"{step}__sample_weight": w})
-    else:
-        model.fit(X, y, sample_weight=w)
-    return model
-
-
-def scores(model, X) -> np.ndarray:
-    """Class scores (n, n_classes) summing to 1: probabilities, or a softmax of the SVM's
-    decision function (an SVM gives no calibrated probabilities without an extra CV)."""
-    if hasattr(model, "predict_proba") and not _is_svm(model):
-        return model.predict_proba(X)
-    d = model.decision_function(X)
-    e = np.exp(d - d.max(axis=1, keepdims=True))
-    return e / e.sum(axis=1, keepdims=True)
-
-
-def _is_svm(model) -> bool:
-    return hasattr(model, "steps") and isinstance(model.steps[-1][1], SVC)

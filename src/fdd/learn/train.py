@@ -1,47 +1,39 @@
 """``fdd train``: nested cross-validation with Optuna-tuned models, then a final test score.
 
 Per outer fold, feature selection and every model's study see only that fold's training
-part; each fold is scored once, by the model its study chose. The final models are selected,
-tuned and refitted on all training data and scored once on the test set. Under ``grouped``
-(the default) every split is by run; under ``paper`` splits are by window, so scores leak,
-and every output says ``leaky: true``.
+part, and inside it the study's validation runs never inform the selection its candidates
+are fitted on; each fold is scored once, by the model its study chose. The final models are
+selected, tuned and refitted on all training data and scored once on the test set. Under
+``grouped`` (the default) every split is by run; under ``paper`` splits are by window, so
+scores leak, and every output says ``leaky: true``.
 """
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from fdd.atomic import atomic_path
-from fdd.config import CLASSES, TrainConfig
+from fdd.config.features import WindowConfig
+from fdd.config.train import TrainConfig
 from fdd.errors import DataContractError
-from fdd.features.registry import load_all
+from fdd.faults.catalog import CLASSES
 from fdd.features.select import FeatureSelector
+from fdd.features.table import FeatureTable
 from fdd.learn import explain, split
+from fdd.learn.artifacts import Experiment, study_storage, write_experiment
 from fdd.learn.evaluate import (
     classification_metrics,
     detection_delays,
     false_alarms_per_hour,
     fault_episodes,
+    stride_seconds,
+    window_ends,
 )
-from fdd.learn.tune import Part, fit_model, storage_for, tune
-
-
-@dataclass(frozen=True)
-class Experiment:
-    path: Path
-    metrics: dict
-    leaky: bool
-
-
-def _write_json(path: Path, data) -> None:
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=float))
+from fdd.learn.models import MODELS
+from fdd.learn.tune import Part, fit_model, tune
 
 
 def check_windows(df: pd.DataFrame, cfg: TrainConfig) -> list[str]:
@@ -60,8 +52,14 @@ def check_windows(df: pd.DataFrame, cfg: TrainConfig) -> list[str]:
     return classes
 
 
+def total_steps(cfg: TrainConfig) -> int:
+    """Progress steps of a training: every trial and fitted model, and the SHAP values."""
+    explained = any(MODELS[m].explainable for m in cfg.models)
+    return (cfg.folds + 1) * len(cfg.models) * (cfg.trials + 1) + explained
+
+
 def train(
-    df: pd.DataFrame,
+    table: FeatureTable,
     cfg: TrainConfig,
     exp_dir: Path,
     *,
@@ -70,24 +68,33 @@ def train(
     run_ids: list[str] | None = None,
     on_step: Callable[[str], None] | None = None,
 ) -> Experiment:
-    """Train and evaluate every model of ``cfg`` on the windows ``df``; write the experiment.
+    """Train and evaluate every model of ``cfg`` on the windows of ``table``; write the
+    experiment.
 
-    ``data_dir``, the run folder the windows came from, adds each run's samples, end reason
-    and config hash to the experiment's dataset record; ``run_ids`` (default: every finished
-    run there) are the runs the windows were taken from, including any that gave no window.
+    ``run_ids`` (default: every run of the table) are the runs the experiment uses,
+    including any that gave no window; ``data_dir`` is recorded as where they came from.
     """
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    classes = check_windows(df, cfg)
+    df = table.frame
+    if run_ids is not None:
+        absent = sorted(set(run_ids) - set(table.runs))
+        if absent:
+            raise DataContractError(
+                f"{len(absent)} runs to train on are not in the features table "
+                f"({', '.join(absent[:5])}); extract features of their folder again"
+            )
+        df = df[df["run_id"].isin(set(run_ids))]
     df = df.reset_index(drop=True)
-    features = [c for c in load_all() if c in df.columns]
+    classes = check_windows(df, cfg)
+    features = table.features
     X = df[features].to_numpy(dtype=float)
     labels = df["label"].to_numpy(dtype=object)
     y = np.array([classes.index(c) for c in labels])
     groups = df["run_id"].to_numpy(dtype=object)
     protocol, seed = cfg.protocol, cfg.seed
-    storage = storage_for(Path(exp_dir), storage_url)
+    storage = study_storage(Path(exp_dir), storage_url)
     step = on_step or (lambda _: None)
 
     train_idx, test_idx = split.test_split(
@@ -100,31 +107,37 @@ def train(
     predictions = []
     fold_metrics: dict[str, list[dict]] = {m: [] for m in cfg.models}
 
-    def fit_and_score(tr: Part, name: str, study: str):
-        selector = FeatureSelector(cfg.selection.threshold, cfg.selection.k, seed).fit(
-            pd.DataFrame(tr.X, columns=features), tr.labels
-        )
-        keep = selector.get_support()
-        tr_sel = Part(tr.X[:, keep], tr.y, tr.labels, tr.groups)
-        result = tune(
-            name,
-            tr_sel,
-            cfg=cfg,
-            protocol=protocol,
-            seed=seed,
-            storage=storage,
-            study_name=study,
-            n_classes=len(classes),
-            on_trial=lambda: step(f"{study} trial"),
-        )
-        model = fit_model(name, result.params, tr_sel, cfg, protocol, seed, len(classes))
-        return model, keep, result
+    def select(part: Part) -> np.ndarray:
+        s = cfg.selection
+        selector = FeatureSelector(s.threshold, s.k, s.ranker.model_dump(), seed)
+        return selector.fit(pd.DataFrame(part.X, columns=features), part.labels).get_support()
+
+    def fit_tuned(tr: Part, tag: str) -> dict[str, tuple]:
+        """Per model: the model tuned on an inner split of ``tr`` (selection fitted on its
+        fitting runs only) and refitted on ``tr`` with the features selected on all of it."""
+        fit_idx, val_idx = split.holdout(protocol, tr.y, tr.groups, cfg.validation_fraction, seed)
+        fit, val = tr.take(fit_idx), tr.take(val_idx)
+        inner = select(fit)
+        keep = select(tr)
+        out = {}
+        for name in cfg.models:
+            study = f"{name}-{tag}"
+            result = tune(
+                name, fit.columns(inner), val.columns(inner),
+                cfg=cfg, protocol=protocol, seed=seed, storage=storage, study_name=study,
+                n_classes=len(classes), on_trial=lambda study=study: step(f"{study} trial"),
+            )  # fmt: skip
+            model = fit_model(name, result.params, tr.columns(keep), cfg, protocol, seed,
+                              len(classes))  # fmt: skip
+            out[name] = (model, keep, result)
+        return out
 
     outer = split.folds(protocol, train_part.y, train_part.groups, cfg.folds, seed)
     for k, (tr, va) in enumerate(outer):
+        fitted = fit_tuned(train_part.take(tr), f"fold{k}")
+        rows = train_idx[va]
         for name in cfg.models:
-            model, keep, result = fit_and_score(train_part.take(tr), name, f"{name}-fold{k}")
-            rows = train_idx[va]
+            model, keep, result = fitted[name]
             s = model.scores(X[rows][:, keep])
             pred = s.argmax(axis=1)
             m = classification_metrics(
@@ -135,25 +148,23 @@ def train(
             predictions.append(_prediction_frame(df, rows, name, "cv", k, pred, s, classes))
             step(f"{name} fold {k} done")
 
-    test_metrics, selected, finals, kept = {}, {}, {}, {}
-    for name in cfg.models:
-        model, keep, result = fit_and_score(train_part, name, f"{name}-final")
-        kept[name] = keep
+    window = WindowConfig.model_validate(table.window)
+    t_start, t_end = df["t_start"].to_numpy(), df["t_end"].to_numpy()
+    stride_s = stride_seconds(t_start, t_end, window.size, window.stride)
+    test_runs = groups[test_idx]
+    episodes = fault_episodes(table.runs, window_ends(test_runs, t_end[test_idx]))
+    test_metrics, selected, finals = {}, {}, {}
+    for name, (model, keep, result) in fit_tuned(train_part, "final").items():
         s = model.scores(X[test_idx][:, keep])
         pred = s.argmax(axis=1)
-        true = [classes[i] for i in y[test_idx]]
-        m = classification_metrics(true, [classes[i] for i in pred], s, classes)
-        m["best_params"] = result.params
         predicted = np.array([classes[i] for i in pred], dtype=object)
+        m = classification_metrics([classes[i] for i in y[test_idx]], list(predicted), s, classes)
+        m["best_params"] = result.params
         m["false_alarms_per_hour"] = false_alarms_per_hour(
-            predicted, df["scenario"].to_numpy(dtype=object)[test_idx], cfg.window.stride / 10.0
+            predicted, df["scenario"].to_numpy(dtype=object)[test_idx], stride_s
         )
         m["detection_delay_s"] = detection_delays(
-            groups[test_idx],
-            df["t_start"].to_numpy()[test_idx],
-            df["t_end"].to_numpy()[test_idx],
-            predicted,
-            fault_episodes(df.iloc[test_idx]),
+            test_runs, t_start[test_idx], t_end[test_idx], predicted, episodes
         )
         test_metrics[name] = m
         selected[name] = [f for f, kept in zip(features, keep, strict=True) if kept]
@@ -168,7 +179,8 @@ def train(
         "n_windows": len(df),
         "n_runs": int(df["run_id"].nunique()),
         "n_test_windows": len(test_idx),
-        "n_test_runs": int(pd.unique(groups[test_idx]).size),
+        "n_test_runs": int(pd.unique(test_runs).size),
+        "stride_s": stride_s,
         "folds": {
             name: {
                 "per_fold": ms,
@@ -179,47 +191,46 @@ def train(
         },
         "test": test_metrics,
     }
-    exp_dir = Path(exp_dir)
-    _save(exp_dir, cfg, metrics, selected, finals, pd.concat(predictions), classes)
-    _write_json(exp_dir / "dataset.json", _dataset_record(df, data_dir, run_ids))
-    if "xgboost" not in finals:  # files an earlier run of this --exp may have left
-        for stale in (explain.VALUES_FILE, explain.RANKING_FILE, "model_xgboost.json"):
-            (exp_dir / stale).unlink(missing_ok=True)
-    if "xgboost" in finals:
-        rows = X[test_idx][:, kept["xgboost"]]
-        explanation = explain.explain(
-            finals["xgboost"],
-            selected["xgboost"],
+    explanation = None
+    explained = next((m for m in cfg.models if MODELS[m].explainable), None)
+    if explained:
+        keep = np.isin(features, selected[explained])
+        ex = explain.explain(
+            finals[explained],
+            selected[explained],
             classes,
-            rows,
+            X[test_idx][:, keep],
             labels[test_idx],
             seed,
             cfg.shap_windows,
         )
-        explain.save(explanation, exp_dir, seed)
-        step("xgboost SHAP done")
-    return Experiment(exp_dir, metrics, protocol == "paper")
+        explanation = (explained, ex)
+        step(f"{explained} SHAP done")
+    from fdd.provenance import provenance
+
+    return write_experiment(
+        Path(exp_dir),
+        config=cfg.model_dump(mode="json") | {"window": table.window, "leaky": protocol == "paper"},
+        metrics=metrics,
+        dataset=_dataset_record(df, table, data_dir, run_ids),
+        versions=provenance() | _library_versions(),
+        selected=selected,
+        finals=finals,
+        predictions=pd.concat(predictions),
+        explanation=explanation,
+        seed=seed,
+    )
 
 
-def _dataset_record(df: pd.DataFrame, data_dir: Path | None, run_ids: list[str] | None) -> dict:
-    """The runs and windows an experiment used, per scenario and class, for its report."""
-    from fdd.dataset.info import finished_runs
-
+def _dataset_record(
+    df: pd.DataFrame, table: FeatureTable, data_dir: Path | None, run_ids: list[str] | None
+) -> dict:
+    """The runs (with their records) and windows an experiment used, for its report."""
     windows = df.groupby(["scenario", "label"]).size().rename("windows").reset_index()
-    with_windows = df[["run_id", "scenario"]].drop_duplicates()
-    runs = []
-    if data_dir:
-        wanted = set(run_ids) if run_ids is not None else None
-        runs = finished_runs(data_dir, wanted)
-    known = {r["run_id"] for r in runs}
-    runs += [
-        {"run_id": r, "scenario": s}
-        for r, s in with_windows.itertuples(index=False)
-        if r not in known
-    ]
+    used = sorted(run_ids if run_ids is not None else table.runs)
     return {
         "data": str(Path(data_dir).resolve()) if data_dir else None,
-        "runs": sorted(runs, key=lambda r: r["run_id"]),
+        "runs": [table.runs[r] for r in used],
         "windows": windows.to_dict(orient="records"),
     }
 
@@ -231,26 +242,6 @@ def _prediction_frame(df, rows, model, split_name, fold, pred, s, classes) -> pd
     for i, c in enumerate(classes):
         out[f"score_{c}"] = s[:, i]
     return out
-
-
-def _save(exp_dir, cfg, metrics, selected, finals, predictions, classes) -> None:
-    import joblib
-
-    from fdd.dataset.batch import provenance
-
-    exp_dir.mkdir(parents=True, exist_ok=True)
-    _write_json(exp_dir / "metrics.json", metrics)
-    _write_json(exp_dir / "selected_features.json", selected)
-    _write_json(exp_dir / "config.json", cfg.model_dump(mode="json") | {"leaky": metrics["leaky"]})
-    _write_json(exp_dir / "versions.json", provenance() | _library_versions())
-    with atomic_path(exp_dir / "predictions.parquet") as tmp:
-        predictions.to_parquet(tmp, index=False)
-    for name, model in finals.items():
-        if name == "xgboost":
-            with atomic_path(exp_dir / "model_xgboost.json") as tmp:
-                model.model.get_booster().save_model(str(tmp))
-        with atomic_path(exp_dir / f"model_{name}.joblib") as tmp:
-            joblib.dump({"model": model, "features": selected[name], "classes": classes}, tmp)
 
 
 def _library_versions() -> dict[str, str]:
@@ -265,48 +256,42 @@ def _library_versions() -> dict[str, str]:
     }
 
 
-def require_finished(run_ids: list[str], source: str, data: Path) -> None:
-    """Every run of ``run_ids`` (a campaign's) must have finished in ``data``; checked before
-    any feature extraction. Some may yield no window: a dropout scenario whose ON phases are
-    shorter than a window has no pure window."""
-    from fdd.dataset.info import finished_runs
+def train_dataset(
+    data: Path,
+    *,
+    artifacts: Path,
+    features: Path | None = None,
+    exp: str | None = None,
+    campaign: Path | None = None,
+    config: Path | None = None,
+    overrides: dict | None = None,
+    storage_url: str | None = None,
+    on_features: Callable[[int, int], None] | None = None,
+    on_step: Callable[[str], None] | None = None,
+) -> Experiment:
+    """``fdd train``: the train config (with ``overrides``), the runs of ``campaign`` (each
+    checked to be finished with the campaign's config), their features (extracted when
+    missing or stale) and the experiment ``artifacts/<exp>`` (named from the config and the
+    runs by default)."""
+    from fdd.config.features import load_features_config
+    from fdd.config.train import load_train_config
+    from fdd.dataset.batch import campaign_runs
+    from fdd.features.extract import default_features_path, ensure_features
+    from fdd.learn.artifacts import default_name
 
-    done = {r["run_id"] for r in finished_runs(data, set(run_ids))}
-    missing = [r for r in run_ids if r not in done]
-    if missing:
-        shown = ", ".join(missing[:5]) + (" ..." if len(missing) > 5 else "")
-        raise DataContractError(
-            f"{source} plans {len(run_ids)} runs; {len(missing)} are not finished in {data} "
-            f"({shown}); simulate the campaign into that folder first"
-        )
-
-
-def restrict_to_runs(df: pd.DataFrame, run_ids: list[str]) -> pd.DataFrame:
-    """The windows of ``run_ids`` only (a campaign's runs out of a shared dataset folder)."""
-    return df[df["run_id"].isin(set(run_ids))].reset_index(drop=True)
-
-
-def ensure_features(data: Path, features: Path, cfg: TrainConfig, on_run=None) -> pd.DataFrame:
-    """The windows file, recomputed when missing or stale (a run file newer than it, a run
-    added or removed, a feature of the pool missing, or other window settings)."""
-    import pyarrow.parquet as pq
-
-    from fdd.features.extract import extract_features
-
-    runs = sorted(Path(data).glob("scenario=*/*.parquet"))
-    if features.exists() and runs:
-        meta = pq.read_schema(features).metadata or {}
-        settings = json.loads(meta.get(b"fdd.window", b"{}"))
-        stored = pd.read_parquet(features, columns=["run_id"])["run_id"].unique()
-        names = set(pq.read_schema(features).names)
-        fresh = (
-            settings == cfg.window.model_dump()
-            and max(p.stat().st_mtime for p in runs) <= features.stat().st_mtime
-            and set(stored) == {p.stem for p in runs}
-            and set(load_all()) <= names
-        )
-        if fresh:
-            return pd.read_parquet(features)
-    w = cfg.window
-    extract_features(data, features, size=w.size, stride=w.stride, policy=w.policy, on_run=on_run)
-    return pd.read_parquet(features)
+    cfg = load_train_config(config, overrides)
+    window = load_features_config().window
+    run_ids = campaign_runs(campaign, data) if campaign is not None else None
+    path = features or default_features_path(data)
+    table = ensure_features(data, path, window, on_run=on_features)
+    used = run_ids if run_ids is not None else list(table.runs)
+    name = exp or default_name(cfg.model_dump(mode="json"), used)
+    return train(
+        table,
+        cfg,
+        Path(artifacts) / name,
+        storage_url=storage_url,
+        data_dir=data,
+        run_ids=run_ids,
+        on_step=on_step,
+    )

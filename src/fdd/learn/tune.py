@@ -9,15 +9,17 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import optuna
-from sklearn.metrics import f1_score
 
-from fdd.config import TrainConfig
 from fdd.learn import split
-from fdd.learn.models import AllClasses, build, sample_weights, suggest
+from fdd.learn.models import MODELS, AllClasses, sample_weights, suggest
+
+if TYPE_CHECKING:
+    import optuna
+
+    from fdd.config.train import TrainConfig
 
 
 @dataclass(frozen=True)
@@ -39,24 +41,20 @@ class Part:
     def take(self, idx: np.ndarray) -> Part:
         return Part(self.X[idx], self.y[idx], self.labels[idx], self.groups[idx])
 
-
-def storage_for(exp_dir: Path, url: str | None):
-    """The study storage: an RDB URL as given, else a journal file in the experiment folder."""
-    if url:
-        return url
-    from optuna.storages import JournalStorage
-    from optuna.storages.journal import JournalFileBackend
-
-    exp_dir.mkdir(parents=True, exist_ok=True)
-    return JournalStorage(JournalFileBackend(str(exp_dir / "optuna.journal")))
+    def columns(self, keep: np.ndarray) -> Part:
+        """The part with only the feature columns ``keep`` (a boolean mask)."""
+        return Part(self.X[:, keep], self.y, self.labels, self.groups)
 
 
 def fit_model(
     name: str, params: dict, part: Part, cfg: TrainConfig, protocol: str, seed: int, n_classes: int
 ) -> AllClasses:
-    """Fit ``name`` on ``part``; XGBoost stops early on a held-out share of its runs."""
-    model = AllClasses(build(name, params, seed, cfg.early_stopping_rounds), name, n_classes)
-    if name == "xgboost":
+    """Fit ``name`` on ``part``; a model with early stopping stops on a held-out share of
+    its runs."""
+    kind = MODELS[name]
+    built = kind.build(cfg.params(name, params), seed, cfg.early_stopping_rounds)
+    model = AllClasses(built, name, n_classes)
+    if kind.early_stopping:
         fit_idx, es_idx = split.holdout(
             protocol, part.y, part.groups, cfg.early_stopping_fraction, seed + 1
         )
@@ -69,14 +67,15 @@ def fit_model(
 
 
 def make_objective(
-    name: str, part: Part, space: dict, cfg: TrainConfig, protocol: str, seed: int, n_classes: int
+    name: str, fit: Part, val: Part, cfg: TrainConfig, protocol: str, seed: int, n_classes: int
 ) -> Callable[[optuna.Trial], float]:
-    """Macro-F1 on an inner validation split (by run under ``grouped``) of ``part``."""
-    fit_idx, val_idx = split.holdout(protocol, part.y, part.groups, cfg.validation_fraction, seed)
-    train, val = part.take(fit_idx), part.take(val_idx)
+    """Macro-F1 on the validation part ``val`` of a model fitted on ``fit``."""
+    from sklearn.metrics import f1_score
+
+    space = cfg.spaces[MODELS[name].space]
 
     def objective(trial: optuna.Trial) -> float:
-        model = fit_model(name, suggest(trial, space), train, cfg, protocol, seed, n_classes)
+        model = fit_model(name, suggest(trial, space), fit, cfg, protocol, seed, n_classes)
         return float(f1_score(val.y, model.predict(val.X), average="macro"))
 
     return objective
@@ -84,7 +83,8 @@ def make_objective(
 
 def tune(
     name: str,
-    part: Part,
+    fit: Part,
+    val: Part,
     *,
     cfg: TrainConfig,
     protocol: str,
@@ -94,7 +94,10 @@ def tune(
     n_classes: int,
     on_trial: Callable[[], None] | None = None,
 ) -> TuneResult:
-    space = cfg.spaces[name]
+    """Tune ``name`` on the inner split (``fit``, ``val``): each already holds only the
+    features selected on ``fit``, so the validation runs never inform the selection."""
+    import optuna
+
     study = optuna.create_study(
         direction="maximize",
         sampler=optuna.samplers.TPESampler(seed=seed),
@@ -106,7 +109,7 @@ def tune(
     callbacks = [lambda study, trial: on_trial()] if on_trial else []
     if done < cfg.trials:
         study.optimize(
-            make_objective(name, part, space, cfg, protocol, seed, n_classes),
+            make_objective(name, fit, val, cfg, protocol, seed, n_classes),
             n_trials=cfg.trials - done,
             callbacks=callbacks,
         )

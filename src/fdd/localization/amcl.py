@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from fdd.config import AmclConfig
+from fdd.config.sim import AmclConfig
 from fdd.localization.likelihood import LikelihoodField
 from fdd.localization.motion import MOTION_MODELS, DiffMotionModel
 from fdd.localization.resample import SetStats, kld_resample, set_stats

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from fdd.config import NavigationConfig
+from fdd.config.sim import NavigationConfig
 
 
 class PurePursuit:

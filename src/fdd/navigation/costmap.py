@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fdd.config import NavigationConfig
+from fdd.config.sim import NavigationConfig
 from fdd.sim.occupancy import OccupancyGrid, distance_field
 
 LETHAL = 254  # an occupied cell

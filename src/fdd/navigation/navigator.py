@@ -12,12 +12,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from fdd.config import NavigationConfig
+from fdd.config.sim import NavigationConfig
 from fdd.errors import ConfigError
 from fdd.navigation.controller import PurePursuit
 from fdd.navigation.planner import CostToGoal, Planner
 from fdd.se2 import wrap_angle
-from fdd.sim.clock import substeps
+from fdd.timing import substeps
 
 NAVIGATE, SPIN, BACKUP = "navigate", "spin", "backup"
 

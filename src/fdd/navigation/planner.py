@@ -14,7 +14,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from fdd.config import NavigationConfig
+from fdd.config.sim import NavigationConfig
 from fdd.navigation.costmap import INSCRIBED, LETHAL, Costmap
 
 _NEIGHBOURS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]

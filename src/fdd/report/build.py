@@ -16,11 +16,12 @@ from urllib.parse import quote
 import numpy as np
 import pandas as pd
 
-from fdd.atomic import atomic_path
+from fdd.atomic import atomic_path, check_writable
 from fdd.errors import ConfigError
+from fdd.learn.artifacts import Experiment, read_experiment, resolve
+from fdd.learn.models import MODELS, display_name
 from fdd.report import html
-from fdd.report.experiment import Experiment, load
-from fdd.report.paper import MODEL_NAMES, TABLE_III, TABLE_III_MACRO, TABLE_IV, TABLE_V
+from fdd.report.paper import TABLE_III, TABLE_III_MACRO, TABLE_IV, TABLE_V
 
 FIG_DIR = "figures"
 
@@ -53,7 +54,7 @@ def build_report(
     exp_dir: Path, out_dir: Path, on_figure: Callable[[str], None] | None = None
 ) -> Path:
     """Write ``out_dir/index.html`` for the experiment in ``exp_dir``; return its path."""
-    exp = load(exp_dir)
+    exp = read_experiment(exp_dir)
     out = Path(out_dir)
     for old in (out / FIG_DIR).glob("*.png"):
         old.unlink()  # figures of an earlier report that this one may not draw
@@ -75,7 +76,7 @@ def build_report(
     subtitle = (
         f"<p>{html.badge(m['leaky'])} {m['protocol']} protocol; {m['n_runs']} runs, "
         f"{m['n_windows']:,} windows; test: {m['n_test_runs']} runs, "
-        f"{m['n_test_windows']:,} windows. Detailed model: {MODEL_NAMES[primary]}.</p>"
+        f"{m['n_test_windows']:,} windows. Detailed model: {display_name(primary)}.</p>"
     )
     page = html.page(f"fdd report: {exp.name}", subtitle, sections)
     return _write(out / "index.html", page)
@@ -84,7 +85,7 @@ def build_report(
 def build_comparison(exp_dirs: list[Path], out_dir: Path) -> Path:
     """Experiments side by side: per-class F1 of each one's detailed model, with the paper's
     Table V column for an experiment whose only offset scenario is one of the paper's."""
-    exps = [load(p) for p in exp_dirs]
+    exps = [read_experiment(p) for p in exp_dirs]
     names = [e.name for e in exps]
     if len(set(names)) != len(names):
         raise ConfigError(f"--compare: an experiment is named twice in {names}")
@@ -118,9 +119,11 @@ def build_comparison(exp_dirs: list[Path], out_dir: Path) -> Path:
         ]
         for e, off in zip(exps, offsets, strict=True)
     ]
-    models = sorted({m for e in exps for m in e.models}, key=list(MODEL_NAMES).index)
+    order = list(MODELS)
+    models = sorted({m for e in exps for m in e.models}, key=lambda m: (m not in MODELS,
+                    order.index(m) if m in MODELS else 0, m))  # fmt: skip
     by_model = [
-        [MODEL_NAMES[m]]
+        [display_name(m)]
         + [_f(e.metrics["test"][m]["macro_f1"]) if m in e.models else "-" for e in exps]
         for m in models
     ]
@@ -207,7 +210,7 @@ def _dataset(exp: Experiment) -> str:
     total += [int(per_scenario[c].sum()) for c in labels] + [int(per_scenario.values.sum())]
     rows.append(total)
     header = ["scenario", "class", "runs", "samples", *[f"{c} windows" for c in labels], "windows"]
-    w = exp.config["window"]
+    w = exp.window
     note = (
         f"Windows are {w['size']} samples with stride {w['stride']}, labelled by the "
         f"{w['policy']} policy; "
@@ -246,8 +249,8 @@ def _protocol(exp: Experiment) -> str:
         ["models", ", ".join(c["models"])],
         ["seed", c["seed"]],
         ["Normal class weight", f"x{c['normal_weight']:g} on balanced weights"],
-        ["window", f"{c['window']['size']} samples, stride {c['window']['stride']}, "
-                   f"{c['window']['policy']} labels"],
+        ["window", f"{exp.window['size']} samples, stride {exp.window['stride']}, "
+                   f"{exp.window['policy']} labels"],
         ["selection", f"|Pearson| > {c['selection']['threshold']:g} dropped, top "
                       f"{c['selection']['k']} by XGBoost importance"],
         ["test set", f"{m['n_test_runs']} runs, {m['n_test_windows']:,} windows"],
@@ -291,7 +294,7 @@ def _per_class(exp: Experiment, model: str) -> str:
     header = ["class", "precision", "recall", "F1", "test windows",
               "paper precision", "paper recall", "paper F1"]  # fmt: skip
     return (
-        html.para(f"{MODEL_NAMES[model]} on the test set, beside the paper ({source}).")
+        html.para(f"{display_name(model)} on the test set, beside the paper ({source}).")
         + html.table(header, rows, paper_cols={5, 6, 7}, total_last=True)
         + html.para(
             f"Shaded: the paper's XGBoost ({source}; a random window split, so leaky). Macro "
@@ -310,7 +313,7 @@ def _models(exp: Experiment) -> str:
         f, t = m["folds"][name], m["test"][name]
         fa = t.get("false_alarms_per_hour")
         rows.append([
-            MODEL_NAMES[name], f"{f['macro_f1_mean']:.3f} ± {f['macro_f1_std']:.3f}",
+            display_name(name), f"{f['macro_f1_mean']:.3f} ± {f['macro_f1_std']:.3f}",
             _f(t["macro_f1"], 3), _f(t["accuracy"], 3), _f(t["roc_auc_macro"], 3),
             _f(fa, 0), _percent(paper.get(name)),
         ])  # fmt: skip
@@ -326,38 +329,42 @@ def _confusion(exp: Experiment, model: str, figs: _Figures) -> str:
     from fdd.report import plots
 
     t = exp.metrics["test"][model]
-    fig = plots.confusion(np.array(t["confusion"]), t["classes"], f"{MODEL_NAMES[model]}, test set")
+    fig = plots.confusion(
+        np.array(t["confusion"]), t["classes"], f"{display_name(model)}, test set"
+    )
     return figs.add("confusion", fig, "Rows: true class; columns: predicted.")
 
 
 def _roc(exp: Experiment, model: str, figs: _Figures) -> str:
     from fdd.report import plots
 
-    fig = plots.roc(exp.test_predictions(model), exp.metrics["classes"], MODEL_NAMES[model])
+    fig = plots.roc(exp.test_predictions(model), exp.metrics["classes"], display_name(model))
     return figs.add("roc", fig, "One-vs-rest ROC curves of the test windows' class scores.")
 
 
 def _shap(exp: Experiment, figs: _Figures) -> str:
-    from fdd.learn.explain import load as load_shap
     from fdd.report import plots
 
-    if "xgboost" not in exp.models:
-        return html.para("No XGBoost model in this experiment, so no SHAP explanation.", "note")
+    explainable = [m for m in exp.models if MODELS.get(m) and MODELS[m].explainable]
+    if not explainable:
+        return html.para("No model SHAP explains in this experiment (XGBoost).", "note")
     if not exp.has_shap:
         return html.para(
-            "The experiment has an XGBoost model but no SHAP values (its training stopped "
-            "before them); rerun `fdd train` with this --exp.",
+            f"The experiment has {display_name(explainable[0])} but no SHAP values (its "
+            "training stopped before them); rerun `fdd train` with this --exp.",
             "note",
         )
-    ex = load_shap(exp.path)
+    ex = exp.explanation()
     top = ex.global_ranking().head(10)
     rows = [[i + 1, f, f"{v:.3f}"] for i, (f, v) in enumerate(top.items())]
     out = figs.add(
         "shap_global",
         plots.shap_bar(ex),
-        "Mean |SHAP| of the final XGBoost model, stacked by class output (the paper's Fig. 2).",
+        f"Mean |SHAP| of the final {display_name(explainable[0])} over the explained windows "
+        "and its class outputs, as the paper's Fig. 2 (a mean, not a sum); each bar is split "
+        "into the shares of the class outputs.",
     )
-    out += html.table(["rank", "feature", "mean |SHAP|"], rows)
+    out += html.table(["rank", "feature", "mean |SHAP| (over windows and classes)"], rows)
     for k, c in enumerate(ex.classes):
         if not np.abs(ex.values[:, :, k]).any():
             continue
@@ -372,35 +379,37 @@ def _shap(exp: Experiment, figs: _Figures) -> str:
 
 
 def _delays(exp: Experiment, model: str, figs: _Figures) -> str:
-    from fdd.learn.evaluate import detection_delays, fault_episodes
+    from fdd.learn.evaluate import detection_delays, fault_episodes, window_ends
     from fdd.report import plots
 
     t = exp.metrics["test"]
     test = exp.test_predictions(model)
+    run_ids, t_end = test["run_id"].to_numpy(dtype=object), test["t_end"].to_numpy()
     records = detection_delays(
-        test["run_id"].to_numpy(dtype=object),
+        run_ids,
         test["t_start"].to_numpy(),
-        test["t_end"].to_numpy(),
+        t_end,
         test["predicted"].to_numpy(dtype=object),
-        fault_episodes(test),
+        fault_episodes(exp.runs, window_ends(run_ids, t_end)),
     )
     if records:
         out = figs.add(
             "detection_delay",
-            plots.detection_delays(records, exp.metrics["classes"], MODEL_NAMES[model]),
+            plots.detection_delays(records, exp.metrics["classes"], display_name(model)),
             "Every fault episode of the test runs: a periodic fault's every ON phase, or the "
             "whole fault from its onset. A window counts if it overlaps the episode; episodes "
             "that no scored window overlaps (short ON phases have no pure window) are left out.",
         )
     else:
         out = html.para("The test runs hold no fault episode.", "note")
-    rates = {MODEL_NAMES[m]: t[m].get("false_alarms_per_hour") for m in exp.models}
+    rates = {display_name(m): t[m].get("false_alarms_per_hour") for m in exp.models}
     if any(v is not None for v in rates.values()):
         out += figs.add(
             "false_alarms",
             plots.false_alarms(rates, "false alarms on Normal test runs"),
             f"A false alarm is a window of a Normal-scenario test run predicted as a fault; each "
-            f"window adds one stride ({exp.config['window']['stride']} samples) of new data.",
+            f"window adds one stride ({exp.window['stride']} samples, "
+            f"{exp.metrics['stride_s']:g} s) of new data.",
         )
     else:
         out += html.para("No Normal-scenario run in the test set: no false-alarm rate.", "note")
@@ -408,7 +417,6 @@ def _delays(exp: Experiment, model: str, figs: _Figures) -> str:
 
 
 def _timelines(exp: Experiment, model: str, figs: _Figures) -> str:
-    from fdd.config import load_sim_config
     from fdd.dataset.store import read_run, run_path
     from fdd.report import plots
 
@@ -421,7 +429,6 @@ def _timelines(exp: Experiment, model: str, figs: _Figures) -> str:
     runs = pd.DataFrame(exp.dataset["runs"]).set_index("run_id")
     majority = test.groupby("run_id")["label"].agg(lambda s: s.value_counts().index[0])
     class_of = runs["class"] if "class" in runs else majority
-    range_max = load_sim_config().lidar.range_max
     out = ""
     for c in exp.metrics["classes"]:
         own = [r for r in sorted(majority.index) if class_of.get(r) == c]
@@ -444,15 +451,15 @@ def _timelines(exp: Experiment, model: str, figs: _Figures) -> str:
             table.column("label").to_numpy(zero_copy_only=False),
             w,
             exp.metrics["classes"],
-            range_max,
-            exp.config["window"]["stride"] * float(np.median(np.diff(t))),
+            float(runs.loc[run, "range_max"]),
+            exp.metrics["stride_s"],
             f"{run} ({scenario}): {correct:.0%} of its {len(w)} windows correct",
         )
         out += figs.add(
             f"timeline_{c}",
             fig,
             f"A {c} test run: logged ranges per beam over time, the sample labels, and "
-            f"{MODEL_NAMES[model]}'s prediction from each window's end.",
+            f"{display_name(model)}'s prediction from each window's end.",
         )
     return out
 
@@ -466,3 +473,35 @@ def _provenance(exp: Experiment) -> str:
     rows.append(["runs", f"{len(runs)}; each run's config hash (scenario, seed, sim config) is "
                          f"in dataset.json ({len(hashes)} distinct)"])  # fmt: skip
     return html.table(["what", "value"], rows)
+
+
+DEFAULT_REPORTS = Path("reports")
+
+
+def write_report(
+    exp: str | None,
+    *,
+    artifacts: Path,
+    out: Path | None = None,
+    on_figure: Callable[[str], None] | None = None,
+) -> Path:
+    """``fdd report``: the report of experiment ``exp`` (a name in ``artifacts`` or a folder;
+    the latest when None) into ``out`` (default ``reports/<exp>``)."""
+    exp_dir = resolve(exp, artifacts)
+    target = out or DEFAULT_REPORTS / exp_dir.name
+    read_experiment(exp_dir)  # a broken experiment is named before the output folder
+    check_writable(target, "--out")
+    return build_report(exp_dir, target, on_figure)
+
+
+def write_comparison(names: list[str], *, artifacts: Path, out: Path | None = None) -> Path:
+    """``fdd report --compare``: experiments side by side, into ``out`` (default
+    ``reports/compare-A-vs-B``)."""
+    if len(names) < 2:
+        raise ConfigError("--compare takes two or more experiment names")
+    dirs = [resolve(n, artifacts) for n in names]
+    target = out or DEFAULT_REPORTS / ("compare-" + "-vs-".join(d.name for d in dirs))
+    for d in dirs:
+        read_experiment(d)
+    check_writable(target, "--out")
+    return build_comparison(dirs, target)

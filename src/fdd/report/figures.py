@@ -74,3 +74,34 @@ def plot_episode(world: World, result: EpisodeResult, path: Path, scenario: str 
         fig.savefig(tmp, format="png")
     plt.close(fig)
     return Path(path)
+
+
+def preview_run(
+    out: Path,
+    *,
+    fault: str,
+    duration: float,
+    seed: int,
+    layout_seed: int | None,
+    sim_config: Path | None,
+) -> str:
+    """``fdd preview``: one navigated episode of scenario ``fault``, plotted to ``out``;
+    returns a one-line summary of the run."""
+    import math
+
+    from fdd.config.scenario import load_scenario
+    from fdd.config.sim import load_sim_config
+    from fdd.episode import run_episode
+    from fdd.sim.world import make_world
+
+    scenario = load_scenario(fault)
+    world = make_world(load_sim_config(sim_config), layout_seed)
+    result = run_episode(world, duration, seed, scenario)
+    plot_episode(world, result, out, scenario.name)
+    c = result.columns
+    err_m = math.dist((c["map_x"][-1], c["map_y"][-1]), (c["gt_x"][-1], c["gt_y"][-1]))
+    return (
+        f"simulated {c['t'][-1]:.1f} s of {scenario.name}: {result.goals_reached} goals "
+        f"reached, {result.goals_abandoned} abandoned, {int(c['collision'].sum())} scans in "
+        f"contact, final AMCL error {err_m:.3f} m; end: {result.end_reason}"
+    )

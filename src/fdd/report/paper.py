@@ -16,7 +16,7 @@ TABLE_III = {
 }
 TABLE_III_MACRO = (0.89, 0.89, 0.89)
 
-# Table IV: test macro-F1 of the four classifiers, 20 cm offset.
+# Table IV: test macro-F1 of the four classifiers, 20 cm offset, by fdd.learn.models name.
 TABLE_IV = {"xgboost": 0.89, "adaboost": 0.8895, "svm": 0.8682, "mlp": 0.8199}
 
 # Table V: XGBoost test F1 per class and macro, by radial offset (cm).
@@ -30,10 +30,3 @@ TABLE_V = {
     2.5: {"Normal": 0.54, "Dropout": 1.00, "G_Noise": 0.81, "Lidar_Offset": 0.47,
           "ACC_Fault": 0.80, "Beam_Loss": 1.00, "macro": 0.77},
 }  # fmt: skip
-
-MODEL_NAMES = {
-    "xgboost": "XGBoost",
-    "adaboost": "Ensemble (AdaBoost)",
-    "svm": "SVM (cubic)",
-    "mlp": "ANN (MLP)",
-}

@@ -12,7 +12,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 
 from fdd.atomic import atomic_path
-from fdd.config import CLASSES
+from fdd.faults.catalog import CLASSES
 from fdd.learn.explain import Explanation
 
 COLORS = dict(zip(CLASSES, plt.get_cmap("tab10").colors, strict=False))
@@ -84,19 +84,20 @@ def roc(test: pd.DataFrame, classes: list[str], title: str) -> Figure:
 
 
 def shap_bar(exp: Explanation, top: int = 20) -> Figure:
-    """Mean |SHAP| per feature, stacked by class output, the top ``top`` features."""
+    """Mean |SHAP| over the windows and class outputs per feature (the paper's Fig. 2), the
+    top ``top`` features; each bar split into its class outputs' shares."""
     per = exp.per_class()
+    outputs = per.columns[per.to_numpy().any(axis=0)]
+    per = per[outputs] / len(outputs)
     order = exp.global_ranking().index[:top][::-1]
     fig, ax = plt.subplots(figsize=(9, 0.32 * len(order) + 1.6))
     left = np.zeros(len(order))
-    for c in exp.classes:
+    for c in outputs:
         v = per.loc[order, c].to_numpy()
-        if not v.any():
-            continue
         ax.barh(range(len(order)), v, left=left, color=COLORS[c], label=c)
         left += v
     ax.set_yticks(range(len(order)), order, fontsize=8)
-    ax.set_xlabel("mean |SHAP| (log-odds), summed over class outputs")
+    ax.set_xlabel(f"mean |SHAP| (log-odds) over windows and the {len(outputs)} class outputs")
     ax.set_title(f"global SHAP importance, {len(exp.labels)} stratified test windows")
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()

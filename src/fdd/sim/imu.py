@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from fdd.config import ImuConfig
+from fdd.config.sim import ImuConfig
 from fdd.sim.robot import RobotHandles
 
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fdd.config import BoxObstacle, CylinderObstacle, RoomConfig
+from fdd.config.sim import BoxObstacle, CylinderObstacle, RoomConfig
 from fdd.errors import ConfigError
 
 _TOUCH_TOL = 1e-9  # m; squares that only touch a shape are not occupied

@@ -15,7 +15,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from fdd.config import LidarConfig
+from fdd.config.sim import LidarConfig
 from fdd.sim.robot import RobotHandles
 from fdd.sim.world import World
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from fdd.config import SimConfig
+from fdd.config.sim import SimConfig
 from fdd.paths import robot_asset
 from fdd.sim.layout import Box, RoomLayout, make_layout
 from fdd.sim.occupancy import OccupancyGrid, rasterize
