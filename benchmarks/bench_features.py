@@ -6,11 +6,12 @@ import tempfile
 import time
 from pathlib import Path
 
+from fdd.config.features import load_features_config
 from fdd.config.scenario import load_scenario
 from fdd.config.sim import load_sim_config
 from fdd.dataset.batch import plan, run_campaign
 from fdd.features.extract import run_windows
-from fdd.features.registry import load_all
+from fdd.features.pool import pool
 
 SCENARIOS = (
     "normal",
@@ -28,13 +29,14 @@ def run(machine: str) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         assert run_campaign(specs, Path(tmp), workers=2).ok
         files = sorted(Path(tmp).glob("scenario=*/*.parquet"))
-        run_windows(files[0])  # warm up imports and caches
+        window = load_features_config().window
+        run_windows(files[0], window)  # warm up imports and caches
         start = time.perf_counter()
-        windows = sum(len(run_windows(p)["run_id"]) for p in files)
+        windows = sum(len(run_windows(p, window)[0]["run_id"]) for p in files)
         seconds = time.perf_counter() - start
     return f"""## Feature extraction (`python benchmarks/run.py features`)
 
-The full pool ({len(load_all())} features) on {windows} windows of {len(files)} 250 s runs
+The full pool ({len(pool())} features) on {windows} windows of {len(files)} 250 s runs
 ({", ".join(SCENARIOS)}, 2 runs each), one process, reading included; {machine}.
 
 | what | measured | target (DESIGN section 7) |

@@ -10,11 +10,13 @@ from pathlib import Path
 import pyarrow.parquet as pq
 
 from fdd.config.campaign import load_campaign
+from fdd.config.features import load_features_config
 from fdd.config.sim import load_sim_config
-from fdd.config.train import load_train_config
 from fdd.dataset.batch import plan_campaign, run_campaign
 from fdd.features.extract import extract_features
+from fdd.features.table import read_table
 from fdd.learn.diagnose import Diagnoser
+from fdd.learn.models import load_train_config
 from fdd.learn.train import train
 from fdd.paths import CONFIG_DIR
 
@@ -35,9 +37,10 @@ def run(machine: str) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         raw = Path(tmp) / "raw"
         assert run_campaign(specs, raw, workers=2).ok
-        windows = extract_features(raw, Path(tmp) / "w.parquet", workers=2).to_pandas()
+        extract_features(raw, Path(tmp) / "w.parquet", load_features_config().window, workers=2)
+        table = read_table(Path(tmp) / "w.parquet")
         start = time.perf_counter()
-        exp = train(windows, cfg, Path(tmp) / "exp")
+        exp = train(table, cfg, Path(tmp) / "exp")
         seconds = time.perf_counter() - start
         m = exp.metrics
         diag = Diagnoser.load(exp.path, start_pose=(0.0, 0.0, 0.0), range_max=12.0)

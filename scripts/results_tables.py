@@ -7,10 +7,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from fdd.report.experiment import load
-
 from fdd.errors import FddError
-from fdd.report.paper import MODEL_NAMES, TABLE_III, TABLE_IV, TABLE_V
+from fdd.learn.artifacts import read_experiment as load
+from fdd.learn.models import display_name
+from fdd.report.paper import TABLE_III, TABLE_IV, TABLE_V
 
 OFFSETS = {20.0: "paper-grouped", 10.0: "offset-10cm-grouped", 5.0: "offset-5cm-grouped",
            2.5: "offset-2p5cm-grouped"}  # fmt: skip
@@ -37,18 +37,20 @@ def main() -> None:
         print(f"| {c} | {_f(g['per_class'][c]['f1'])} | {_f(p['per_class'][c]['f1'])} "
               f"| {_f(TABLE_III[c][2])} |")  # fmt: skip
     print(f"| **macro F1** | **{_f(g['macro_f1'])}** | **{_f(p['macro_f1'])}** | **0.89** |")
+    print(_source(grouped, leaky))
     print()
     print("| model | grouped: CV | grouped: test | paper protocol: CV | paper protocol: test "
           "| paper |")  # fmt: skip
     print("|---|---|---|---|---|---|")
     for m in grouped.models:
-        cells = [MODEL_NAMES[m]]
+        cells = [display_name(m)]
         for e in (grouped, leaky):
             f, t = e.metrics["folds"].get(m), e.metrics["test"].get(m)
             cells += [f"{f['macro_f1_mean']:.2f} ± {f['macro_f1_std']:.2f}" if f else "-",
                       _f(t["macro_f1"]) if t else "-"]  # fmt: skip
-        cells.append(_f(TABLE_IV[m]))
+        cells.append(_f(TABLE_IV.get(m)))
         print("| " + " | ".join(cells) + " |")
+    print(_source(grouped, leaky))
     print()
     print(
         "| offset | grouped: CV macro-F1 | grouped: test macro-F1 | grouped: test Lidar_Offset F1 "
@@ -60,6 +62,14 @@ def main() -> None:
         print(f"| {o:g} cm | {f['macro_f1_mean']:.2f} ± {f['macro_f1_std']:.2f} "
               f"| {_f(t['macro_f1'])} | {_f(t['per_class']['Lidar_Offset']['f1'])} "
               f"| {_f(TABLE_V[o]['macro'])} | {_f(TABLE_V[o]['Lidar_Offset'])} |")  # fmt: skip
+    print(_source(*offsets.values()))
+
+
+def _source(*exps) -> str:
+    """Which code trained the experiments behind a table: their commits (``+dirty`` when the
+    checkout had uncommitted changes)."""
+    commits = sorted({e.versions.get("git_commit", "unknown")[:12] for e in exps})
+    return f"\n(experiments {', '.join(e.name for e in exps)}; commit {', '.join(commits)})"
 
 
 if __name__ == "__main__":

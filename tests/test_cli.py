@@ -1,3 +1,4 @@
+import pytest
 from typer.testing import CliRunner
 
 from fdd.cli import app
@@ -28,3 +29,70 @@ def test_preview_rejects_bad_duration(tmp_path):
     result = runner.invoke(app, ["preview", "--duration", "-3"])
     assert result.exit_code == 2
     assert "--duration" in result.output
+
+
+def _one_line_exit_2(result, *needles):
+    assert result.exit_code == 2, result.output
+    line = result.output.strip()
+    assert "\n" not in line and "Traceback" not in line, result.output
+    for n in needles:
+        assert n in line, (n, line)
+
+
+@pytest.fixture
+def bad_files(tmp_path):
+    """Inputs that once reached a traceback: bytes, a directory, wrong types in valid YAML."""
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(bytes(range(256)) * 4)
+    folder = tmp_path / "folder.yaml"
+    folder.mkdir()
+    types = tmp_path / "types.yaml"
+    types.write_text("description: d\nseed: zero\nlayout: fixed\nscenarios: 5\n")
+    missing = tmp_path / "missing.yaml"
+    missing.write_text("description: d\nlayout: fixed\n")
+    return {"binary": binary, "folder": folder, "types": types, "missing": missing}
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["simulate", "--campaign", "{binary}"],
+        ["simulate", "--fault", "{binary}"],
+        ["simulate", "--fault", "normal", "--config", "{binary}"],
+        ["train", "--config", "{binary}"],
+        ["preview", "--fault", "{binary}"],
+    ],
+)
+def test_a_file_that_is_not_text_is_one_line(bad_files, tmp_path, command):
+    args = [a.format(**bad_files) for a in command]
+    result = runner.invoke(app, [*args, "--out" if args[0] != "train" else "--data", str(tmp_path)])
+    _one_line_exit_2(result, str(bad_files["binary"]), "not a text file")
+
+
+def test_a_directory_where_a_scenario_file_is_expected_is_one_line(bad_files, tmp_path):
+    result = runner.invoke(
+        app, ["simulate", "--fault", str(bad_files["folder"]), "--out", str(tmp_path)]
+    )
+    _one_line_exit_2(result, "is a directory")
+
+
+def test_wrong_types_inside_valid_yaml_are_one_line(bad_files, tmp_path):
+    result = runner.invoke(
+        app, ["simulate", "--campaign", str(bad_files["types"]), "--out", str(tmp_path)]
+    )
+    _one_line_exit_2(result, str(bad_files["types"]), "seed", "(and 1 more error)")
+
+
+def test_every_missing_field_is_named(bad_files, tmp_path):
+    result = runner.invoke(
+        app, ["simulate", "--campaign", str(bad_files["missing"]), "--out", str(tmp_path)]
+    )
+    _one_line_exit_2(result, "seed, scenarios: Field required")
+    assert "more" not in result.output
+
+
+def test_a_bad_optuna_storage_is_named_before_any_work(tmp_path):
+    result = runner.invoke(
+        app, ["train", "--data", str(tmp_path / "none"), "--storage", "nosuchdb://x"]
+    )
+    _one_line_exit_2(result, "--storage", "nosuchdb://x")

@@ -67,9 +67,13 @@ def _fail(exc: FddError) -> typer.Exit:
 
 
 def _progress(label: str, *columns):
+    """A progress bar on stderr that disappears when done: the summary line that follows says
+    what happened, and an error stays one line."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
 
-    return Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), *columns, console=err)
+    return Progress(
+        TextColumn(label), BarColumn(), MofNCompleteColumn(), *columns, console=err, transient=True
+    )
 
 
 @app.command()
@@ -290,7 +294,7 @@ def train(
     from rich.progress import TextColumn, TimeElapsedColumn
     from rich.table import Table
 
-    from fdd.config.train import load_train_config
+    from fdd.learn.models import load_train_config
     from fdd.learn.train import total_steps, train_dataset
 
     overrides = {

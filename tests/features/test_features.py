@@ -4,12 +4,12 @@ import pyarrow.parquet as pq
 import pytest
 
 from fdd.config.features import load_features_config
-from fdd.config.train import load_train_config
 from fdd.features.base import Batch
 from fdd.features.extract import extract_features, run_windows
 from fdd.features.pool import compute, pool
 from fdd.features.select import CorrelationFilter, FeatureSelector
 from fdd.features.windows import make_windows
+from fdd.learn.models import load_train_config
 from fdd.paths import REPO_ROOT
 
 WINDOW = load_features_config().window

@@ -9,9 +9,9 @@ from typer.testing import CliRunner
 
 from fdd.cli import app
 from fdd.config.features import WindowConfig
-from fdd.config.train import load_train_config
 from fdd.learn import split
 from fdd.learn.diagnose import Diagnoser
+from fdd.learn.models import load_train_config
 from tests.helpers import run_train
 
 runner = CliRunner()
@@ -219,3 +219,49 @@ def test_paper_split_of_a_class_with_one_window_does_not_fail():
     y = np.array([0] * 20 + [1] * 20 + [2])
     fit, held = split.holdout("paper", y, np.arange(len(y)).astype(str), 0.2, 0)
     assert sorted(np.concatenate([fit, held]).tolist()) == list(range(len(y)))
+
+
+def test_tuning_selection_never_sees_the_validation_runs():
+    from fdd.learn.train import inner_parts
+    from fdd.learn.tune import Part
+
+    groups = np.repeat([f"r{i}" for i in range(20)], 5)
+    y = np.repeat(np.arange(20) % 2, 5)
+    X = np.random.default_rng(0).normal(size=(100, 4))
+    seen = []
+
+    def select(part):
+        seen.append(set(part.groups))
+        return np.array([True, False, True, True])
+
+    fit, val = inner_parts(Part(X, y, y.astype(str), groups), select, "grouped", 0.2, 0)
+    assert seen == [set(fit.groups)] and not set(fit.groups) & set(val.groups)
+    assert fit.X.shape[1] == val.X.shape[1] == 3
+
+
+def test_unknown_models_and_spaces_name_the_file(tmp_path):
+    import yaml
+
+    from fdd.errors import ConfigError
+    from fdd.paths import CONFIG_DIR
+
+    data = yaml.safe_load((CONFIG_DIR / "train.yaml").read_text())
+    data["spaces"]["forest"] = {"n_estimators": [10, 100]}
+    path = tmp_path / "train.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match=r"train\.yaml: spaces: keys must be among"):
+        load_train_config(path)
+    with pytest.raises(ConfigError, match=r"models: must be among xgboost, adaboost"):
+        load_train_config(None, {"models": ["forest"]})
+
+
+def test_experiment_carries_its_windows_and_fault_episodes(experiment):
+    from fdd.learn.artifacts import read_experiment
+
+    exp = read_experiment(experiment)
+    assert exp.window == {"size": 60, "stride": 30, "policy": "pure"}
+    assert exp.metrics["stride_s"] == pytest.approx(3.0)  # 30 samples at the data's 10 Hz
+    drift = [r for r in exp.dataset["runs"] if r["scenario"] == "imu_drift"]
+    assert drift and all(r["faults"][0]["class"] == "ACC_Fault" for r in drift)
+    assert all(r["faults"] == [] for r in exp.dataset["runs"] if r["scenario"] == "normal")
+    assert exp.offset_cm() == 20.0

@@ -119,3 +119,37 @@ def test_bad_report_arguments_exit_2(demo_experiment, args, needle):
     result = report(demo_experiment.parent, *args)
     assert result.exit_code == 2
     assert needle in result.output
+
+
+def test_a_model_absent_from_the_papers_tables_is_shown_without_a_value(
+    demo_experiment, tmp_path, monkeypatch
+):
+    import fdd.report.build as build
+
+    monkeypatch.setattr(build, "TABLE_IV", {"xgboost": 0.89})  # the paper has no SVM row now
+    out = tmp_path / "r"
+    result = report(demo_experiment.parent, "--exp", demo_experiment.name, "--out", str(out))
+    assert result.exit_code == 0, result.output
+    text = (out / "index.html").read_text(encoding="utf-8")
+    assert (
+        re.search(r"SVM \(cubic\)</td>(.*?)</tr>", text, re.S)
+        .group(1)
+        .rstrip()
+        .endswith('<td class="paper n">-</td>')
+    )
+
+
+def test_the_report_reads_no_config(demo_experiment, tmp_path, monkeypatch):
+    """Everything shown comes from the experiment: editing configs/ afterwards changes no
+    number (here: no scenario or sim config can even be loaded)."""
+    import fdd.config.scenario as scenario
+    import fdd.config.sim as sim
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the report read a config")
+
+    monkeypatch.setattr(scenario, "load_scenario", refuse)
+    monkeypatch.setattr(sim, "load_sim_config", refuse)
+    out = tmp_path / "r"
+    result = report(demo_experiment.parent, "--exp", demo_experiment.name, "--out", str(out))
+    assert result.exit_code == 0, result.output

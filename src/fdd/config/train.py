@@ -1,7 +1,8 @@
 """The training config (``configs/train.yaml``): protocol, folds, trials, models, spaces.
 
-Model names are checked against the model registry (``fdd.learn.models.MODELS``), so a model
-added there is accepted here with no edit.
+Model names are plain strings here: the model registry lives above the configs
+(``fdd.learn.models.MODELS``), and ``fdd.learn.models.load_train_config`` checks them
+against it, so a model added there is accepted with no edit here.
 """
 
 from __future__ import annotations
@@ -9,10 +10,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field
 
 from fdd.config.load import load_model
-from fdd.learn.models import MODELS
 from fdd.params import PositiveFloat, Strict
 from fdd.paths import CONFIG_DIR
 
@@ -36,12 +36,6 @@ class SelectionConfig(Strict):
     ranker: RankerConfig
 
 
-def _known_models(names) -> None:
-    unknown = [m for m in names if m not in MODELS]
-    if unknown:
-        raise ValueError(f"models must be among {', '.join(MODELS)}; got {unknown}")
-
-
 class TrainConfig(Strict):
     protocol: Literal["grouped", "paper"]
     folds: Annotated[int, Field(ge=2, le=20)]
@@ -55,33 +49,14 @@ class TrainConfig(Strict):
     normal_weight: PositiveFloat
     selection: SelectionConfig
     shap_windows: Annotated[int, Field(ge=1)]  # test windows SHAP explains (stratified)
-    spaces: dict[str, dict[str, Range]]
-    fixed: dict[str, dict[str, Num | str | bool]]  # untuned parameters, per model
-
-    @field_validator("models")
-    @classmethod
-    def _models_known(cls, v: list[str]) -> list[str]:
-        _known_models(v)
-        return v
-
-    @field_validator("spaces", "fixed")
-    @classmethod
-    def _keys_known(cls, v: dict) -> dict:
-        _known_models(v)
-        return v
-
-    @model_validator(mode="after")
-    def _spaces_for_models(self) -> TrainConfig:
-        missing = [m for m in self.models if MODELS[m].space not in self.spaces]
-        if missing:
-            raise ValueError(f"spaces must define every model in models; missing {missing}")
-        return self
-
-    def params(self, model: str, tuned: dict) -> dict:
-        """A model's parameters: the tuned ones and the config's fixed ones."""
-        return tuned | self.fixed.get(MODELS[model].space, {})
+    spaces: dict[str, dict[str, Range]]  # per model's search-space key
+    fixed: dict[str, dict[str, Num | str | bool]]  # untuned parameters, by the same key
 
 
-def load_train_config(path: Path | None = None, overrides: dict | None = None) -> TrainConfig:
-    """Load ``configs/train.yaml`` (or ``path``), with optional overrides."""
-    return load_model(TrainConfig, Path(path or CONFIG_DIR / "train.yaml"), overrides)
+DEFAULT_TRAIN_CONFIG = CONFIG_DIR / "train.yaml"
+
+
+def read_train_config(path: Path | None = None, overrides: dict | None = None) -> TrainConfig:
+    """Parse ``configs/train.yaml`` (or ``path``) with optional overrides; the model names
+    are checked by ``fdd.learn.models.load_train_config``, which is what callers use."""
+    return load_model(TrainConfig, Path(path or DEFAULT_TRAIN_CONFIG), overrides)

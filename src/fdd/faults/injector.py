@@ -62,15 +62,7 @@ class BoundFault:
 
     def apply(self, value: np.ndarray, arg, r_inf: float) -> np.ndarray:
         """The fault on a scan (``arg``: beam angles) or a pose (``arg``: t in s)."""
-        return self.kind.apply(
-            value,
-            arg,
-            magnitude=self.magnitude,
-            spec=self.spec,
-            rng=self.rng,
-            state=self.state,
-            r_inf=r_inf,
-        )
+        return self.kind.apply(value, arg, self, r_inf)
 
 
 class ScenarioFaults:

@@ -125,20 +125,20 @@ class BeamLoss(FaultSpec):
 FAULT_TYPES = (
     FaultType(
         GaussianNoise, "G_Noise", "sigma", "m", "scan",
-        lambda r, a, *, magnitude, rng, r_inf, **_: gaussian_noise(r, magnitude, rng, r_inf),
+        lambda r, a, f, r_inf: gaussian_noise(r, f.magnitude, f.rng, r_inf),
     ),
     FaultType(
         RadialOffset, "Lidar_Offset", "offset", "m", "scan",
-        lambda r, a, *, magnitude, r_inf, **_: radial_offset(r, a, magnitude, r_inf),
+        lambda r, a, f, r_inf: radial_offset(r, a, f.magnitude, r_inf),
     ),
     FaultType(
         Dropout, "Dropout", "probability", "", "scan",
-        lambda r, a, *, magnitude, rng, r_inf, **_: dropout(r, magnitude, rng, r_inf),
+        lambda r, a, f, r_inf: dropout(r, f.magnitude, f.rng, r_inf),
     ),
     FaultType(
         BeamLoss, "Beam_Loss", "percent", "%", "scan",
-        lambda r, a, *, magnitude, spec, rng, state, r_inf: beam_loss(
-            r, magnitude, rng, state, r_inf, spec.hold_scans
+        lambda r, a, f, r_inf: beam_loss(
+            r, f.magnitude, f.rng, f.state, r_inf, f.spec.hold_scans
         ),
         new_state=BeamLossState,
     ),

@@ -40,6 +40,6 @@ class ImuDrift(FaultSpec):
 FAULT_TYPES = (
     FaultType(
         ImuDrift, "ACC_Fault", "accel", "m/s^2", "odometry",
-        lambda pose, t, *, magnitude, spec, **_: imu_drift(pose, t, magnitude, spec.warmup),
+        lambda pose, t, f, r_inf: imu_drift(pose, t, f.magnitude, f.spec.warmup),
     ),
 )  # fmt: skip

@@ -21,11 +21,12 @@ ActsOn = Literal["scan", "odometry"]
 class FaultType:
     """One fault type.
 
-    ``apply`` is pure but for the ``rng`` draws and the per-run ``state`` it is handed:
-    for ``acts_on="scan"`` it is ``apply(ranges (N,) m, angles (N,) rad, *, magnitude, spec,
-    rng, state, r_inf) -> ranges``, on the raw scan before AMCL sees it; for
-    ``acts_on="odometry"`` it is ``apply(pose (x m, y m, yaw rad), t, *, magnitude, spec, rng,
-    state, r_inf) -> pose``, on the published odom -> base_link, ``t`` in s since the onset.
+    ``apply(value, arg, fault, r_inf)`` is pure but for the draws from ``fault.rng`` and the
+    per-run ``fault.state``; ``fault`` (an ``injector.BoundFault``) also holds this run's
+    ``magnitude`` and the ``spec``. For ``acts_on="scan"``, ``value`` is the raw ranges (N,) m
+    before AMCL sees them and ``arg`` the beam angles (N,) rad; for ``acts_on="odometry"``,
+    ``value`` is the published odom -> base_link pose (x m, y m, yaw rad) and ``arg`` the time
+    in s since the onset. ``r_inf`` (m) marks no return.
     """
 
     params: type[FaultSpec]  # its pydantic model; ``type: Literal[name]`` is its name

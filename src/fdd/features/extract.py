@@ -20,10 +20,17 @@ import pyarrow as pa
 from fdd.config.features import WindowConfig
 from fdd.dataset.schema import SIGNALS, RunMetadata
 from fdd.dataset.store import read_metadata, read_run
-from fdd.errors import DataContractError
+from fdd.errors import ConfigError, DataContractError
 from fdd.features.base import Batch
 from fdd.features.pool import compute, pool
-from fdd.features.table import META, FeatureTable, read_header, read_table, write_table
+from fdd.features.table import (
+    META,
+    FeatureTable,
+    read_header,
+    read_table,
+    write_table,
+    written_by_fdd,
+)
 from fdd.features.windows import make_windows
 from fdd.provenance import provenance
 
@@ -83,6 +90,8 @@ def extract_features(
     on_run: Callable[[int, int], None] | None = None,
 ) -> pa.Table:
     """Features of every run file under ``data``, written atomically to ``out``."""
+    if Path(out).is_dir():
+        raise ConfigError(f"{out}: is a directory; give the features table a file name")
     files = sorted(Path(data).glob("scenario=*/*.parquet"))
     if not files:
         raise DataContractError(f"{data}: no run files (scenario=*/*.parquet); run fdd simulate")
@@ -124,11 +133,16 @@ def ensure_features(
     run file newer than it, a run added or removed, a feature of the pool missing, or other
     window settings)."""
     runs = sorted(Path(data).glob("scenario=*/*.parquet"))
-    if path.exists() and runs:
+    if path.is_file() and runs:
         try:
             stored_window, stored_runs, names = read_header(path)
-        except DataContractError:
-            stored_window, stored_runs, names = None, {}, []
+        except DataContractError as exc:
+            if not written_by_fdd(path):
+                raise DataContractError(
+                    f"{exc}; fdd replaces only its own features tables: remove the file or "
+                    "give another --features"
+                ) from None
+            stored_window, stored_runs, names = None, {}, []  # an older fdd's: extract again
         fresh = (
             stored_window == window.model_dump()
             and max(p.stat().st_mtime for p in runs) <= path.stat().st_mtime

@@ -14,14 +14,10 @@ FAR = 10.0  # m, the predecessor's "far" threshold
 N_BINS = 20
 
 
-@feature(
-    "lidar_normalized_entropy",
-    F,
-    "20 equal bins over [min, max] of all T*B ranges; p = counts / (T*B); "
-    "q = (p + 1e-10) renormalised; -sum q ln q",
-    predecessor=True,
-)
+@feature("lidar_normalized_entropy", F, predecessor=True)
 def normalized_entropy(b: Batch) -> np.ndarray:
+    """20 equal bins over [min, max] of all T*B ranges; p = counts / (T*B); q = (p + 1e-10)
+    renormalised; -sum q ln q"""
     r = b.R.reshape(b.n, -1)
     lo, hi = r.min(axis=1, keepdims=True), r.max(axis=1, keepdims=True)
     scale = (N_BINS / np.maximum(hi - lo, EPS)).astype(np.float32)
@@ -41,26 +37,18 @@ def _roughness(b: Batch) -> np.ndarray:
     return b.per_scan("roughness", lambda r: (np.diff(r, axis=1) ** 2).sum(axis=1))
 
 
-@feature(
-    "lidar_normalized_mean",
-    F,
-    "mean over beams of the last scan's z-score against the window: "
-    "(r[T-1,b] - mean_t r[t,b]) / (std_t r[t,b] + 1e-3). The predecessor's version (mean of "
-    "z-scored ranges) is identically 0; this one measures how unusual the latest scan is",
-    predecessor=True,
-)
+@feature("lidar_normalized_mean", F, predecessor=True)
 def normalized_mean(b: Batch) -> np.ndarray:
+    """mean over beams of the last scan's z-score against the window: (r[T-1,b] - mean_t r[t,b]) /
+    (std_t r[t,b] + 1e-3). The predecessor's version (mean of z-scored ranges) is identically 0;
+    this one measures how unusual the latest scan is"""
     mean, std = b.beam_stats
     return ((b.run_ranges[b.rows[:, -1]] - mean) / (std + 1e-3)).mean(axis=1)
 
 
-@feature(
-    "lidar_pca_var_exp_pc2",
-    F,
-    "PCA of the scans over time (ranges centred per beam): lambda_2 / (sum lambda + 1e-10)",
-    predecessor=True,
-)
+@feature("lidar_pca_var_exp_pc2", F, predecessor=True)
 def pca_var_exp_pc2(b: Batch) -> np.ndarray:
+    """PCA of the scans over time (ranges centred per beam): lambda_2 / (sum lambda + 1e-10)"""
     return b.var_explained[:, 1]
 
 
@@ -69,13 +57,9 @@ def pca_pc1_std(b: Batch) -> np.ndarray:
     return b.pca[1].std(axis=1)
 
 
-@feature(
-    "lidar_pca_pc1_kurtosis",
-    F,
-    "excess kurtosis of the PC1 score (0 if constant)",
-    predecessor=True,
-)
+@feature("lidar_pca_pc1_kurtosis", F, predecessor=True)
 def pca_pc1_kurtosis(b: Batch) -> np.ndarray:
+    """excess kurtosis of the PC1 score (0 if constant)"""
     return kurtosis(b.pca[1])
 
 
@@ -90,13 +74,10 @@ def _centroid(profile: np.ndarray) -> np.ndarray:
     return (profile * idx).sum(axis=1) / (profile.sum(axis=1) + EPS)
 
 
-@feature(
-    "lidar_centroid_x_half_diff",
-    F,
-    "c(P) = sum_b b P_b / (sum_b P_b + 1e-10) of the mean scan P; c(second half) - c(first half)",
-    predecessor=True,
-)
+@feature("lidar_centroid_x_half_diff", F, predecessor=True)
 def centroid_half_diff(b: Batch) -> np.ndarray:
+    """c(P) = sum_b b P_b / (sum_b P_b + 1e-10) of the mean scan P; c(second half) -
+    c(first half)"""
     h = b.T // 2
     return _centroid(b.R64[:, h:].mean(axis=1)) - _centroid(b.R64[:, :h].mean(axis=1))
 
@@ -125,10 +106,9 @@ def frac_close_mean(b: Batch) -> np.ndarray:
     return b.per_scan("close", lambda r: (r < CLOSE).mean(axis=1)).mean(axis=1)
 
 
-@feature(
-    "frac_far_slope", F, "Slope_t of the per-scan fraction of ranges >= 10 m", predecessor=True
-)
+@feature("frac_far_slope", F, predecessor=True)
 def frac_far_slope(b: Batch) -> np.ndarray:
+    """Slope_t of the per-scan fraction of ranges >= 10 m"""
     return slope_t(b.per_scan("far", lambda r: (r >= FAR).mean(axis=1)), b.t)
 
 
@@ -322,13 +302,11 @@ def beam_std_mean(b: Batch) -> np.ndarray:
     return b.beam_stats[1].mean(axis=1)
 
 
-@feature(
-    "lidar_invalid_adjacent_frac",
-    F,
-    "share of invalid beams whose next beam is invalid too (clustered loss: beam loss near 1, "
-    "independent dropout near p); 0 without invalid beams",
-)
+@feature("lidar_invalid_adjacent_frac", F)
 def invalid_adjacent(b: Batch) -> np.ndarray:
+    """share of invalid beams whose next beam is invalid too (clustered loss: beam loss near 1,
+    independent dropout near p); 0 without invalid beams"""
+
     def counts(r):
         inv = r >= b.range_max
         return np.stack([(inv[:, 1:] & inv[:, :-1]).sum(axis=1), inv[:, :-1].sum(axis=1)])

@@ -33,13 +33,9 @@ def tf_y_std(b: Batch) -> np.ndarray:
     return b["tf_y"].std(axis=1)
 
 
-@feature(
-    "tf_speed_mean_expert",
-    F,
-    "mean of s = sqrt(dx/dt^2 + dy/dt^2), TF, numpy gradient",
-    predecessor=True,
-)
+@feature("tf_speed_mean_expert", F, predecessor=True)
 def tf_speed_mean(b: Batch) -> np.ndarray:
+    """mean of s = sqrt(dx/dt^2 + dy/dt^2), TF, numpy gradient"""
     return b.tf_speed.mean(axis=1)
 
 
@@ -58,13 +54,9 @@ def amcl_y_mean(b: Batch) -> np.ndarray:
     return b["amcl_y"].mean(axis=1)
 
 
-@feature(
-    "particle_uncertainty_mean_expert",
-    F,
-    "mean of u = particle std x + std y + std yaw (m + rad)",
-    predecessor=True,
-)
+@feature("particle_uncertainty_mean_expert", F, predecessor=True)
 def uncertainty_mean(b: Batch) -> np.ndarray:
+    """mean of u = particle std x + std y + std yaw (m + rad)"""
     return b.uncertainty.mean(axis=1)
 
 
@@ -84,14 +76,10 @@ def particle_count_std(b: Batch) -> np.ndarray:
     return b["particle_count"].std(axis=1)
 
 
-@feature(
-    "composite_health",
-    F,
-    "mean of 1/(1 + mean |wrap(TF yaw - AMCL yaw)|), 1/(1 + mean particle std yaw) and "
-    "1/(1 + mean amcl_cov_trace); yaws compared in the map frame",
-    predecessor=True,
-)
+@feature("composite_health", F, predecessor=True)
 def composite_health(b: Batch) -> np.ndarray:
+    """mean of 1/(1 + mean |wrap(TF yaw - AMCL yaw)|), 1/(1 + mean particle std yaw) and 1/(1 +
+    mean amcl_cov_trace); yaws compared in the map frame"""
     parts = (
         1 / (1 + np.abs(b.dyaw).mean(axis=1)),
         1 / (1 + b["particle_std_yaw"].mean(axis=1)),

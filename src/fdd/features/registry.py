@@ -8,6 +8,7 @@ families and is what everyone else reads.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -43,9 +44,13 @@ def register(name: str, family: str, formula: str, fn, predecessor: bool = False
     FEATURES[name] = Feature(name, family, formula, fn, predecessor)
 
 
-def feature(name: str, family: str, formula: str, predecessor: bool = False):
+def feature(name: str, family: str, formula: str | None = None, predecessor: bool = False):
+    """Register the decorated ``Batch -> (W,)`` function; its formula is ``formula`` or, for
+    one too long for a decorator line, the function's docstring."""
+
     def wrap(fn):
-        register(name, family, formula, fn, predecessor)
+        text = formula if formula is not None else " ".join(inspect.cleandoc(fn.__doc__).split())
+        register(name, family, text, fn, predecessor)
         return fn
 
     return wrap

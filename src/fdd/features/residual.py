@@ -23,14 +23,10 @@ def y_drift_rate(b: Batch) -> np.ndarray:
     return slope_i(b.dy)
 
 
-@feature(
-    "pos_drift_per_dist",
-    F,
-    "(d[T-1] - d[0]) / (sum_k s_k dt_k + 1e-10), d = ||TF - AMCL||, s the TF speed; the "
-    "distance driven is floored at 1 cm so a standing robot cannot explode it",
-    predecessor=True,
-)
+@feature("pos_drift_per_dist", F, predecessor=True)
 def drift_per_dist(b: Batch) -> np.ndarray:
+    """(d[T-1] - d[0]) / (sum_k s_k dt_k + 1e-10), d = ||TF - AMCL||, s the TF speed; the distance
+    driven is floored at 1 cm so a standing robot cannot explode it"""
     driven = (b.tf_speed[:, :-1] * b.dt).sum(axis=1)
     return (b.dist[:, -1] - b.dist[:, 0]) / np.maximum(driven, 0.01)
 
@@ -65,10 +61,9 @@ def x_diff_std(b: Batch) -> np.ndarray:
     return b.dx.std(axis=1)
 
 
-@feature(
-    "drift_ramp_phase", F, "|sin(arg rfft(d)[1])|: phase of d's first harmonic", predecessor=True
-)
+@feature("drift_ramp_phase", F, predecessor=True)
 def ramp_phase(b: Batch) -> np.ndarray:
+    """|sin(arg rfft(d)[1])|: phase of d's first harmonic"""
     c = np.fft.rfft(b.dist, axis=1)[:, 1]
     return np.where(np.abs(c) < EPS, 0.0, np.abs(np.sin(np.angle(c))))
 
@@ -78,14 +73,10 @@ def dist_diff_abs(b: Batch) -> np.ndarray:
     return np.abs(np.diff(b.dist, axis=1)).mean(axis=1)
 
 
-@feature(
-    "sensor_delta_mean",
-    F,
-    "mean of five deltas: mean |diff(scan mean range)|, mean |diff s|, mean |diff v_lag|, "
-    "mean |diff w_lag|, mean |diff AMCL speed|",
-    predecessor=True,
-)
+@feature("sensor_delta_mean", F, predecessor=True)
 def sensor_delta(b: Batch) -> np.ndarray:
+    """mean of five deltas: mean |diff(scan mean range)|, mean |diff s|, mean |diff v_lag|, mean
+    |diff w_lag|, mean |diff AMCL speed|"""
     parts = [b.scan_mean, b.tf_speed, b.v_lag, b.w_lag, b.amcl_speed]
     return np.mean([np.abs(np.diff(p, axis=1)).mean(axis=1) for p in parts], axis=0)
 
@@ -95,12 +86,9 @@ def dist_cumsum(b: Batch) -> np.ndarray:
     return (b.dist[:, 1:] * b.dt).sum(axis=1)
 
 
-@feature(
-    "tf_amcl_dist_cusum",
-    F,
-    "max of the one-sided CUSUM of d increments: S_k = max(0, S_(k-1) + diff d_k - mean diff d)",
-)
+@feature("tf_amcl_dist_cusum", F)
 def dist_cusum(b: Batch) -> np.ndarray:
+    """max of the one-sided CUSUM of d increments: S_k = max(0, S_(k-1) + diff d_k - mean diff d)"""
     inc = np.diff(b.dist, axis=1)
     dev = inc - inc.mean(axis=1, keepdims=True)
     # The running max(0, ...) recursion, vectorised: S_k = C_k - min(0, min_{j<=k} C_j).
@@ -126,12 +114,9 @@ def lateral_bias(b: Batch) -> np.ndarray:
     return (-b.dx * np.sin(yaw) + b.dy * np.cos(yaw)).mean(axis=1)
 
 
-@feature(
-    "map_correction_step_max",
-    F,
-    "max jump of map -> odom between samples: max ||diff(AMCL-implied map pose - TF)|| (m)",
-)
+@feature("map_correction_step_max", F)
 def correction_step(b: Batch) -> np.ndarray:
+    """max jump of map -> odom between samples: max ||diff(AMCL-implied map pose - TF)|| (m)"""
     return np.hypot(np.diff(b.dx, axis=1), np.diff(b.dy, axis=1)).max(axis=1)
 
 

@@ -76,18 +76,28 @@ def read_header(path: Path) -> tuple[dict, dict[str, dict], list[str]]:
         schema = pq.read_schema(path)
     except (OSError, pa.ArrowException) as exc:
         raise DataContractError(f"{path}: not a readable features table ({exc})") from None
-    meta = schema.metadata or {}
-    if meta.get(b"fdd.table_version", b"").decode() != TABLE_VERSION:
+    version = (schema.metadata or {}).get(b"fdd.table_version", b"").decode()
+    if version != TABLE_VERSION:
+        found = f"version {version}" if version else "no fdd table version"
         raise DataContractError(
-            f"{path}: not a features table of this fdd (version "
-            f"{meta.get(b'fdd.table_version', b'none').decode()}, this fdd writes "
-            f"{TABLE_VERSION}); run fdd features again"
+            f"{path}: not a features table of this fdd ({found}; this fdd writes version "
+            f"{TABLE_VERSION})"
         )
+    meta = schema.metadata
     return (
         json.loads(meta[b"fdd.window"]),
         json.loads(meta[b"fdd.runs"]),
         list(schema.names),
     )
+
+
+def written_by_fdd(path: Path) -> bool:
+    """Whether ``path`` is a Parquet file with fdd metadata (a features table of any version)."""
+    try:
+        meta = pq.read_schema(path).metadata or {}
+    except (OSError, pa.ArrowException):
+        return False
+    return any(k.startswith(b"fdd.") for k in meta)
 
 
 def read_table(path: Path) -> FeatureTable:

@@ -24,26 +24,18 @@ def cmd_dyaw_corr(b: Batch) -> np.ndarray:
     return pearson(b.w_lag[:, 1:], b.tf_dyaw[:, 1:])
 
 
-@feature(
-    "tf_cmd_yaw_ratio",
-    F,
-    "|sum diff unwrap(TF yaw)| / max(|sum w_lag dt|, 0.05 rad): the predecessor's ratio with "
-    "its denominator floored (it exploded to 1e8 when the commanded turn was near 0)",
-    predecessor=True,
-)
+@feature("tf_cmd_yaw_ratio", F, predecessor=True)
 def yaw_ratio(b: Batch) -> np.ndarray:
+    """|sum diff unwrap(TF yaw)| / max(|sum w_lag dt|, 0.05 rad): the predecessor's ratio with its
+    denominator floored (it exploded to 1e8 when the commanded turn was near 0)"""
     turned = np.abs(np.diff(np.unwrap(b["tf_yaw"], axis=1), axis=1).sum(axis=1))
     commanded = (b.w_lag[:, 1:] * b.dt).sum(axis=1)
     return ratio(turned, commanded, YAW_FLOOR)
 
 
-@feature(
-    "tf_ax_cmd_accel_corr",
-    F,
-    "Pearson(a_x[1:], a_cmd[:-1]), a_x = d(dx/dt)/dt of TF",
-    predecessor=True,
-)
+@feature("tf_ax_cmd_accel_corr", F, predecessor=True)
 def ax_cmd_corr(b: Batch) -> np.ndarray:
+    """Pearson(a_x[1:], a_cmd[:-1]), a_x = d(dx/dt)/dt of TF"""
     vx = b.tf_vel[0]
     ax = np.gradient(vx, axis=1) / np.gradient(b.t, axis=1)
     return pearson(ax[:, 1:], b.a_cmd[:, :-1])
@@ -153,12 +145,9 @@ for _name, _what, _sig in (
     register(_name, F, f"lag-1 autocorrelation of {_what}", lambda b, s=_sig: autocorr1(s(b)))
 
 
-@feature(
-    "wheel_diff_cmd_corr",
-    F,
-    "Pearson(measured right - left wheel rate, commanded right - left wheel speed): turning",
-)
+@feature("wheel_diff_cmd_corr", F)
 def wheel_diff_corr(b: Batch) -> np.ndarray:
+    """Pearson(measured right - left wheel rate, commanded right - left wheel speed): turning"""
     measured = b["wheel_rate_right"] - b["wheel_rate_left"]
     return pearson(measured, b["cmd_wheel_right"] - b["cmd_wheel_left"])
 

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from fdd.atomic import atomic_path
-from fdd.errors import DataContractError
+from fdd.errors import ConfigError, DataContractError
 from fdd.learn.explain import Explanation
 from fdd.learn.models import MODELS
 
@@ -271,11 +271,19 @@ def default_name(config: dict, run_ids) -> str:
 
 
 def study_storage(exp_dir: Path, url: str | None):
-    """Optuna's storage: an RDB URL as given, else a journal file in the experiment folder."""
-    if url:
-        return url
-    from optuna.storages import JournalStorage
+    """Optuna's storage: an RDB URL (opened now, so a bad one fails before any work), else a
+    journal file in the experiment folder."""
+    from optuna.storages import JournalStorage, RDBStorage
     from optuna.storages.journal import JournalFileBackend
+
+    if url:
+        from sqlalchemy.exc import SQLAlchemyError
+
+        try:
+            return RDBStorage(url)
+        except (SQLAlchemyError, ImportError, ValueError) as exc:
+            reason = str(exc).splitlines()[0]
+            raise ConfigError(f"--storage: cannot open {url!r} ({reason})") from None
 
     Path(exp_dir).mkdir(parents=True, exist_ok=True)
     return JournalStorage(JournalFileBackend(str(Path(exp_dir) / JOURNAL)))

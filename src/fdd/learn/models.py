@@ -14,11 +14,15 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fdd.errors import ConfigError
 from fdd.faults.base import NORMAL
+
+if TYPE_CHECKING:
+    from fdd.config.train import TrainConfig
 
 
 def sample_weights(y: np.ndarray, normal_weight: float) -> np.ndarray:
@@ -163,6 +167,33 @@ def model_kind(name: str) -> ModelKind:
         return MODELS[name]
     except KeyError:
         raise ValueError(f"model must be one of {', '.join(MODELS)}; got {name!r}") from None
+
+
+def check_models(cfg: TrainConfig, source: str) -> TrainConfig:
+    """``cfg`` when every model it names is registered and has its search space; else a
+    ConfigError naming ``source``, the field and what is allowed."""
+    unknown = [m for m in cfg.models if m not in MODELS]
+    if unknown:
+        raise ConfigError(f"{source}: models: must be among {', '.join(MODELS)}; got {unknown}")
+    keys = {k.space for k in MODELS.values()}
+    for field in ("spaces", "fixed"):
+        extra = [k for k in getattr(cfg, field) if k not in keys]
+        if extra:
+            raise ConfigError(
+                f"{source}: {field}: keys must be among {', '.join(sorted(keys))}; got {extra}"
+            )
+    missing = [m for m in cfg.models if MODELS[m].space not in cfg.spaces]
+    if missing:
+        raise ConfigError(f"{source}: spaces: must define every model in models; missing {missing}")
+    return cfg
+
+
+def load_train_config(path: Path | None = None, overrides: dict | None = None) -> TrainConfig:
+    """``configs/train.yaml`` (or ``path``) with optional overrides, validated, its model
+    names checked against the registry."""
+    from fdd.config.train import DEFAULT_TRAIN_CONFIG, read_train_config
+
+    return check_models(read_train_config(path, overrides), str(path or DEFAULT_TRAIN_CONFIG))
 
 
 def display_name(name: str) -> str:

@@ -32,7 +32,7 @@ from fdd.learn.evaluate import (
     stride_seconds,
     window_ends,
 )
-from fdd.learn.models import MODELS
+from fdd.learn.models import MODELS, check_models, load_train_config
 from fdd.learn.tune import Part, fit_model, tune
 
 
@@ -52,6 +52,18 @@ def check_windows(df: pd.DataFrame, cfg: TrainConfig) -> list[str]:
     return classes
 
 
+def inner_parts(
+    part: Part, select: Callable[[Part], np.ndarray], protocol: str, fraction: float, seed: int
+) -> tuple[Part, Part]:
+    """The inner split of a training part for tuning: (fit, validation), both holding only
+    the features ``select`` chose on the fitting runs, so the validation runs inform neither
+    the selection nor the fit that a trial is scored on."""
+    fit_idx, val_idx = split.holdout(protocol, part.y, part.groups, fraction, seed)
+    fit, val = part.take(fit_idx), part.take(val_idx)
+    keep = select(fit)
+    return fit.columns(keep), val.columns(keep)
+
+
 def total_steps(cfg: TrainConfig) -> int:
     """Progress steps of a training: every trial and fitted model, and the SHAP values."""
     explained = any(MODELS[m].explainable for m in cfg.models)
@@ -63,7 +75,7 @@ def train(
     cfg: TrainConfig,
     exp_dir: Path,
     *,
-    storage_url: str | None = None,
+    storage=None,
     data_dir: Path | None = None,
     run_ids: list[str] | None = None,
     on_step: Callable[[str], None] | None = None,
@@ -72,11 +84,13 @@ def train(
     experiment.
 
     ``run_ids`` (default: every run of the table) are the runs the experiment uses,
-    including any that gave no window; ``data_dir`` is recorded as where they came from.
+    including any that gave no window; ``data_dir`` is recorded as where they came from;
+    ``storage`` is Optuna's (``study_storage``; default: a journal in the experiment).
     """
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    check_models(cfg, "train config")
     df = table.frame
     if run_ids is not None:
         absent = sorted(set(run_ids) - set(table.runs))
@@ -94,7 +108,7 @@ def train(
     y = np.array([classes.index(c) for c in labels])
     groups = df["run_id"].to_numpy(dtype=object)
     protocol, seed = cfg.protocol, cfg.seed
-    storage = study_storage(Path(exp_dir), storage_url)
+    storage = storage or study_storage(Path(exp_dir), None)
     step = on_step or (lambda _: None)
 
     train_idx, test_idx = split.test_split(
@@ -113,17 +127,15 @@ def train(
         return selector.fit(pd.DataFrame(part.X, columns=features), part.labels).get_support()
 
     def fit_tuned(tr: Part, tag: str) -> dict[str, tuple]:
-        """Per model: the model tuned on an inner split of ``tr`` (selection fitted on its
-        fitting runs only) and refitted on ``tr`` with the features selected on all of it."""
-        fit_idx, val_idx = split.holdout(protocol, tr.y, tr.groups, cfg.validation_fraction, seed)
-        fit, val = tr.take(fit_idx), tr.take(val_idx)
-        inner = select(fit)
+        """Per model: the model tuned on an inner split of ``tr`` and refitted on ``tr`` with
+        the features selected on all of it."""
+        fit, val = inner_parts(tr, select, protocol, cfg.validation_fraction, seed)
         keep = select(tr)
         out = {}
         for name in cfg.models:
             study = f"{name}-{tag}"
             result = tune(
-                name, fit.columns(inner), val.columns(inner),
+                name, fit, val,
                 cfg=cfg, protocol=protocol, seed=seed, storage=storage, study_name=study,
                 n_classes=len(classes), on_trial=lambda study=study: step(f"{study} trial"),
             )  # fmt: skip
@@ -274,7 +286,6 @@ def train_dataset(
     missing or stale) and the experiment ``artifacts/<exp>`` (named from the config and the
     runs by default)."""
     from fdd.config.features import load_features_config
-    from fdd.config.train import load_train_config
     from fdd.dataset.batch import campaign_runs
     from fdd.features.extract import default_features_path, ensure_features
     from fdd.learn.artifacts import default_name
@@ -282,6 +293,7 @@ def train_dataset(
     cfg = load_train_config(config, overrides)
     window = load_features_config().window
     run_ids = campaign_runs(campaign, data) if campaign is not None else None
+    storage = study_storage(Path(artifacts), storage_url) if storage_url else None
     path = features or default_features_path(data)
     table = ensure_features(data, path, window, on_run=on_features)
     used = run_ids if run_ids is not None else list(table.runs)
@@ -290,7 +302,7 @@ def train_dataset(
         table,
         cfg,
         Path(artifacts) / name,
-        storage_url=storage_url,
+        storage=storage,
         data_dir=data,
         run_ids=run_ids,
         on_step=on_step,

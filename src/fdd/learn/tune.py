@@ -52,7 +52,8 @@ def fit_model(
     """Fit ``name`` on ``part``; a model with early stopping stops on a held-out share of
     its runs."""
     kind = MODELS[name]
-    built = kind.build(cfg.params(name, params), seed, cfg.early_stopping_rounds)
+    fixed = cfg.fixed.get(kind.space, {})
+    built = kind.build(params | fixed, seed, cfg.early_stopping_rounds)
     model = AllClasses(built, name, n_classes)
     if kind.early_stopping:
         fit_idx, es_idx = split.holdout(
