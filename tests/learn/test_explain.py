@@ -68,3 +68,14 @@ def test_two_classes_get_opposite_shap_values():
         ex.values[:, :, 3].sum(axis=1) + ex.base_values[3], margin, atol=1e-4
     )
     np.testing.assert_array_equal(ex.values[:, :, 1], -ex.values[:, :, 3])
+
+
+def test_two_classes_stop_early_on_their_logistic_loss():
+    """With two classes XGBoost has one logistic output: early stopping must use logloss."""
+    rng = np.random.default_rng(2)
+    X = rng.normal(size=(300, 3))
+    y = np.where(X[:, 0] > 0, 1, 4)
+    model = AllClasses(MODELS["xgboost"].build({"n_estimators": 200}, 0, 5), "xgboost", 5)
+    model.fit(X[:200], y[:200], np.ones(200), eval_set=(X[200:], y[200:]))
+    assert model.model.best_iteration < 199  # it stopped on the held-out loss
+    assert (model.predict(X[200:]) == y[200:]).mean() > 0.9

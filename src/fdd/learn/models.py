@@ -97,6 +97,9 @@ def _mlp(p: dict, seed: int, _):
 
 
 def _fit_booster(model, X, y, w, eval_set):
+    """Early stopping on the log loss of ``eval_set``: with two classes XGBoost fits one
+    logistic output, whose loss is ``logloss`` (``mlogloss`` would refuse the labels)."""
+    model.set_params(eval_metric="logloss" if len(np.unique(y)) == 2 else "mlogloss")
     if eval_set is not None:
         return model.fit(X, y, sample_weight=w, eval_set=[eval_set], verbose=False)
     model.set_params(early_stopping_rounds=None)

@@ -122,6 +122,12 @@ def train(
     fold_metrics: dict[str, list[dict]] = {m: [] for m in cfg.models}
 
     def select(part: Part) -> np.ndarray:
+        if len(np.unique(part.y)) < 2:
+            raise DataContractError(
+                f"a training part of {len(np.unique(part.groups))} runs holds only "
+                f"{classes[part.y[0]]}: too few runs per class for selection and tuning inside "
+                "each fold; simulate more runs per scenario or lower --folds"
+            )
         s = cfg.selection
         selector = FeatureSelector(s.threshold, s.k, s.ranker.model_dump(), seed)
         return selector.fit(pd.DataFrame(part.X, columns=features), part.labels).get_support()
