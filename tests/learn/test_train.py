@@ -265,3 +265,20 @@ def test_experiment_carries_its_windows_and_fault_episodes(experiment):
     assert drift and all(r["faults"][0]["class"] == "ACC_Fault" for r in drift)
     assert all(r["faults"] == [] for r in exp.dataset["runs"] if r["scenario"] == "normal")
     assert exp.offset_cm() == 20.0
+
+
+def test_training_reads_no_scenario_or_sim_config(campaign, monkeypatch):
+    """Fault episodes and run facts come with the data: editing configs/ after simulating
+    changes no trained number (here: no scenario or sim config can even be loaded)."""
+    import fdd.config.scenario as scenario
+    import fdd.config.sim as sim
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("training read a config the data already knows")
+
+    monkeypatch.setattr(scenario, "load_scenario", refuse)
+    monkeypatch.setattr(sim, "load_sim_config", refuse)
+    result = run_train(campaign, "--exp", "no-config", "--models", "xgboost", "--trials", "1")
+    assert result.exit_code == 0, result.output
+    delays = json.loads((campaign / "artifacts" / "no-config" / "metrics.json").read_text())
+    assert delays["test"]["xgboost"]["detection_delay_s"]  # episodes from the runs' records
