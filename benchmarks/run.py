@@ -47,7 +47,10 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    from fdd.provenance import provenance
+
+    commit = provenance()["git_commit"]
+    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, commit {commit}"
 
 
 def update(doc: str, name: str, body: str) -> str:

@@ -96,3 +96,13 @@ def test_a_bad_optuna_storage_is_named_before_any_work(tmp_path):
         app, ["train", "--data", str(tmp_path / "none"), "--storage", "nosuchdb://x"]
     )
     _one_line_exit_2(result, "--storage", "nosuchdb://x")
+
+
+def test_options_are_checked_before_anything_is_written(tmp_path):
+    out = tmp_path / "never"
+    result = runner.invoke(app, ["simulate", "--fault", "normal", "--backend", "slurm",
+                                 "--out", str(out)])  # fmt: skip
+    _one_line_exit_2(result, "--backend", "slurm")
+    assert not out.exists()
+    result = runner.invoke(app, ["features", "--policy", "mostly", "--out", str(out / "w.pq")])
+    assert result.exit_code == 2 and "--policy" in result.output and not out.exists()

@@ -168,7 +168,7 @@ def simulate(
     from rich.progress import TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from fdd.atomic import check_writable
-    from fdd.dataset.batch import plan_request, run_campaign
+    from fdd.dataset.batch import check_backend, plan_request, run_campaign
 
     progress = _progress(
         "simulating",
@@ -188,6 +188,7 @@ def simulate(
             faults=fault, campaign=campaign, runs=runs, duration=duration, seed=seed,
             sim_config=config,
         )  # fmt: skip
+        check_backend(backend)
         check_writable(out, "--out")
         with progress:
             progress.add_task("runs", total=len(specs), samples=0, rate="-")
@@ -228,10 +229,14 @@ def features(
     """Extract sliding-window features of every run (windows as in configs/features.yaml)."""
     from rich.progress import TimeRemainingColumn
 
-    from fdd.config.features import load_features_config
+    from fdd.config.features import POLICIES, load_features_config
     from fdd.features.extract import extract_features
     from fdd.features.table import META
 
+    if policy is not None and policy not in POLICIES:
+        raise typer.BadParameter(
+            f"must be one of {set(POLICIES)}; got {policy!r}", param_hint="--policy"
+        )
     progress = _progress("features", TimeRemainingColumn())
     try:
         overrides = {"window": {"policy": policy}} if policy else None

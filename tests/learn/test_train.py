@@ -282,3 +282,25 @@ def test_training_reads_no_scenario_or_sim_config(campaign, monkeypatch):
     assert result.exit_code == 0, result.output
     delays = json.loads((campaign / "artifacts" / "no-config" / "metrics.json").read_text())
     assert delays["test"]["xgboost"]["detection_delay_s"]  # episodes from the runs' records
+
+
+def test_a_model_missing_its_fixed_parameters_is_named(tmp_path):
+    import yaml
+
+    from fdd.errors import ConfigError
+    from fdd.paths import CONFIG_DIR
+
+    data = yaml.safe_load((CONFIG_DIR / "train.yaml").read_text()) | {"fixed": {}}
+    path = tmp_path / "train.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match=r"fixed\.mlp: mlp needs \['max_iter'\]"):
+        load_train_config(path, {"models": ["mlp"]})
+
+
+def test_the_default_name_changes_with_the_windows():
+    from fdd.learn.artifacts import default_name
+
+    cfg = load_train_config().model_dump(mode="json")
+    a = default_name(cfg | {"window": {"size": 60, "stride": 30, "policy": "pure"}}, ["r1"])
+    b = default_name(cfg | {"window": {"size": 60, "stride": 20, "policy": "pure"}}, ["r1"])
+    assert a != b and a.startswith("grouped-")

@@ -349,6 +349,11 @@ def _dask_results(
             cluster.close()
 
 
+def check_backend(backend: str) -> None:
+    if backend not in BACKENDS:
+        raise ConfigError(f"--backend must be one of {set(BACKENDS)}; got {backend!r}")
+
+
 def run_campaign(
     specs: list[RunSpec],
     out: Path,
@@ -360,8 +365,7 @@ def run_campaign(
     on_progress: Callable[[RunOutcome | None, CampaignReport], None] | None = None,
 ) -> CampaignReport:
     """Run every spec not already stored; write each finished run and the index atomically."""
-    if backend not in BACKENDS:
-        raise ConfigError(f"--backend must be one of {set(BACKENDS)}; got {backend!r}")
+    check_backend(backend)
     out = Path(out)
     clean_partials(out)
     todo, skipped = _pending(specs, out, overwrite)

@@ -129,7 +129,6 @@ COLUMNS: tuple[Column, ...] = (
 # fmt: on
 NAMES = tuple(c.name for c in COLUMNS)
 CONSTANTS = ("run_id", "scenario", "seed")  # filled from the run's metadata, not recorded
-FEATURE_INPUTS = tuple(c.name for c in COLUMNS if c.role == INPUT)
 SIGNALS = tuple(  # the numeric feature inputs, one value per row
     c.name for c in COLUMNS if c.role == INPUT and c.type is not None and c.type != _STR
 )

@@ -1,8 +1,9 @@
 """Every fault type, collected from the family modules, and what is derived from them.
 
-``CLASSES`` is the canonical class order (Normal first, then each fault type's class in the
-order the types are listed); training encodes labels in this order, so appending a type never
-renumbers the others.
+``CLASSES`` is the canonical class order: Normal first, then each fault type's class in the
+order the types are listed (the families in this module's order, then each family's entries).
+Training encodes labels in this order, and every experiment stores its class list, so a new
+class only renumbers the classes listed after it, in trainings made after it.
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@
 
 Runs are processed one per worker (memory stays at one run's windows per process), and the
 windows of a run never mix with another's. Features read only the schema's ``input`` columns
-(``fdd.dataset.schema.FEATURE_INPUTS``): never ground truth, the fault-free wheel odometry
+(role ``input`` in ``fdd.dataset.schema``: the numeric ``SIGNALS`` and ``nav_state``,
+reduced to ``nav_recovery``): never ground truth, the fault-free wheel odometry
 (on the robot only the published TF exists, so using it would leak the ACC_Fault label), the
 navigator's goals or the labels.
 """
@@ -130,7 +131,7 @@ def ensure_features(
     on_run: Callable[[int, int], None] | None = None,
 ) -> FeatureTable:
     """The features table of ``data`` at ``path``, extracted again when missing or stale (a
-    run file newer than it, a run added or removed, a feature of the pool missing, or other
+    run file newer than it, a run added or removed, features other than the pool's, or other
     window settings)."""
     runs = sorted(Path(data).glob("scenario=*/*.parquet"))
     if path.is_file() and runs:
@@ -147,7 +148,7 @@ def ensure_features(
             stored_window == window.model_dump()
             and max(p.stat().st_mtime for p in runs) <= path.stat().st_mtime
             and set(stored_runs) == {p.stem for p in runs}
-            and set(pool()) <= set(names)
+            and set(names) == {*META, *pool()}
         )
         if fresh:
             return read_table(path)

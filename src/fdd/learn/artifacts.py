@@ -264,8 +264,9 @@ def resolve(name: str | None, artifacts: Path) -> Path:
 
 
 def default_name(config: dict, run_ids) -> str:
-    """``<protocol>-<hash>``: the hash of the train config and the runs, so the same
-    training on the same runs reuses its folder (and resumes its studies)."""
+    """``<protocol>-<hash>``: the hash of the experiment's config (train config and window
+    settings) and the runs, so the same training on the same runs reuses its folder (and
+    resumes its studies), and any other gets a folder of its own."""
     text = json.dumps(config, sort_keys=True) + ",".join(sorted(run_ids))
     return f"{config['protocol']}-{hashlib.sha256(text.encode()).hexdigest()[:8]}"
 

@@ -145,6 +145,7 @@ class ModelKind:
     fit: Callable[..., Any] = _fit_direct
     scores: Callable[[Any, np.ndarray], np.ndarray] = _probabilities
     early_stopping: bool = False
+    fixed: tuple[str, ...] = ()  # untuned parameters it needs from ``fixed`` in train.yaml
     save_native: Callable[[Any, Path], None] | None = None  # the library's own file format
 
 
@@ -159,17 +160,9 @@ MODELS: dict[str, ModelKind] = {
                   early_stopping=True, save_native=_save_booster),
         ModelKind("adaboost", "Ensemble (AdaBoost)", _adaboost, "adaboost", False),
         ModelKind("svm", "SVM (cubic)", _svm, "svm", False, _fit_pipeline, _softmax_decision),
-        ModelKind("mlp", "ANN (MLP)", _mlp, "mlp", False, _fit_pipeline),
+        ModelKind("mlp", "ANN (MLP)", _mlp, "mlp", False, _fit_pipeline, fixed=("max_iter",)),
     )
 }  # fmt: skip
-
-
-def model_kind(name: str) -> ModelKind:
-    """The registered model ``name``; a ValueError lists the known ones."""
-    try:
-        return MODELS[name]
-    except KeyError:
-        raise ValueError(f"model must be one of {', '.join(MODELS)}; got {name!r}") from None
 
 
 def check_models(cfg: TrainConfig, source: str) -> TrainConfig:
@@ -188,6 +181,10 @@ def check_models(cfg: TrainConfig, source: str) -> TrainConfig:
     missing = [m for m in cfg.models if MODELS[m].space not in cfg.spaces]
     if missing:
         raise ConfigError(f"{source}: spaces: must define every model in models; missing {missing}")
+    for m in cfg.models:
+        absent = [k for k in MODELS[m].fixed if k not in cfg.fixed.get(MODELS[m].space, {})]
+        if absent:
+            raise ConfigError(f"{source}: fixed.{MODELS[m].space}: {m} needs {absent}")
     return cfg
 
 

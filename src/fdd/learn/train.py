@@ -64,6 +64,12 @@ def inner_parts(
     return fit.columns(keep), val.columns(keep)
 
 
+def experiment_config(cfg: TrainConfig, table: FeatureTable) -> dict:
+    """What an experiment was trained with: the train config, the windows of its features
+    table, and whether its protocol leaks."""
+    return cfg.model_dump(mode="json") | {"window": table.window, "leaky": cfg.protocol == "paper"}
+
+
 def total_steps(cfg: TrainConfig) -> int:
     """Progress steps of a training: every trial and fitted model, and the SHAP values."""
     explained = any(MODELS[m].explainable for m in cfg.models)
@@ -228,7 +234,7 @@ def train(
 
     return write_experiment(
         Path(exp_dir),
-        config=cfg.model_dump(mode="json") | {"window": table.window, "leaky": protocol == "paper"},
+        config=experiment_config(cfg, table),
         metrics=metrics,
         dataset=_dataset_record(df, table, data_dir, run_ids),
         versions=provenance() | _library_versions(),
@@ -303,7 +309,7 @@ def train_dataset(
     path = features or default_features_path(data)
     table = ensure_features(data, path, window, on_run=on_features)
     used = run_ids if run_ids is not None else list(table.runs)
-    name = exp or default_name(cfg.model_dump(mode="json"), used)
+    name = exp or default_name(experiment_config(cfg, table), used)
     return train(
         table,
         cfg,
