@@ -409,32 +409,36 @@ def report(
 def info(
     data: Annotated[Path, typer.Argument(help="Dataset folder.")] = DATA,
 ) -> None:
-    """Summarise a dataset: runs, samples, simulated hours, disk size and failures."""
+    """Summarise a dataset: runs, samples, contact with walls, runs stopped early (stuck or in a
+    collision), simulated hours, disk size and failures."""
     from rich.table import Table
 
-    from fdd.dataset.info import summarize
+    from fdd.dataset.info import summarize, total
 
     try:
         rows = summarize(data)
     except FddError as exc:
         raise _fail(exc) from None
-    table = Table(title=f"dataset {data}")
-    for col in ("class", "scenario", "runs", "samples", "sim h", "MB", "failed"):
-        table.add_column(col, justify="left" if col in ("class", "scenario") else "right")
-    for r in rows:
-        table.add_row(r.cls, r.scenario, str(r.runs), f"{r.samples:,}", f"{r.sim_hours:.2f}",
-                      f"{r.bytes / 1e6:.1f}", str(r.failed))  # fmt: skip
-    table.add_row(
-        "all",
-        "",
-        str(sum(r.runs for r in rows)),
-        f"{sum(r.samples for r in rows):,}",
-        f"{sum(r.sim_hours for r in rows):.2f}",
-        f"{sum(r.bytes for r in rows) / 1e6:.1f}",
-        str(sum(r.failed for r in rows)),
-        style="bold",
-    )
+    # Compact, so that nine columns fit 80 characters without cutting a name or a number.
+    table = Table(title=f"dataset {data}", box=None, padding=(0, 1, 0, 0), header_style="bold")
+    cols = ("class", "scenario", "runs", "samples", "contact%", "stopped", "sim h", "MB", "failed")
+    for col in cols:
+        if col in ("class", "scenario"):
+            table.add_column(col, no_wrap=True)
+        else:
+            table.add_column(col, justify="right", no_wrap=True)
+    everything = total(rows)
+    for r in [*rows, everything]:
+        contact = "-" if r.contact_percent is None else f"{r.contact_percent:.1f}"
+        table.add_row(r.cls, r.scenario, str(r.runs), f"{r.samples:,}", contact, str(r.stopped),
+                      f"{r.sim_hours:.2f}", f"{r.bytes / 1e6:.1f}", str(r.failed),
+                      style="bold" if r is everything else None)  # fmt: skip
     Console().print(table)
+    err.print(
+        "contact%: share of samples in contact with a wall or obstacle; stopped: runs that "
+        "ended stuck or in a collision before their time limit",
+        highlight=False,
+    )
 
 
 if __name__ == "__main__":

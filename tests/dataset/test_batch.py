@@ -17,7 +17,7 @@ from fdd.config.scenario import load_scenario
 from fdd.config.sim import load_sim_config
 from fdd.dataset import schema
 from fdd.dataset.batch import plan, run_campaign, run_seed
-from fdd.dataset.info import summarize
+from fdd.dataset.info import summarize, total
 from fdd.dataset.store import INDEX_NAME, RunIndex, read_metadata, read_run
 from fdd.errors import DataContractError
 from fdd.paths import CONFIG_DIR, DEFAULT_SIM_CONFIG, REPO_ROOT
@@ -53,8 +53,12 @@ def test_demo_campaign_end_to_end(demo):
         "Beam_Loss",
         "ACC_Fault",
     }
+    contact = sum(read_metadata(p).contact_rows for p in files)
+    assert total(list(summary.values())).contact_samples == contact
+    assert summary["normal"].contact_percent == 0.0 and summary["normal"].stopped == 0
     result = runner.invoke(app, ["info", str(demo)])
     assert result.exit_code == 0 and "imu_drift" in result.output and "726" in result.output
+    assert "contact%" in result.output
 
 
 def test_files_follow_the_schema_and_carry_provenance(demo):
@@ -72,6 +76,7 @@ def test_files_follow_the_schema_and_carry_provenance(demo):
     assert meta.scenario_config["faults"][0]["type"] == "dropout"
     assert meta.sim_config["lidar"]["n_logged"] == 350 and meta.rows == table.num_rows
     assert meta.seed == table.column("seed")[0].as_py()
+    assert meta.contact_rows == int(table.column("collision").to_numpy().sum())
     assert set(table.column("run_id").to_pylist()) == {meta.run_id}
     # The metadata round-trips, and its fault episodes are exactly the labelled samples.
     assert schema.RunMetadata.from_parquet(table.schema.metadata, "x") == meta

@@ -88,6 +88,8 @@ def test_tables_sit_beside_the_papers(built):
     assert '<td class="paper n">89</td>' in text
     for needle in ("git_commit", "train config hash", "config hash (scenario, seed", "xgboost"):
         assert needle in text
+    # Nobody trains on crashes unknowingly: contact share and stopped runs per scenario.
+    assert "<th>contact %</th>" in text and "<th>stopped runs</th>" in text
 
 
 def test_compare_puts_experiments_side_by_side(demo_experiment, tmp_path):

@@ -179,6 +179,7 @@ class RunOutcome:
     end_reason: str
     error: str  # a traceback summary when the run failed
     peak_rss_mb: float = 0.0  # the worker process's peak resident memory so far
+    contact_rows: int = 0  # scans in contact with a wall or obstacle
 
 
 _WORLDS: dict[tuple[str, int | None], object] = {}  # per worker process: compiled worlds
@@ -195,6 +196,7 @@ def simulate_run(spec: RunSpec) -> RunOutcome:
         if key not in _WORLDS:
             _WORLDS[key] = make_world(spec.sim, spec.layout_seed)
         result = run_episode(_WORLDS[key], spec.duration, spec.seed, spec.scenario)
+        contact = int(result.columns["collision"].sum())
         meta = RunMetadata(
             run_id=spec.run_id,
             scenario=spec.scenario.name,
@@ -204,6 +206,7 @@ def simulate_run(spec: RunSpec) -> RunOutcome:
             duration_s=spec.duration,
             rows=result.n_rows,
             end_reason=result.end_reason,
+            contact_rows=contact,
             goals=result.goals.tolist(),
             goals_reached=result.goals_reached,
             goals_abandoned=result.goals_abandoned,
@@ -216,9 +219,8 @@ def simulate_run(spec: RunSpec) -> RunOutcome:
         table = to_table(result.columns, meta)
         data = parquet_bytes(table)
         wall = time.perf_counter() - start
-        return RunOutcome(
-            spec.run_id, True, data, result.n_rows, wall, result.end_reason, "", _peak_rss_mb()
-        )
+        return RunOutcome(spec.run_id, True, data, result.n_rows, wall, result.end_reason, "",
+                          _peak_rss_mb(), contact)  # fmt: skip
     except Exception as exc:  # a failed run is reported and the batch goes on
         summary = "".join(traceback.format_exception(exc, limit=-4))[-2000:]
         wall = time.perf_counter() - start
@@ -241,6 +243,7 @@ def _index_row(spec: RunSpec, out: Path, outcome: RunOutcome) -> dict:
         "seed": spec.seed,
         "duration_s": spec.duration,
         "rows": outcome.rows,
+        "contact_rows": outcome.contact_rows,
         "status": "ok" if outcome.ok else "failed",
         "end_reason": outcome.end_reason,
         "wall_time_s": outcome.wall_time,
@@ -253,7 +256,8 @@ def _index_row(spec: RunSpec, out: Path, outcome: RunOutcome) -> dict:
 def _stored_outcome(spec: RunSpec, out: Path) -> RunOutcome:
     """The outcome of a run already on disk, from the file's own metadata."""
     meta = read_metadata(run_path(out, spec.scenario.name, spec.run_id))
-    return RunOutcome(spec.run_id, True, None, meta.rows, float("nan"), meta.end_reason, "")
+    return RunOutcome(spec.run_id, True, None, meta.rows, float("nan"), meta.end_reason, "",
+                      contact_rows=meta.contact_rows)  # fmt: skip
 
 
 @dataclass

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 from fdd.dataset.store import INDEX_NAME, RunIndex, read_metadata, run_path
@@ -16,8 +16,24 @@ class ScenarioSummary:
     runs: int = 0
     failed: int = 0
     samples: int = 0
+    contact_samples: int = 0  # samples in contact with a wall or obstacle
+    stopped: int = 0  # runs that ended stuck or in a collision, not at their time limit
     sim_hours: float = 0.0
     bytes: int = 0
+
+    @property
+    def contact_percent(self) -> float | None:
+        """% of the samples in contact with a wall or obstacle (None without samples)."""
+        return 100.0 * self.contact_samples / self.samples if self.samples else None
+
+
+def total(rows: list[ScenarioSummary]) -> ScenarioSummary:
+    """The sum of several scenarios' summaries."""
+    out = ScenarioSummary(scenario="", cls="all")
+    for r in rows:
+        for f in fields(ScenarioSummary)[2:]:
+            setattr(out, f.name, getattr(out, f.name) + getattr(r, f.name))
+    return out
 
 
 def summarize(out: Path) -> list[ScenarioSummary]:
@@ -38,6 +54,8 @@ def summarize(out: Path) -> list[ScenarioSummary]:
             continue
         s.runs += 1
         s.samples += int(r["rows"])
+        s.contact_samples += int(r.get("contact_rows") or 0)
+        s.stopped += r["end_reason"] in ("stuck", "collision")
         s.sim_hours += float(r["duration_s"]) / 3600.0
         s.bytes += path.stat().st_size
     return sorted(table.values(), key=lambda s: (s.cls, s.scenario))
@@ -69,5 +87,6 @@ def _row_from_file(path: Path) -> dict:
         "rows": meta.rows,
         "duration_s": meta.duration_s,
         "end_reason": meta.end_reason,
+        "contact_rows": meta.contact_rows,
         "config_hash": meta.config_hash,
     }

@@ -161,6 +161,7 @@ class RunMetadata:
     duration_s: float  # planned
     rows: int
     end_reason: str  # time_limit, stuck or collision
+    contact_rows: int  # rows (scans) at which a robot geom touches a wall or obstacle
     goals: list[list[float]]  # (n_goals, 2) m, map frame
     goals_reached: int
     goals_abandoned: int
@@ -202,6 +203,7 @@ class RunMetadata:
             "duration_s": repr(self.duration_s),
             "rows": str(self.rows),
             "end_reason": self.end_reason,
+            "contact_rows": str(self.contact_rows),
             "goals": json.dumps(self.goals),
             "goals_reached": str(self.goals_reached),
             "goals_abandoned": str(self.goals_abandoned),
@@ -234,6 +236,7 @@ class RunMetadata:
                 duration_s=float(kv.pop("duration_s")),
                 rows=int(kv.pop("rows")),
                 end_reason=kv.pop("end_reason"),
+                contact_rows=int(kv.pop("contact_rows")),
                 goals=json.loads(kv.pop("goals")),
                 goals_reached=int(kv.pop("goals_reached")),
                 goals_abandoned=int(kv.pop("goals_abandoned")),

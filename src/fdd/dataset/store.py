@@ -27,6 +27,7 @@ INDEX_SCHEMA = pa.schema(
         ("seed", pa.int64()),
         ("duration_s", pa.float64()),
         ("rows", pa.int64()),
+        ("contact_rows", pa.int64()),  # scans in contact with a wall or obstacle
         ("status", pa.string()),  # ok | failed
         ("end_reason", pa.string()),
         ("wall_time_s", pa.float64()),

@@ -184,47 +184,52 @@ def _write(path: Path, text: str) -> Path:
 def _dataset(exp: Experiment) -> str:
     d = exp.dataset
     runs = pd.DataFrame(d["runs"])
+    runs["stopped"] = runs["end_reason"].isin(["stuck", "collision"])
     windows = pd.DataFrame(d["windows"])
     per_scenario = windows.pivot_table(
         index="scenario", columns="label", values="windows", aggfunc="sum", fill_value=0
     )
     labels = [c for c in TABLE_III if c in per_scenario.columns]
-    samples = runs.groupby("scenario")["rows"].sum() if "rows" in runs else None
-    cls = runs.groupby("scenario")["class"].first().fillna("-") if "class" in runs else None
-    n_runs = runs.groupby("scenario").size()
+    by = runs.groupby("scenario").agg(
+        cls=("class", "first"), runs=("run_id", "size"), samples=("rows", "sum"),
+        contact=("contact_rows", "sum"), stopped=("stopped", "sum"),
+    )  # fmt: skip
     rows = []
-    for s in sorted(n_runs.index, key=lambda s: (cls[s] if cls is not None else "", s)):
+    for s, r in by.sort_values(["cls"]).iterrows():
         w = per_scenario.loc[s] if s in per_scenario.index else pd.Series(dtype=int)
         rows.append(
-            [s, cls[s] if cls is not None else "-", n_runs[s],
-             f"{int(samples[s]):,}" if samples is not None else "-"]
+            [s, r.cls, r.runs, f"{r.samples:,}", _share(r.contact, r.samples), r.stopped]
             + [int(w.get(c, 0)) for c in labels]
             + [int(w.sum())]
-        )  # fmt: skip
-    total = [
-        "all",
-        "",
-        int(n_runs.sum()),
-        f"{int(samples.sum()):,}" if samples is not None else "-",
-    ]
+        )
+    total = ["all", "", int(by.runs.sum()), f"{by.samples.sum():,}",
+             _share(by.contact.sum(), by.samples.sum()), int(by.stopped.sum())]  # fmt: skip
     total += [int(per_scenario[c].sum()) for c in labels] + [int(per_scenario.values.sum())]
     rows.append(total)
-    header = ["scenario", "class", "runs", "samples", *[f"{c} windows" for c in labels], "windows"]
+    header = ["scenario", "class", "runs", "samples", "contact %", "stopped runs",
+              *[f"{c} windows" for c in labels], "windows"]  # fmt: skip
     w = exp.window
     note = (
         f"Windows are {w['size']} samples with stride {w['stride']}, labelled by the "
         f"{w['policy']} policy; "
         "a dropout run's OFF phases give Normal windows, and a run whose ON phases are shorter "
-        "than a window gives none of its class."
+        "than a window gives none of its class. Contact %: the share of samples at which the "
+        "robot touches a wall or obstacle; stopped runs: runs that ended stuck or in a "
+        "collision before their time limit. A class that alone collides can be learnt as "
+        "'pressed against a wall' rather than as its fault."
     )
-    ends = runs["end_reason"].value_counts().to_dict() if "end_reason" in runs else {}
+    ends = runs["end_reason"].value_counts().to_dict()
     end_text = ", ".join(f"{v} {k}" for k, v in ends.items())
     src = f"Runs from {d['data']}" if d.get("data") else "Run folder not recorded"
     return (
         html.table(header, rows, total_last=True)
         + html.para(note, "note")
-        + html.para(f"{src}. Run endings: {end_text or 'not recorded'}.", "note")
+        + html.para(f"{src}. Run endings: {end_text}.", "note")
     )
+
+
+def _share(part: float, whole: float) -> str:
+    return f"{100.0 * part / whole:.1f}" if whole else "-"
 
 
 def _protocol(exp: Experiment) -> str:
