@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from pathlib import Path
 
+from fdd.dataset.schema import EARLY_ENDS
 from fdd.dataset.store import INDEX_NAME, RunIndex, read_metadata, run_path
 from fdd.errors import DataContractError
 
@@ -55,7 +56,7 @@ def summarize(out: Path) -> list[ScenarioSummary]:
         s.runs += 1
         s.samples += int(r["rows"])
         s.contact_samples += int(r.get("contact_rows") or 0)
-        s.stopped += r["end_reason"] in ("stuck", "collision")
+        s.stopped += r["end_reason"] in EARLY_ENDS
         s.sim_hours += float(r["duration_s"]) / 3600.0
         s.bytes += path.stat().st_size
     return sorted(table.values(), key=lambda s: (s.cls, s.scenario))

@@ -19,7 +19,7 @@ import pyarrow as pa
 
 from fdd.errors import DataContractError
 
-SCHEMA_VERSION = "2"  # 2: run metadata holds the fault episodes (``faults``)
+SCHEMA_VERSION = "2"  # 2: run metadata holds the fault episodes and the contact rows
 COMPRESSION = "zstd"
 
 
@@ -143,6 +143,9 @@ def arrow_schema(n_logged: int) -> pa.Schema:
     return pa.schema(fields)
 
 
+EARLY_ENDS = ("stuck", "collision")  # a run's end reasons other than its time limit
+
+
 @dataclass(frozen=True)
 class RunMetadata:
     """What a run file says about itself, beside its rows: who it is, how it was made, and
@@ -160,7 +163,7 @@ class RunMetadata:
     layout_seed: int | None
     duration_s: float  # planned
     rows: int
-    end_reason: str  # time_limit, stuck or collision
+    end_reason: str  # time_limit, or one of EARLY_ENDS
     contact_rows: int  # rows (scans) at which a robot geom touches a wall or obstacle
     goals: list[list[float]]  # (n_goals, 2) m, map frame
     goals_reached: int

@@ -25,17 +25,6 @@ def magnitude_of(spec: FaultSpec) -> Magnitude:
     return getattr(spec, fault_type(spec.type).magnitude)
 
 
-def on_phases_of(spec: FaultSpec, end: float) -> list[tuple[float, float]]:
-    """The (start, stop) s of every ON phase of ``spec`` that starts before ``end``."""
-    return schedule.on_phases(
-        end,
-        onset=spec.onset,
-        duration=spec.duration,
-        interval=spec.schedule.interval,
-        on_time=spec.schedule.duration,
-    )
-
-
 @dataclass
 class BoundFault:
     """One fault of a run: its spec and type, its magnitude for this run, stream and state."""
@@ -45,20 +34,19 @@ class BoundFault:
     magnitude: float
     rng: np.random.Generator
     state: Any = field(default=None)
+    timing: dict = field(init=False)  # the spec's schedule, as ``fdd.faults.schedule`` takes it
+
+    def __post_init__(self) -> None:
+        s = self.spec
+        self.timing = {"onset": s.onset, "duration": s.duration,
+                       "interval": s.schedule.interval, "on_time": s.schedule.duration}  # fmt: skip
 
     @property
     def cls(self) -> str:
         return self.kind.label
 
     def active(self, t: float) -> bool:
-        s = self.spec
-        return schedule.active(
-            t,
-            onset=s.onset,
-            duration=s.duration,
-            interval=s.schedule.interval,
-            on_time=s.schedule.duration,
-        )
+        return schedule.active(t, **self.timing)
 
     def apply(self, value: np.ndarray, arg, r_inf: float) -> np.ndarray:
         """The fault on a scan (``arg``: beam angles) or a pose (``arg``: t in s)."""
@@ -78,7 +66,7 @@ class ScenarioFaults:
         self.faults = []
         for spec, r in zip(faults, fault_rngs, strict=True):
             kind = fault_type(spec.type)
-            magnitude = draw(getattr(spec, kind.magnitude), magnitude_rng)
+            magnitude = draw(magnitude_of(spec), magnitude_rng)
             self.faults.append(BoundFault(spec, kind, magnitude, r, kind.new_state()))
         self._scan = [f for f in self.faults if f.kind.acts_on == "scan"]
         self._odom = [f for f in self.faults if f.kind.acts_on == "odometry"]
@@ -110,7 +98,7 @@ class ScenarioFaults:
                 "class": f.cls,
                 "magnitude": f.magnitude,
                 "fixed": not isinstance(magnitude_of(f.spec), UniformRange),
-                "phases": [list(p) for p in on_phases_of(f.spec, end)],
+                "phases": [list(p) for p in schedule.on_phases(end, **f.timing)],
             }
             for f in self.faults
         ]

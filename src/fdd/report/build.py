@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from fdd.atomic import atomic_path, check_writable
+from fdd.dataset.schema import EARLY_ENDS
 from fdd.errors import ConfigError
 from fdd.learn.artifacts import Experiment, read_experiment, resolve
 from fdd.learn.models import MODELS, display_name
@@ -184,7 +185,7 @@ def _write(path: Path, text: str) -> Path:
 def _dataset(exp: Experiment) -> str:
     d = exp.dataset
     runs = pd.DataFrame(d["runs"])
-    runs["stopped"] = runs["end_reason"].isin(["stuck", "collision"])
+    runs["stopped"] = runs["end_reason"].isin(EARLY_ENDS)
     windows = pd.DataFrame(d["windows"])
     per_scenario = windows.pivot_table(
         index="scenario", columns="label", values="windows", aggfunc="sum", fill_value=0
