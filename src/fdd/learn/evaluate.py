@@ -84,10 +84,12 @@ def detection_delays(
 
 
 def fault_episodes(
-    runs: dict[str, dict], ends: dict[str, float]
+    runs: dict[str, dict], run_id: np.ndarray, t_end: np.ndarray
 ) -> dict[str, tuple[str, list[tuple[float, float]]]]:
-    """(class, ON phases) of the first fault of every faulty run in ``ends``, from the run's
-    own record (``RunMetadata.record()``), up to ``ends[run]`` s (its last scored window)."""
+    """(class, ON phases) of the first fault of every faulty run among the scored windows
+    (``run_id``, ``t_end`` s), from the run's own record (``RunMetadata.record()``), up to the
+    end of its last scored window."""
+    ends = pd.Series(t_end).groupby(np.asarray(run_id)).max()
     out = {}
     for run, end in ends.items():
         faults = runs[run]["faults"]
@@ -96,11 +98,6 @@ def fault_episodes(
         phases = [(a, min(b, end)) for a, b in faults[0]["phases"] if a < end - EPS]
         out[run] = (faults[0]["class"], phases)
     return out
-
-
-def window_ends(run_id: np.ndarray, t_end: np.ndarray) -> dict[str, float]:
-    """The end (s) of each run's last window."""
-    return pd.Series(t_end).groupby(np.asarray(run_id)).max().to_dict()
 
 
 def stride_seconds(t_start: np.ndarray, t_end: np.ndarray, size: int, stride: int) -> float:

@@ -30,7 +30,6 @@ from fdd.learn.evaluate import (
     false_alarms_per_hour,
     fault_episodes,
     stride_seconds,
-    window_ends,
 )
 from fdd.learn.models import MODELS, check_models, load_train_config
 from fdd.learn.tune import Part, fit_model, tune
@@ -176,7 +175,7 @@ def train(
     t_start, t_end = df["t_start"].to_numpy(), df["t_end"].to_numpy()
     stride_s = stride_seconds(t_start, t_end, window.size, window.stride)
     test_runs = groups[test_idx]
-    episodes = fault_episodes(table.runs, window_ends(test_runs, t_end[test_idx]))
+    episodes = fault_episodes(table.runs, test_runs, t_end[test_idx])
     test_metrics, selected, finals = {}, {}, {}
     for name, (model, keep, result) in fit_tuned(train_part, "final").items():
         s = model.scores(X[test_idx][:, keep])

@@ -385,7 +385,7 @@ def _shap(exp: Experiment, figs: _Figures) -> str:
 
 
 def _delays(exp: Experiment, model: str, figs: _Figures) -> str:
-    from fdd.learn.evaluate import detection_delays, fault_episodes, window_ends
+    from fdd.learn.evaluate import detection_delays, fault_episodes
     from fdd.report import plots
 
     t = exp.metrics["test"]
@@ -396,7 +396,7 @@ def _delays(exp: Experiment, model: str, figs: _Figures) -> str:
         test["t_start"].to_numpy(),
         t_end,
         test["predicted"].to_numpy(dtype=object),
-        fault_episodes(exp.runs, window_ends(run_ids, t_end)),
+        fault_episodes(exp.runs, run_ids, t_end),
     )
     if records:
         out = figs.add(
