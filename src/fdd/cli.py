@@ -284,6 +284,13 @@ def train(
     models: Annotated[
         str | None, typer.Option(help="Comma-separated: xgboost,adaboost,svm,mlp.")
     ] = None,
+    families: Annotated[
+        str | None,
+        typer.Option(
+            help="Comma-separated feature families selection may use (default: the train "
+            "config's, all of lidar,pose,residual,temporal,map); drop one for an ablation."
+        ),
+    ] = None,
     exp: Annotated[
         str | None, typer.Option(help="Experiment name (default: protocol + a config hash).")
     ] = None,
@@ -320,6 +327,7 @@ def train(
             "trials": trials,
             "seed": seed,
             "models": models.split(",") if models else None,
+            "families": families.split(",") if families else None,
         }.items()
         if v is not None
     }

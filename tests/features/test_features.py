@@ -7,15 +7,33 @@ from fdd.config.features import load_features_config
 from fdd.features.base import Batch
 from fdd.features.extract import extract_features, run_windows
 from fdd.features.pool import compute, pool
+from fdd.features.scan_map import ScanMap
 from fdd.features.select import CorrelationFilter, FeatureSelector
 from fdd.features.windows import make_windows
 from fdd.learn.models import load_train_config
 from fdd.paths import REPO_ROOT
+from fdd.sim.lidar import beam_angles, logged_indices
+from fdd.sim.occupancy import OCCUPIED, OccupancyGrid
 
 WINDOW = load_features_config().window
 RANKER = load_train_config().selection.ranker.model_dump()
 
 T, B, W = 60, 350, 3
+
+
+def _square_room() -> ScanMap:
+    """A 6 m x 6 m room (faces at +-3 m) around the synthetic robot, grid at 5 cm."""
+    centres = (np.arange(124) + 0.5) * 0.05 - 3.1
+    x, y = np.meshgrid(centres, centres)
+    grid = OccupancyGrid(
+        np.where((np.abs(x) > 3) | (np.abs(y) > 3), OCCUPIED, 0).astype(np.uint8),
+        (-3.1, -3.1),
+        0.05,
+    )
+    return ScanMap.from_grid(grid, (0.0, 0.0, 0.0), beam_angles(2000)[logged_indices(2000, B)])
+
+
+SQUARE_ROOM = _square_room()
 
 
 def synthetic(**overrides):
@@ -49,14 +67,14 @@ def synthetic(**overrides):
         else:
             cols[k] = v
     rows = np.arange(0, n - T + 1, 30)[:, None] + np.arange(T)
-    return Batch(cols, scans, rows, (0.0, 0.0, 0.0), 12.0), n, t
+    return Batch(cols, scans, rows, (0.0, 0.0, 0.0), 12.0, SQUARE_ROOM), n, t
 
 
 def test_pool_size_and_predecessor_names():
     features = pool()
     assert len(features) >= 240
     assert sum(f.predecessor for f in features.values()) == 49
-    assert {f.family for f in features.values()} == {"lidar", "pose", "residual", "temporal"}
+    assert {f.family for f in features.values()} == {"lidar", "pose", "residual", "temporal", "map"}
 
 
 def test_features_doc_matches_the_registry():

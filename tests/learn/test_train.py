@@ -104,10 +104,14 @@ def diag_window(experiment) -> dict:
 
 
 def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
-    from fdd.features.extract import run_windows
+    from fdd.dataset.store import read_metadata
+    from fdd.features.extract import run_windows, scan_map_of
 
     path = next((campaign / "raw").glob("scenario=beam_loss_medium/*.parquet"))
-    diag = Diagnoser.load(experiment, start_pose=(0.0, 0.0, 0.0), range_max=12.0)
+    meta = read_metadata(path)
+    diag = Diagnoser.load(
+        experiment, start_pose=meta.start_pose, range_max=meta.range_max, scan_map=scan_map_of(meta)
+    )
     table = pq.read_table(path)
     rows = table.to_pylist()
     streamed = [p for p in (diag.push(r) for r in rows) if p is not None]

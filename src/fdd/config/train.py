@@ -1,8 +1,9 @@
 """The training config (``configs/train.yaml``): protocol, folds, trials, models, spaces.
 
-Model names are plain strings here: the model registry lives above the configs
-(``fdd.learn.models.MODELS``), and ``fdd.learn.models.load_train_config`` checks them
-against it, so a model added there is accepted with no edit here.
+Model and feature-family names are plain strings here: the registries live above the configs
+(``fdd.learn.models.MODELS``, ``fdd.features.registry.FAMILIES``), and
+``fdd.learn.models.load_train_config`` checks them against those, so a model added there is
+accepted with no edit here.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ class TrainConfig(Strict):
     folds: Annotated[int, Field(ge=2, le=20)]
     trials: Annotated[int, Field(ge=1)]
     models: Annotated[list[str], Field(min_length=1)]
+    families: Annotated[list[str], Field(min_length=1)]  # feature families selection may use
     seed: Annotated[int, Field(ge=0)]
     test_fraction: Annotated[float, Field(gt=0, lt=1)]
     validation_fraction: Annotated[float, Field(gt=0, lt=1)]

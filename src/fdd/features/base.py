@@ -15,6 +15,8 @@ from functools import cached_property
 
 import numpy as np
 
+from fdd.errors import DataContractError
+from fdd.features.scan_map import Residuals, ScanMap, residuals
 from fdd.se2 import wrap_angle
 
 EPS = 1e-10
@@ -96,10 +98,21 @@ class Batch:
     rows : (W, T) int; the rows of each window.
     start_pose : (x m, y m, yaw rad) of the odom frame in the map frame.
     range_max : m; returns at or beyond are not valid.
+    scan_map : the map and the laser's mount, which the map family reads; None where the
+        source has no map (then only that family is unavailable, and says so).
     """
 
-    def __init__(self, signals, ranges: np.ndarray, rows: np.ndarray, start_pose, range_max):
+    def __init__(
+        self,
+        signals,
+        ranges: np.ndarray,
+        rows: np.ndarray,
+        start_pose,
+        range_max,
+        scan_map: ScanMap | None = None,
+    ):
         self._signals = signals
+        self.scan_map = scan_map
         self._ranges = ranges
         self.rows = rows
         self.start_pose = tuple(float(v) for v in start_pose)
@@ -202,6 +215,16 @@ class Batch:
     def var_explained(self) -> np.ndarray:
         lam = self.pca[0]
         return lam / (lam.sum(axis=1, keepdims=True) + EPS)
+
+    @cached_property
+    def map_fit(self) -> Residuals:
+        """Every run row's scan against the map at the navigator's pose (``scan_map``)."""
+        if self.scan_map is None:
+            raise DataContractError(
+                "the map features need the run's map and laser mount; this source has none"
+            )
+        poses = np.stack([np.asarray(self._signals[k]) for k in ("map_x", "map_y", "map_yaw")], 1)
+        return residuals(self.scan_map, poses, self._ranges, self.range_max)
 
     # --- poses ------------------------------------------------------------------------------
     @cached_property

@@ -19,11 +19,13 @@ import numpy as np
 import pyarrow as pa
 
 from fdd.config.features import WindowConfig
+from fdd.config.sim import SimConfig
 from fdd.dataset.schema import SIGNALS, RunMetadata
 from fdd.dataset.store import read_metadata, read_run
 from fdd.errors import ConfigError, DataContractError
 from fdd.features.base import Batch
 from fdd.features.pool import compute, pool
+from fdd.features.scan_map import ScanMap
 from fdd.features.table import (
     META,
     FeatureTable,
@@ -34,6 +36,10 @@ from fdd.features.table import (
 )
 from fdd.features.windows import make_windows
 from fdd.provenance import provenance
+from fdd.sim.layout import make_layout
+from fdd.sim.lidar import beam_angles, logged_indices
+from fdd.sim.occupancy import rasterize
+from fdd.sim.robot import mounted_laser
 
 RECOVERY_MODES = ("spin", "backup")  # navigator modes that count as a recovery
 
@@ -44,6 +50,16 @@ def signals_of(table: pa.Table) -> dict[str, np.ndarray]:
     cols = {name: table.column(name).to_numpy() for name in SIGNALS}
     cols["nav_recovery"] = np.isin(table.column("nav_state").to_numpy(), RECOVERY_MODES)
     return cols
+
+
+def scan_map_of(meta: RunMetadata) -> ScanMap:
+    """The map the run's robot localised in (its room's walls and obstacles, rasterised as the
+    simulator did) and its laser's mount and logged beam angles, from the run's metadata."""
+    cfg = SimConfig.model_validate(meta.sim_config)
+    grid = rasterize(make_layout(cfg.room, meta.layout_seed), cfg.map.resolution)
+    n, logged = cfg.lidar.n_beams, cfg.lidar.n_logged
+    angles = beam_angles(n)[logged_indices(n, logged)]
+    return ScanMap.from_grid(grid, mounted_laser(cfg.robot.mjcf), angles)
 
 
 def run_windows(path: Path, window: WindowConfig) -> tuple[dict, RunMetadata]:
@@ -74,7 +90,7 @@ def run_windows(path: Path, window: WindowConfig) -> tuple[dict, RunMetadata]:
         return out | {name: np.zeros(0) for name in pool()}, meta
     ranges = table.column("ranges").combine_chunks()
     scans = ranges.values.to_numpy().reshape(len(table), -1)
-    batch = Batch(cols, scans, ws.rows(size), meta.start_pose, meta.range_max)
+    batch = Batch(cols, scans, ws.rows(size), meta.start_pose, meta.range_max, scan_map_of(meta))
     return out | compute(batch), meta
 
 

@@ -1,22 +1,25 @@
 """The feature pool: every family imported, so every feature registered, in a fixed order.
 
-The order is the families' (lidar, pose, residual, temporal) and, inside each, the order of
-registration; it is the column order of the features table. ``docs/features.md`` is
-generated from it (``python -m fdd.features.pool``).
+The order is the families' (``registry.FAMILIES``: lidar, pose, residual, temporal, map) and,
+inside each, the order of registration; it is the column order of the features table.
+``docs/features.md`` is generated from it (``python -m fdd.features.pool``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from fdd.features import lidar, pose, residual, temporal  # noqa: F401 (they register)
+from fdd.features import lidar, map, pose, residual, temporal  # noqa: F401 (they register)
 from fdd.features.base import Batch
 from fdd.features.registry import FAMILIES, FEATURES, Feature
+
+# Family by family in FAMILIES' order (imports register in theirs), then by registration.
+_POOL = {name: f for family in FAMILIES for name, f in FEATURES.items() if f.family == family}
 
 
 def pool() -> dict[str, Feature]:
     """Every registered feature by name, in pool order."""
-    return FEATURES
+    return _POOL
 
 
 def compute(batch: Batch, names: list[str] | None = None) -> dict[str, np.ndarray]:
@@ -26,8 +29,8 @@ def compute(batch: Batch, names: list[str] | None = None) -> dict[str, np.ndarra
     a non-finite value is a bug and raises, naming the feature.
     """
     out = {}
-    for name in names or list(FEATURES):
-        values = np.asarray(FEATURES[name].fn(batch), dtype=np.float64)
+    for name in names or list(_POOL):
+        values = np.asarray(_POOL[name].fn(batch), dtype=np.float64)
         if values.shape != (batch.n,):
             raise ValueError(f"feature {name!r} returned shape {values.shape}, not ({batch.n},)")
         bad = ~np.isfinite(values)
@@ -40,12 +43,12 @@ def compute(batch: Batch, names: list[str] | None = None) -> dict[str, np.ndarra
 def markdown() -> str:
     """docs/features.md's body: every feature with its formula, by family."""
     lines = [
-        f"{len(FEATURES)} features in four families; the "
-        f"{sum(f.predecessor for f in FEATURES.values())} marked * are the predecessor's "
+        f"{len(_POOL)} features in {len(FAMILIES)} families; the "
+        f"{sum(f.predecessor for f in _POOL.values())} marked * are the predecessor's "
         "selected features under their names.",
     ]
     for family, title in FAMILIES.items():
-        members = [f for f in FEATURES.values() if f.family == family]
+        members = [f for f in _POOL.values() if f.family == family]
         lines += ["", f"## {title} ({len(members)})", "", "| feature | formula |", "|---|---|"]
         for f in members:
             star = " *" if f.predecessor else ""

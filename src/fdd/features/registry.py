@@ -21,6 +21,7 @@ FAMILIES = {
     "pose": "Pose, localisation and uncertainty",
     "residual": "Sensor disagreement, residuals and drift",
     "temporal": "Command-response consistency and temporal diagnostics",
+    "map": "Scan against the map",
 }
 
 
@@ -59,6 +60,7 @@ def feature(name: str, family: str, formula: str | None = None, predecessor: boo
 _STATS = {
     "mean": ("mean", lambda y, b: y.mean(axis=1)),
     "std": ("std", lambda y, b: y.std(axis=1)),
+    "median": ("median", lambda y, b: np.median(y, axis=1)),
     "min": ("min", lambda y, b: y.min(axis=1)),
     "max": ("max", lambda y, b: y.max(axis=1)),
     "absmax": ("max |.|", lambda y, b: np.abs(y).max(axis=1)),

@@ -16,6 +16,7 @@ from fdd.dataset.schema import SIGNALS
 from fdd.features.base import Batch
 from fdd.features.extract import RECOVERY_MODES
 from fdd.features.pool import compute
+from fdd.features.scan_map import ScanMap
 from fdd.learn.artifacts import read_experiment
 
 
@@ -30,17 +31,29 @@ class Diagnoser:
         stride: int,
         start_pose,
         range_max: float,
+        scan_map: ScanMap | None = None,
     ):
         self.model, self.features, self.classes = model, features, classes
         self.size, self.stride = size, stride
         self.start_pose, self.range_max = tuple(start_pose), range_max
+        self.scan_map = scan_map
         self._rows: deque = deque(maxlen=size)
         self._scans: deque = deque(maxlen=size)
         self.seen = 0
 
     @classmethod
-    def load(cls, exp_dir: Path, *, start_pose, range_max: float, model: str = "xgboost"):
-        """The final ``model`` of an experiment folder written by ``fdd train``."""
+    def load(
+        cls,
+        exp_dir: Path,
+        *,
+        start_pose,
+        range_max: float,
+        scan_map: ScanMap | None = None,
+        model: str = "xgboost",
+    ):
+        """The final ``model`` of an experiment folder written by ``fdd train``; ``scan_map``
+        (the robot's map and laser mount, ``fdd.features.extract.scan_map_of`` for a run file)
+        is needed when the model reads a map feature."""
         exp = read_experiment(Path(exp_dir))
         saved, window = exp.final_model(model), exp.window
         return cls(
@@ -51,6 +64,7 @@ class Diagnoser:
             stride=window["stride"],
             start_pose=start_pose,
             range_max=range_max,
+            scan_map=scan_map,
         )
 
     def push(self, sample: Mapping) -> str | None:
@@ -66,7 +80,8 @@ class Diagnoser:
             return None
         signals = {k: np.array([r[k] for r in self._rows]) for k in self._rows[0]}
         rows = np.arange(self.size)[None, :]
-        batch = Batch(signals, np.stack(self._scans), rows, self.start_pose, self.range_max)
+        scans = np.stack(self._scans)
+        batch = Batch(signals, scans, rows, self.start_pose, self.range_max, self.scan_map)
         values = compute(batch, self.features)
         x = np.array([[values[f][0] for f in self.features]])
         return self.classes[int(self.model.predict(x)[0])]

@@ -20,6 +20,7 @@ import numpy as np
 
 from fdd.errors import ConfigError
 from fdd.faults.base import NORMAL
+from fdd.features.registry import FAMILIES
 
 if TYPE_CHECKING:
     from fdd.config.train import TrainConfig
@@ -166,11 +167,15 @@ MODELS: dict[str, ModelKind] = {
 
 
 def check_models(cfg: TrainConfig, source: str) -> TrainConfig:
-    """``cfg`` when every model it names is registered and has its search space; else a
-    ConfigError naming ``source``, the field and what is allowed."""
+    """``cfg`` when every model it names is registered and has its search space and every
+    feature family it names exists; else a ConfigError naming ``source``, the field and what
+    is allowed."""
     unknown = [m for m in cfg.models if m not in MODELS]
     if unknown:
         raise ConfigError(f"{source}: models: must be among {', '.join(MODELS)}; got {unknown}")
+    unknown = [f for f in cfg.families if f not in FAMILIES]
+    if unknown:
+        raise ConfigError(f"{source}: families: must be among {', '.join(FAMILIES)}; got {unknown}")
     keys = {k.space for k in MODELS.values()}
     for field in ("spaces", "fixed"):
         extra = [k for k in getattr(cfg, field) if k not in keys]

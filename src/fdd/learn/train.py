@@ -20,6 +20,7 @@ from fdd.config.features import WindowConfig
 from fdd.config.train import TrainConfig
 from fdd.errors import DataContractError
 from fdd.faults.catalog import CLASSES
+from fdd.features.pool import pool
 from fdd.features.select import FeatureSelector
 from fdd.features.table import FeatureTable
 from fdd.learn import explain, split
@@ -106,7 +107,14 @@ def train(
         df = df[df["run_id"].isin(set(run_ids))]
     df = df.reset_index(drop=True)
     classes = check_windows(df, cfg)
-    features = table.features
+    known = pool()
+    unknown = [f for f in table.features if f not in known]
+    if unknown:
+        raise DataContractError(
+            f"the features table has {len(unknown)} features this fdd does not compute "
+            f"({', '.join(unknown[:3])}); extract features again"
+        )
+    features = [f for f in table.features if known[f].family in cfg.families]
     X = df[features].to_numpy(dtype=float)
     labels = df["label"].to_numpy(dtype=object)
     y = np.array([classes.index(c) for c in labels])

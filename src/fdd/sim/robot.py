@@ -5,12 +5,14 @@ This module answers "what is the state"; deciding what to command is the caller'
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from fdd.paths import robot_asset
 from fdd.sim.world import ROBOT_PREFIX, WORLD_GROUP
 
 
@@ -88,8 +90,20 @@ def yaw_from_quat(q: np.ndarray) -> float:
 
 def laser_pose(m: mujoco.MjModel, h: RobotHandles) -> tuple[float, float, float]:
     """Pose (x m, y m, yaw rad) of the LiDAR frame in base_link, from the robot description."""
-    x, y, _ = m.site_pos[h.lidar_site]
-    return float(x), float(y), yaw_from_quat(m.site_quat[h.lidar_site])
+    return _site_pose(m, h.lidar_site)
+
+
+@functools.lru_cache(maxsize=4)
+def mounted_laser(mjcf: str) -> tuple[float, float, float]:
+    """``laser_pose`` from the robot description file alone, without a room: what a reader of
+    a run file needs (its metadata names the description, not the mount)."""
+    m = mujoco.MjModel.from_xml_path(str(robot_asset(mjcf)))
+    return _site_pose(m, m.site("laser").id)
+
+
+def _site_pose(m: mujoco.MjModel, site: int) -> tuple[float, float, float]:
+    x, y, _ = m.site_pos[site]
+    return float(x), float(y), yaw_from_quat(m.site_quat[site])
 
 
 def ground_truth_pose(d: mujoco.MjData, h: RobotHandles) -> np.ndarray:
