@@ -1,0 +1,113 @@
+"""Write the generalisation table `make generalisation` ends with: for each trained diagnoser,
+its own held-out test runs beside every shifted test set it was evaluated on (`fdd evaluate`),
+per class and macro F1 with 95 % run-bootstrap intervals, the false alarms per hour of Normal
+driving and the median detection delay; with the commands that made each column."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from fdd.atomic import atomic_path
+from fdd.errors import FddError
+from fdd.faults.catalog import CLASSES
+from fdd.learn.artifacts import Evaluation, Experiment, evaluations, read_experiment
+
+DIAGNOSERS = {
+    "paper-grouped": "ideal profile, trained on the paper campaign (one room)",
+    "paper-perrun-grouped": "ideal profile, trained on the paper campaign in per-run rooms",
+    "stretch-paper-grouped": "stretch profile, trained on the paper campaign (per-run rooms)",
+}
+SETS = {
+    "fresh": "fresh seeds",
+    "layouts": "unseen layouts",
+    "magnitudes": "unseen magnitudes",
+    "onsets": "mid-run onsets",
+    "long": "hour of Normal",
+}
+MODEL = "xgboost"
+
+
+def _cell(value, interval) -> str:
+    if value is None:
+        return "-"
+    if interval is None:
+        return f"{value:.2f}"
+    return f"{value:.2f} [{interval[0]:.2f}, {interval[1]:.2f}]"
+
+
+def _column(metrics: dict, intervals: dict, classes: list[str]) -> dict[str, str]:
+    """Cells of one column, by row: every class, macro F1, false alarms / h, delay."""
+    cells = {}
+    for c in classes:
+        pc = metrics["per_class"].get(c)
+        present = pc is not None and pc.get("support", 1) > 0
+        cells[c] = _cell(pc["f1"], intervals["per_class"].get(c)) if present else "-"
+    cells["macro F1"] = _cell(metrics["macro_f1"], intervals["macro_f1"])
+    fa = metrics.get("false_alarms_per_hour")
+    cells["false alarms / h"] = "-" if fa is None else f"{fa:.0f}"
+    scored = [d["delay_s"] for d in metrics.get("detection_delay_s", []) if d["scored"]]
+    delays = sorted(d for d in scored if d is not None)
+    cells["median delay (s)"] = f"{delays[len(delays) // 2]:.1f}" if delays else "-"
+    cells["missed episodes"] = f"{len(scored) - len(delays)} of {len(scored)}" if scored else "-"
+    return cells
+
+
+def table(exp: Experiment, evals: dict[str, Evaluation]) -> list[str]:
+    classes = [c for c in CLASSES if c in exp.metrics["classes"]]
+    test = exp.metrics["test"][MODEL]
+    columns = {f"own test ({exp.metrics['n_test_runs']} runs)": _column(
+        test, exp.test_intervals(MODEL), classes)}  # fmt: skip
+    for label, title in SETS.items():
+        if label in evals:
+            m = evals[label].metrics["models"][MODEL]
+            runs = evals[label].dataset["n_runs"]
+            policy = evals[label].dataset["window"]["policy"]
+            name = f"{title} ({runs} runs{', every window' if policy == 'majority' else ''})"
+            columns[name] = _column(m, m["intervals"], classes)
+    rows = [*classes, "macro F1", "false alarms / h", "median delay (s)", "missed episodes"]
+    out = ["| | " + " | ".join(columns) + " |", "|---" * (1 + len(columns)) + "|"]
+    for r in rows:
+        name = f"**{r}**" if r == "macro F1" else r
+        out.append(f"| {name} | " + " | ".join(col[r] for col in columns.values()) + " |")
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
+    parser.add_argument("--out", type=Path, default=Path("reports/generalisation.md"))
+    args = parser.parse_args()
+    lines = ["# Does the diagnoser generalise?", "",
+             "Grouped XGBoost, F1 per class and macro with 95 % intervals from 2000 bootstrap "
+             "resamples of whole runs. Made by `make generalisation`; each column is "
+             "`fdd evaluate --exp EXP --data data/gen/<profile>/<set>/raw --name <set>` on a "
+             "campaign of `configs/campaigns/` (fresh: paper_fresh, layouts: unseen_layouts, "
+             "magnitudes: unseen_magnitudes, onsets: mid_run_onsets, long: long_normal), "
+             "simulated with `--profile` of the diagnoser's world. False alarms per hour: windows "
+             "of the set's Normal runs called a fault, per hour of those runs. Delay: from a "
+             "fault episode's start to the end of the first window called its class; missed: "
+             "episodes some scored window overlaps but none calls.", ""]  # fmt: skip
+    found = 0
+    for name, what in DIAGNOSERS.items():
+        try:
+            exp = read_experiment(args.artifacts / name)
+        except FddError:
+            continue
+        found += 1
+        evals = {e.label: e for e in evaluations(exp)}
+        commit = exp.versions.get("git_commit", "unknown")[:12]
+        lines += [f"## {name}: {what}", "", *table(exp, evals), "",
+                  f"(trained at commit {commit}; {exp.metrics['n_runs']} runs)", ""]  # fmt: skip
+    if not found:
+        sys.exit(f"error: none of {', '.join(DIAGNOSERS)} in {args.artifacts}; "
+                 "run make generalisation")  # fmt: skip
+    text = "\n".join(lines) + "\n"
+    with atomic_path(args.out) as tmp:
+        tmp.write_text(text)
+    print(text, end="")
+
+
+if __name__ == "__main__":
+    main()
