@@ -35,7 +35,7 @@ from fdd.learn.evaluate import (
 from fdd.learn.minirocket import MiniRocket
 
 SECTORS = 35  # of 10 logged beams each (about 10 degrees)
-ALPHAS = np.logspace(-1, 4, 11)  # ridge penalties tried on the inner split
+ALPHAS = np.logspace(0, 6, 13)  # ridge penalties tried on the inner split
 SIGNALS = ("cmd_v", "cmd_w", "imu_acc_x", "imu_gyro_z", "particle_std_x", "particle_std_y",
            "particle_std_yaw", "n_eff", "amcl_cov_trace")  # fmt: skip
 
