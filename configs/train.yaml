@@ -19,6 +19,11 @@ selection:
     learning_rate: 0.05
     subsample: 0.8
     colsample_bytree: 0.8
+magnitude:                  # per-class fault-size regressors (fdd.learn.magnitude), fitted when a class's training runs hold >= 3 sizes;
+  n_estimators: 300         # fixed, not tuned: an assumption (a shallow, slow-learning booster), checked by the test error in metrics.json
+  max_depth: 4
+  learning_rate: 0.05
+  subsample: 0.8
 shap_windows: 1000          # stratified test windows explained by SHAP (the paper's Fig. 2)
 spaces:                     # [low, high] ints or floats; a third entry "log" samples on a log scale
   xgboost:

@@ -37,6 +37,15 @@ class SelectionConfig(Strict):
     ranker: RankerConfig
 
 
+class MagnitudeConfig(Strict):
+    """The per-class magnitude regressors' XGBoost parameters (fixed, not tuned)."""
+
+    n_estimators: Annotated[int, Field(ge=1)]
+    max_depth: Annotated[int, Field(ge=1)]
+    learning_rate: PositiveFloat
+    subsample: Annotated[float, Field(gt=0, le=1)]
+
+
 class TrainConfig(Strict):
     protocol: Literal["grouped", "paper"]
     folds: Annotated[int, Field(ge=2, le=20)]
@@ -51,6 +60,7 @@ class TrainConfig(Strict):
     normal_weight: PositiveFloat
     selection: SelectionConfig
     shap_windows: Annotated[int, Field(ge=1)]  # test windows SHAP explains (stratified)
+    magnitude: MagnitudeConfig
     spaces: dict[str, dict[str, Range]]  # per model's search-space key
     fixed: dict[str, dict[str, Num | str | bool]]  # untuned parameters, by the same key
 

@@ -17,6 +17,7 @@ import pandas as pd
 
 from fdd.config.features import WindowConfig
 from fdd.errors import DataContractError
+from fdd.learn import magnitude
 from fdd.learn.artifacts import Evaluation, Experiment, read_experiment, write_evaluation
 from fdd.learn.evaluate import (
     alarm_curve,
@@ -76,6 +77,22 @@ def per_scenario(frame: pd.DataFrame, predicted: np.ndarray) -> list[dict]:
             }
         )
     return out
+
+
+def _magnitude_metrics(exp: Experiment, frame: pd.DataFrame, runs: dict) -> dict | None:
+    """The experiment's size regressors scored on the dataset's windows of their classes
+    (given the true class), or None when it has none."""
+    saved = exp.magnitude_model()
+    if saved is None:
+        return None
+    mags, units = magnitude.window_magnitudes(frame, runs)
+    trained = exp.metrics.get("magnitude", {})
+    return magnitude.magnitude_metrics(
+        saved["regressors"], frame[saved["features"]].to_numpy(dtype=float),
+        frame["label"].to_numpy(dtype=object), mags, frame["run_id"].to_numpy(dtype=object),
+        units=saved["units"] | units,
+        trained_on={c: trained.get(c, {}).get("trained_on") for c in saved["regressors"]},
+    )  # fmt: skip
 
 
 def evaluate_dataset(
@@ -149,6 +166,7 @@ def evaluate_dataset(
         for i, c in enumerate(classes):
             p[f"score_{c}"] = scores[:, i]
         predictions.append(p)
+    sizes = _magnitude_metrics(exp, frame, table.runs)
     used = sorted(set(runs))
     records = {r: table.runs[r] for r in used}
     dataset = {
@@ -167,7 +185,8 @@ def evaluate_dataset(
     return write_evaluation(
         Path(exp_dir),
         label or default_label(data),
-        metrics={"classes": classes, "stride_s": stride_s, "models": metrics},
+        metrics={"classes": classes, "stride_s": stride_s, "models": metrics}
+        | ({"magnitude": sizes} if sizes is not None else {}),
         dataset=dataset,
         predictions=pd.concat(predictions, ignore_index=True),
     )

@@ -31,6 +31,7 @@ PREDICTIONS = "predictions.parquet"
 SELECTED = "selected_features.json"
 SHAP_RANKING = "shap.json"
 SHAP_VALUES = "shap_values.npz"
+MAGNITUDE = "magnitude.joblib"  # per-class fault-size regressors, when a class had sizes to learn
 JOURNAL = "optuna.journal"
 REQUIRED = (METRICS, CONFIG, VERSIONS, DATASET, PREDICTIONS)
 EVAL_DIR = "eval"  # artifacts/<exp>/eval/<label>/: the experiment applied to another dataset
@@ -132,6 +133,14 @@ class Experiment:
             if f["type"] == "radial_offset" and f["fixed"]
         }
         return offsets.pop() if len(offsets) == 1 else None
+
+    def magnitude_model(self) -> dict | None:
+        """The per-class magnitude regressors (``features``, ``regressors``, ``units``), or
+        None when no class had sizes to learn (``fdd.learn.magnitude``)."""
+        import joblib
+
+        path = self.path / MAGNITUDE
+        return joblib.load(path) if path.exists() else None
 
     def final_model(self, name: str) -> dict:
         """The saved final model ``name``: ``model``, its ``features`` and ``classes``."""
@@ -255,6 +264,7 @@ def write_experiment(
     predictions: pd.DataFrame,
     explanation: tuple[str, Explanation] | None,
     seed: int,
+    magnitudes: dict | None = None,
 ) -> Experiment:
     """Write every file of an experiment, each atomically; files an earlier training of the
     same folder left that this one does not write (a model no longer trained, SHAP values of
@@ -277,8 +287,12 @@ def write_experiment(
         with atomic_path(exp_dir / model_file(name)) as tmp:
             joblib.dump({"model": model, "features": selected[name],
                          "classes": metrics["classes"]}, tmp)  # fmt: skip
+    if magnitudes is not None:
+        with atomic_path(exp_dir / MAGNITUDE) as tmp:
+            joblib.dump(magnitudes, tmp)
     stale = [f(m) for m in MODELS if m not in finals for f in (model_file, native_file)]
     stale += [SHAP_VALUES, SHAP_RANKING] if explanation is None else []
+    stale += [MAGNITUDE] if magnitudes is None else []
     for name in stale:
         (exp_dir / name).unlink(missing_ok=True)
     if explanation is not None:

@@ -1,13 +1,15 @@
 """A streaming diagnoser: classify a live stream of samples, window by window.
 
 It keeps the last ``size`` samples and, every ``stride`` samples once it has a full window,
-computes the selected features of that window with the same code as training and predicts.
+computes the selected features of that window with the same code as training and predicts
+the class, its probability and, where the experiment learnt sizes for it, the fault's size.
 """
 
 from __future__ import annotations
 
 from collections import deque
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +20,17 @@ from fdd.features.extract import RECOVERY_MODES
 from fdd.features.pool import compute
 from fdd.features.scan_map import ScanMap
 from fdd.learn.artifacts import read_experiment
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    """One window's verdict: the class, its probability, and the fault's estimated size in
+    its unit when the experiment learnt sizes for that class (else None)."""
+
+    cls: str
+    probability: float
+    magnitude: float | None = None
+    unit: str = ""
 
 
 class Diagnoser:
@@ -32,8 +45,10 @@ class Diagnoser:
         start_pose,
         range_max: float,
         scan_map: ScanMap | None = None,
+        magnitudes: dict | None = None,
     ):
         self.model, self.features, self.classes = model, features, classes
+        self.magnitudes = magnitudes or {"features": [], "regressors": {}, "units": {}}
         self.size, self.stride = size, stride
         self.start_pose, self.range_max = tuple(start_pose), range_max
         self.scan_map = scan_map
@@ -65,11 +80,12 @@ class Diagnoser:
             start_pose=start_pose,
             range_max=range_max,
             scan_map=scan_map,
+            magnitudes=exp.magnitude_model(),
         )
 
-    def push(self, sample: Mapping) -> str | None:
-        """Add one sample (the run columns of one row, ``ranges`` as (B,)); return the class
-        of the window it completes, or None."""
+    def push(self, sample: Mapping) -> Diagnosis | None:
+        """Add one sample (the run columns of one row, ``ranges`` as (B,)); return the
+        diagnosis of the window it completes, or None."""
         self._rows.append(
             {name: float(sample[name]) for name in SIGNALS}
             | {"nav_recovery": float(sample["nav_state"] in RECOVERY_MODES)}
@@ -83,5 +99,13 @@ class Diagnoser:
         scans = np.stack(self._scans)
         batch = Batch(signals, scans, rows, self.start_pose, self.range_max, self.scan_map)
         values = compute(batch, self.features)
-        x = np.array([[values[f][0] for f in self.features]])
-        return self.classes[int(self.model.predict(x)[0])]
+        scores = self.model.scores(np.array([[values[f][0] for f in self.features]]))[0]
+        k = int(scores.argmax())
+        cls_ = self.classes[k]
+        regressor = self.magnitudes["regressors"].get(cls_)
+        if regressor is None:
+            return Diagnosis(cls_, float(scores[k]))
+        names = self.magnitudes["features"]
+        values |= compute(batch, [f for f in names if f not in values])
+        size = float(regressor.predict(np.array([[values[f][0] for f in names]]))[0])
+        return Diagnosis(cls_, float(scores[k]), size, self.magnitudes["units"].get(cls_, ""))

@@ -23,7 +23,7 @@ from fdd.faults.catalog import CLASSES
 from fdd.features.pool import pool
 from fdd.features.select import FeatureSelector
 from fdd.features.table import FeatureTable
-from fdd.learn import explain, split
+from fdd.learn import explain, magnitude, split
 from fdd.learn.artifacts import Experiment, study_storage, write_experiment
 from fdd.learn.evaluate import (
     classification_metrics,
@@ -70,9 +70,10 @@ def experiment_config(cfg: TrainConfig, table: FeatureTable) -> dict:
 
 
 def total_steps(cfg: TrainConfig) -> int:
-    """Progress steps of a training: every trial and fitted model, and the SHAP values."""
+    """Progress steps of a training: every trial and fitted model, the magnitude regressors
+    and the SHAP values."""
     explained = any(MODELS[m].explainable for m in cfg.models)
-    return (cfg.folds + 1) * len(cfg.models) * (cfg.trials + 1) + explained
+    return (cfg.folds + 1) * len(cfg.models) * (cfg.trials + 1) + explained + 1
 
 
 def train(
@@ -201,6 +202,16 @@ def train(
         predictions.append(_prediction_frame(df, test_idx, name, "test", -1, pred, s, classes))
         step(f"{name} final done")
 
+    mags, units = magnitude.window_magnitudes(df, table.runs)
+    fit_rows = (train_idx, np.isfinite(mags[train_idx]))
+    regressors = magnitude.fit_regressors(
+        X[train_idx], labels[train_idx], mags[train_idx], cfg.magnitude.model_dump(), seed
+    )
+    trained_on = {
+        c: magnitude.span(mags[fit_rows[0]][(labels[fit_rows[0]] == c) & fit_rows[1]])
+        for c in regressors
+    }
+    step("magnitude done")
     metrics = {
         "protocol": protocol,
         "leaky": protocol == "paper",
@@ -219,7 +230,11 @@ def train(
             for name, ms in fold_metrics.items()
         },
         "test": test_metrics,
-    }
+        "magnitude": magnitude.magnitude_metrics(
+            regressors, X[test_idx], labels[test_idx], mags[test_idx], groups[test_idx],
+            units=units, trained_on=trained_on,
+        ),
+    }  # fmt: skip
     explanation = None
     explained = next((m for m in cfg.models if MODELS[m].explainable), None)
     if explained:
@@ -245,6 +260,9 @@ def train(
         versions=provenance() | _library_versions(),
         selected=selected,
         finals=finals,
+        magnitudes={"features": features, "regressors": regressors, "units": units}
+        if regressors
+        else None,
         predictions=pd.concat(predictions),
         explanation=explanation,
         seed=seed,

@@ -1,0 +1,77 @@
+"""Fault-size regressors: targets from the run records, a size recovered where the features
+carry it, and the wiring through train, the experiment folder and the Diagnoser."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+
+from fdd.dataset.store import read_metadata
+from fdd.features.extract import scan_map_of
+from fdd.features.table import read_table
+from fdd.learn.diagnose import Diagnoser
+from fdd.learn.magnitude import fit_regressors, magnitude_metrics, window_magnitudes
+from fdd.learn.models import load_train_config
+from fdd.learn.train import train
+
+PARAMS = load_train_config().magnitude.model_dump()
+
+
+def test_targets_come_from_the_run_and_only_for_its_fault_class():
+    df = pd.DataFrame({"run_id": ["a", "a", "b", "c"],
+                       "label": ["Lidar_Offset", "Normal", "G_Noise", "Normal"]})  # fmt: skip
+    runs = {
+        "a": {"faults": [{"class": "Lidar_Offset", "type": "radial_offset", "magnitude": 0.1}]},
+        "b": {"faults": [{"class": "G_Noise", "type": "gaussian_noise", "magnitude": 0.05}]},
+        "c": {"faults": []},
+    }
+    mags, units = window_magnitudes(df, runs)
+    np.testing.assert_array_equal(mags, [0.1, np.nan, 0.05, np.nan])
+    assert units == {"Lidar_Offset": "m", "G_Noise": "m"}
+
+
+def test_a_size_the_features_carry_is_recovered_and_one_size_is_not_learnt():
+    rng = np.random.default_rng(0)
+    size = rng.choice([0.05, 0.1, 0.15, 0.2, 0.3], 600)
+    X = np.column_stack([size + 0.005 * rng.standard_normal(600), rng.standard_normal(600)])
+    labels = np.array(["Lidar_Offset"] * 500 + ["G_Noise"] * 100, dtype=object)
+    mags = np.where(labels == "G_Noise", 0.056, size)
+    regs = fit_regressors(X[::2], labels[::2], mags[::2], PARAMS, seed=0)
+    assert set(regs) == {"Lidar_Offset"}  # G_Noise had one size
+    groups = np.arange(600).astype(str)
+    where = {"units": {"Lidar_Offset": "m"}, "trained_on": {"Lidar_Offset": [0.05, 0.3]}}
+    m = magnitude_metrics(regs, X[1::2], labels[1::2], mags[1::2], groups[1::2], **where)
+    assert m["Lidar_Offset"]["mae"] < 0.01 and m["Lidar_Offset"]["unit"] == "m"
+
+
+def test_train_writes_regressors_the_diagnoser_uses(demo_experiment, demo_raw, tmp_path):
+    """The demo's offset runs relabelled with four sizes: train learns a regressor for
+    Lidar_Offset only, scores it on the test runs and the Diagnoser reports a size."""
+    table = read_table(demo_raw.parent / "w.parquet")
+    runs = copy.deepcopy(table.runs)
+    offset_runs = sorted(r for r in runs if r.startswith("radial_offset"))
+    for k, run in enumerate(offset_runs):
+        runs[run]["faults"][0]["magnitude"] = 0.1 * (k + 1)
+    table = type(table)(table.frame, table.window, runs, table.provenance)
+    cfg = load_train_config(None, {"folds": 3, "trials": 2, "models": ["xgboost"]})
+    exp = train(table, cfg, tmp_path / "e")
+    m = exp.metrics["magnitude"]
+    assert set(m) == {"Lidar_Offset"}
+    assert m["Lidar_Offset"]["trained_on"][0] >= 0.1 and m["Lidar_Offset"]["runs"] >= 1
+    path = next(demo_raw.glob("scenario=radial_offset_20cm/*.parquet"))
+    meta = read_metadata(path)
+    diag = Diagnoser.load(exp.path, start_pose=meta.start_pose, range_max=meta.range_max,
+                          scan_map=scan_map_of(meta))  # fmt: skip
+    out = [d for d in map(diag.push, pq.read_table(path).to_pylist()) if d is not None]
+    assert out and all(0.0 <= d.probability <= 1.0 for d in out)
+    sized = [d for d in out if d.cls == "Lidar_Offset"]
+    assert all(d.magnitude is not None and d.unit == "m" for d in sized)
+    assert all(d.magnitude is None for d in out if d.cls != "Lidar_Offset")
+    from fdd.learn.apply import evaluate_dataset
+
+    ev = evaluate_dataset(exp.path, demo_raw, features=demo_raw.parent / "w.parquet", label="x")
+    scored = ev.metrics["magnitude"]["Lidar_Offset"]
+    assert scored["scored_on"] == [0.2, 0.2] and scored["mae"] >= 0.0  # the files' true size
