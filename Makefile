@@ -92,8 +92,9 @@ realism: install
 	$(BIN)/fdd report --compare paper-grouped paper-grouped@stretch-paper stretch-paper-grouped stretch-paper-grouped@ideal-paper stretch-extended-grouped --out reports/realism
 	@echo "report: reports/realism/index.html"
 
-# Does the diagnoser generalise? Three grouped XGBoost diagnosers (the paper campaign; the same
-# in per-run rooms; the paper campaign under the stretch profile), each scored with
+# Does the diagnoser generalise? Four grouped XGBoost diagnosers (the paper campaign; the same
+# in per-run rooms; faults of drawn sizes, which also learns the sizes; the paper campaign
+# under the stretch profile), each scored with
 # `fdd evaluate` on five shifted sets simulated in its own profile: fresh seeds, unseen
 # layouts, unseen fault magnitudes, mid-run onsets and an hour of Normal (the last two over
 # every window). scripts/generalisation.py writes the one table, reports/generalisation.md.
@@ -107,16 +108,18 @@ generalisation: install
 	test -f artifacts/paper-grouped/metrics.json || $(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol grouped --models xgboost --exp paper-grouped
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_per_run.yaml --out $(GEN)/per_run/raw
 	$(BIN)/fdd train --data $(GEN)/per_run/raw --artifacts artifacts --protocol grouped --models xgboost --exp paper-perrun-grouped
+	$(BIN)/fdd simulate --campaign configs/campaigns/magnitudes.yaml --out $(GEN)/magnitudes-train/raw
+	$(BIN)/fdd train --data $(GEN)/magnitudes-train/raw --artifacts artifacts --protocol grouped --models xgboost --exp magnitudes-grouped
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd features --data $(STRETCH_DATA) --out $(STRETCH_FEATURES)
 	test -f artifacts/stretch-paper-grouped/metrics.json || $(TRAIN_STRETCH) --campaign configs/campaigns/paper_stretch.yaml --exp stretch-paper-grouped
 	for p in ideal stretch; do for s in $(SHIFTS); do set -- $$(echo $$s | tr : ' '); \
 	  $(BIN)/fdd simulate --campaign configs/campaigns/$$2.yaml --profile $$p --out $(GEN)/$$p/$$1/raw || exit 1; done; done
 	for s in $(SHIFTS); do set -- $$(echo $$s | tr : ' '); \
-	  for e in paper-grouped paper-perrun-grouped; do \
+	  for e in paper-grouped paper-perrun-grouped magnitudes-grouped; do \
 	    $(BIN)/fdd evaluate --exp $$e --data $(GEN)/ideal/$$1/raw --policy $$3 --name $$1 || exit 1; done; \
 	  $(BIN)/fdd evaluate --exp stretch-paper-grouped --data $(GEN)/stretch/$$1/raw --policy $$3 --name $$1 || exit 1; done
-	for e in paper-grouped paper-perrun-grouped stretch-paper-grouped; do $(BIN)/fdd report --exp $$e || exit 1; done
+	for e in paper-grouped paper-perrun-grouped magnitudes-grouped stretch-paper-grouped; do $(BIN)/fdd report --exp $$e || exit 1; done
 	$(BIN)/python scripts/generalisation.py --out reports/generalisation.md
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.

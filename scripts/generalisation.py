@@ -16,6 +16,7 @@ from fdd.learn.artifacts import Evaluation, Experiment, evaluations, read_experi
 
 DIAGNOSERS = {
     "paper-grouped": "ideal profile, trained on the paper campaign (one room)",
+    "magnitudes-grouped": "ideal profile, trained on faults of drawn sizes (magnitudes.yaml)",
     "paper-perrun-grouped": "ideal profile, trained on the paper campaign in per-run rooms",
     "stretch-paper-grouped": "stretch profile, trained on the paper campaign (per-run rooms)",
 }
@@ -74,6 +75,32 @@ def table(exp: Experiment, evals: dict[str, Evaluation]) -> list[str]:
     return out
 
 
+def sizes(exp: Experiment, evals: dict[str, Evaluation]) -> list[str]:
+    """The fault-size regressors' errors (given the true class) on the own test runs and on
+    every evaluation that scored them."""
+    own = exp.metrics.get("magnitude") or {}
+    if not own:
+        return []
+    scored = {title: evals[label].metrics["magnitude"] for label, title in SETS.items()
+              if label in evals and "magnitude" in evals[label].metrics}  # fmt: skip
+    head = ["class", "unit", "trained on", "own test: MAE (relative)"]
+    head += [f"{t}: MAE (relative)" for t in scored]
+    out = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+
+    def err(m: dict | None) -> str:
+        if not m or "mae" not in m:
+            return "-"
+        lo, hi = m["scored_on"]
+        return f"{m['mae']:.3g} ({100 * m['relative_mae']:.0f} %) on {lo:.3g}-{hi:.3g}"
+
+    for c, m in own.items():
+        lo, hi = m["trained_on"]
+        cells = [c, m["unit"] or "-", f"{lo:.3g}-{hi:.3g}", err(m)]
+        cells += [err(s.get(c)) for s in scored.values()]
+        out.append("| " + " | ".join(cells) + " |")
+    return ["Fault size (mean absolute error given the true class):", "", *out, ""]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
@@ -99,7 +126,8 @@ def main() -> None:
         evals = {e.label: e for e in evaluations(exp)}
         commit = exp.versions.get("git_commit", "unknown")[:12]
         lines += [f"## {name}: {what}", "", *table(exp, evals), "",
-                  f"(trained at commit {commit}; {exp.metrics['n_runs']} runs)", ""]  # fmt: skip
+                  f"(trained at commit {commit}; {exp.metrics['n_runs']} runs)", "",
+                  *sizes(exp, evals)]  # fmt: skip
     if not found:
         sys.exit(f"error: none of {', '.join(DIAGNOSERS)} in {args.artifacts}; "
                  "run make generalisation")  # fmt: skip
