@@ -82,6 +82,7 @@ def test_reports_show_evaluations_and_compare_them_as_columns(exp_copy, demo_raw
     assert result.exit_code == 0, result.output
     page = (out / "index.html").read_text()
     assert "On other datasets" in page and f"{name}@again" in page
+    assert (out / "figures" / "alarm_curves.png").is_file() and "alarm curves" in page
     cmp_out = tmp_path / "cmp"
     result = runner.invoke(app, ["report", "--compare", name, f"{name}@again", "--artifacts",
                                  str(artifacts), "--out", str(cmp_out)])  # fmt: skip

@@ -67,7 +67,7 @@ def build_report(
         ("protocol", "Protocol", _protocol(exp)),
         ("per-class", "Per-class scores (Table III)", _per_class(exp, primary)),
         ("models", "Classifiers (Table IV)", _models(exp)),
-        ("evaluations", "On other datasets (fdd evaluate)", _evaluations(exp)),
+        ("evaluations", "On other datasets (fdd evaluate)", _evaluations(exp, figs)),
         ("confusion", "Confusion matrix", _confusion(exp, primary, figs)),
         ("roc", "ROC curves", _roc(exp, primary, figs)),
         ("shap", "SHAP explanations", _shap(exp, figs)),
@@ -352,7 +352,7 @@ def _models(exp: Experiment) -> str:
     )
 
 
-def _evaluations(exp: Experiment) -> str:
+def _evaluations(exp: Experiment, figs: _Figures) -> str:
     """Every ``fdd evaluate`` of this experiment: the final models on another dataset."""
     evals = evaluations(exp)
     if not evals:
@@ -387,6 +387,15 @@ def _evaluations(exp: Experiment) -> str:
         out += html.table(["scenario", "labels", "windows", "correct", "mostly mistaken for"],
                           scen)  # fmt: skip
         out += _alarms(ev, exp.primary)
+    curves = {ev.label: ev.metrics["models"][exp.primary].get("alarm_curve") for ev in evals}
+    curves = {k: v for k, v in curves.items() if v}
+    if curves:
+        from fdd.report import plots
+
+        fig = plots.alarm_curves(curves, f"{display_name(exp.primary)}: alarm curves")
+        caption = ("Lower and further left is better: each point is a threshold on the "
+                   "Normal-class probability (some are labelled).")  # fmt: skip
+        out += figs.add("alarm_curves", fig, caption)
     return out + html.para(
         "Every window of the other dataset (cut with this experiment's window settings) is "
         "scored by the final models, never refitted; `fdd report --compare EXP EXP@LABEL` puts "

@@ -180,6 +180,26 @@ def false_alarms(rates: dict[str, float | None], title: str) -> Figure:
     return fig
 
 
+def alarm_curves(curves: dict[str, list[dict]], title: str) -> Figure:
+    """Per evaluation, its alarm curve: false alarms per hour of Normal runs against the
+    median detection delay, one point per threshold on the Normal-class probability."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for name, curve in curves.items():
+        pts = [p for p in curve if p["median_delay_s"] is not None]
+        fa = [max(p["false_alarms_per_hour"], 0.1) for p in pts]  # 0 shown on the log axis
+        ax.plot(fa, [p["median_delay_s"] for p in pts], marker="o", ms=3, label=name)
+        for p, x in zip(pts[:: max(1, len(pts) // 4)], fa[:: max(1, len(pts) // 4)], strict=True):
+            ax.annotate(f"{p['threshold']:.2f}", (x, p["median_delay_s"]), fontsize=7,
+                        xytext=(3, 3), textcoords="offset points")  # fmt: skip
+    ax.set_xscale("log")
+    ax.set_xlabel("false alarms per hour of Normal runs (0 drawn at 0.1)")
+    ax.set_ylabel("median detection delay (s)")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 def timeline(
     t: np.ndarray,
     ranges: np.ndarray,
