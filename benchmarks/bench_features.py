@@ -34,6 +34,7 @@ def run(machine: str) -> str:
         start = time.perf_counter()
         windows = sum(len(run_windows(p, window)[0]["run_id"]) for p in files)
         seconds = time.perf_counter() - start
+        cast = sum(_map_fit_seconds(p) for p in files)
     return f"""## Feature extraction (`python benchmarks/run.py features`)
 
 The full pool ({len(pool())} features) on {windows} windows of {len(files)} 250 s runs
@@ -43,4 +44,21 @@ The full pool ({len(pool())} features) on {windows} windows of {len(files)} 250 
 |---|---|---|
 | windows per second, one core | **{windows / seconds:,.0f}** | >= 2,000 |
 | time per run (about 82 windows) | {seconds / len(files) * 1e3:.0f} ms | |
+| of which the scan against the map (map family: residuals and fits of every scan) | {cast / len(files) * 1e3:.0f} ms ({100 * cast / seconds:.0f} %) | must not dominate |
 """
+
+
+def _map_fit_seconds(path: Path) -> float:
+    """Seconds of the map family's per-scan work on one run (map built, residuals, fits)."""
+    import numpy as np
+
+    from fdd.dataset.store import read_metadata, read_run
+    from fdd.features.extract import scan_map_of
+    from fdd.features.scan_map import residuals
+
+    table, meta = read_run(path), read_metadata(path)
+    scans = table.column("ranges").combine_chunks().values.to_numpy().reshape(len(table), -1)
+    poses = np.stack([table.column(c).to_numpy() for c in ("map_x", "map_y", "map_yaw")], 1)
+    start = time.perf_counter()
+    residuals(scan_map_of(meta), poses, scans, meta.range_max)
+    return time.perf_counter() - start
