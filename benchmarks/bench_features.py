@@ -35,6 +35,7 @@ def run(machine: str) -> str:
         windows = sum(len(run_windows(p, window)[0]["run_id"]) for p in files)
         seconds = time.perf_counter() - start
         cast = sum(_map_fit_seconds(p) for p in files)
+    share = f"{cast / len(files) * 1e3:.0f} ms ({100 * cast / seconds:.0f} %)"
     return f"""## Feature extraction (`python benchmarks/run.py features`)
 
 The full pool ({len(pool())} features) on {windows} windows of {len(files)} 250 s runs
@@ -44,7 +45,7 @@ The full pool ({len(pool())} features) on {windows} windows of {len(files)} 250 
 |---|---|---|
 | windows per second, one core | **{windows / seconds:,.0f}** | >= 2,000 |
 | time per run (about 82 windows) | {seconds / len(files) * 1e3:.0f} ms | |
-| of which the scan against the map (map family: residuals and fits of every scan) | {cast / len(files) * 1e3:.0f} ms ({100 * cast / seconds:.0f} %) | must not dominate |
+| of which the scan against the map (residuals, fits) | {share} | must not dominate |
 """
 
 
