@@ -5,6 +5,7 @@ grouped XGBoost under the ideal and stretch profiles, from those `make realism` 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -28,9 +29,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
     parser.add_argument("--realism", action="store_true", help="the profiles' table only")
+    parser.add_argument("--ablation", action="store_true", help="the drop-one-family table only")
     args = parser.parse_args()
     if args.realism:
         realism(args.artifacts)
+        return
+    if args.ablation:
+        ablation(args.artifacts)
         return
     try:
         grouped = load(args.artifacts / "paper-grouped")
@@ -58,6 +63,12 @@ def main() -> None:
                       _f(t["macro_f1"]) if t else "-"]  # fmt: skip
         cells.append(_f(TABLE_IV.get(m)))
         print("| " + " | ".join(cells) + " |")
+    rocket = args.artifacts / "paper-grouped" / "baseline-minirocket.json"
+    if rocket.is_file():
+        r = json.loads(rocket.read_text())
+        f, t = r["folds"], r["test"]
+        print(f"| MiniRocket + ridge (raw windows) | {f['macro_f1_mean']:.2f} ± "
+              f"{f['macro_f1_std']:.2f} | {_f(t['macro_f1'])} | - | - | - |")  # fmt: skip
     print(_source(grouped, leaky))
     print()
     print(
@@ -106,6 +117,33 @@ def realism(artifacts: Path) -> None:
             else:
                 cells += ["-", "-"]
         print("| " + " | ".join(cells) + " |")
+    print(_source(*exps.values()))
+
+
+FAMILY_NAMES = ("lidar", "pose", "residual", "temporal", "map")
+
+
+def ablation(artifacts: Path) -> None:
+    """Grouped XGBoost on the paper campaign with one feature family left out of selection
+    (``fdd train --families``), beside all five: CV and test macro-F1, and per class CV F1."""
+    names = {"all five": "paper-grouped"} | {f"without {f}": f"ablation-no-{f}"
+                                              for f in FAMILY_NAMES}  # fmt: skip
+    try:
+        exps = {label: load(artifacts / name) for label, name in names.items()}
+    except FddError as exc:
+        sys.exit(f"error: {exc}")
+    classes = next(iter(exps.values())).metrics["classes"]
+    print("| features | CV macro-F1 | test macro-F1 | " + " | ".join(f"{c}: CV" for c in classes)
+          + " |")  # fmt: skip
+    print("|---" * (3 + len(classes)) + "|")
+    for label, e in exps.items():
+        folds, test = e.metrics["folds"]["xgboost"], e.metrics["test"]["xgboost"]
+        lo, hi = e.test_intervals("xgboost")["macro_f1"]
+        per = [np.mean([fold["per_class"][c]["f1"] for fold in folds["per_fold"]])
+               for c in classes]  # fmt: skip
+        print(f"| {label} | {folds['macro_f1_mean']:.2f} ± {folds['macro_f1_std']:.2f} | "
+              f"{test['macro_f1']:.2f} [{lo:.2f}, {hi:.2f}] | "
+              + " | ".join(f"{v:.2f}" for v in per) + " |")  # fmt: skip
     print(_source(*exps.values()))
 
 
