@@ -388,7 +388,8 @@ def _evaluations(exp: Experiment, figs: _Figures) -> str:
                           scen)  # fmt: skip
         out += _alarms(ev, exp.primary)
     curves = {ev.label: ev.metrics["models"][exp.primary].get("alarm_curve") for ev in evals}
-    curves = {k: v for k, v in curves.items() if v}
+    curves = {k: v for k, v in curves.items() if v and any(
+        None not in (p["median_delay_s"], p["false_alarms_per_hour"]) for p in v)}  # fmt: skip
     if curves:
         from fdd.report import plots
 

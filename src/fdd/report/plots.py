@@ -185,7 +185,9 @@ def alarm_curves(curves: dict[str, list[dict]], title: str) -> Figure:
     median detection delay, one point per threshold on the Normal-class probability."""
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for name, curve in curves.items():
-        pts = [p for p in curve if p["median_delay_s"] is not None]
+        pts = [p for p in curve if None not in (p["median_delay_s"], p["false_alarms_per_hour"])]
+        if not pts:  # no Normal runs (no rate) or no fault episodes (no delay) to draw
+            continue
         fa = [max(p["false_alarms_per_hour"], 0.1) for p in pts]  # 0 shown on the log axis
         ax.plot(fa, [p["median_delay_s"] for p in pts], marker="o", ms=3, label=name)
         for p, x in zip(pts[:: max(1, len(pts) // 4)], fa[:: max(1, len(pts) // 4)], strict=True):
