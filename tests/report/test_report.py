@@ -155,3 +155,14 @@ def test_the_report_reads_no_config(demo_experiment, tmp_path, monkeypatch):
     out = tmp_path / "r"
     result = report(demo_experiment.parent, "--exp", demo_experiment.name, "--out", str(out))
     assert result.exit_code == 0, result.output
+
+
+def test_alarm_curves_draw_only_points_with_a_rate_and_a_delay():
+    from fdd.report import plots
+
+    drawn = [{"threshold": t, "false_alarms_per_hour": 10 * t, "median_delay_s": 6.0}
+             for t in (0.1, 0.5, 0.9)]  # fmt: skip
+    no_normal = [{"threshold": 0.5, "false_alarms_per_hour": None, "median_delay_s": 6.0}]
+    fig = plots.alarm_curves({"a": drawn, "b": no_normal}, "t")
+    (line,) = fig.axes[0].get_lines()  # "b" has nothing to draw
+    assert list(line.get_xdata()) == [1.0, 5.0, 9.0]
