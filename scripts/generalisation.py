@@ -45,7 +45,9 @@ def _column(metrics: dict, intervals: dict, classes: list[str]) -> dict[str, str
         pc = metrics["per_class"].get(c)
         present = pc is not None and pc.get("support", 1) > 0
         cells[c] = _cell(pc["f1"], intervals["per_class"].get(c)) if present else "-"
-    cells["macro F1"] = _cell(metrics["macro_f1"], intervals["macro_f1"])
+    truth = [c for c, pc in metrics["per_class"].items() if pc.get("support", 0) > 0]
+    # A set of one true class (an hour of Normal) has no meaningful macro-F1.
+    cells["macro F1"] = _cell(metrics["macro_f1"], intervals["macro_f1"]) if len(truth) > 1 else "-"
     fa = metrics.get("false_alarms_per_hour")
     cells["false alarms / h"] = "-" if fa is None else f"{fa:.0f}"
     scored = [d["delay_s"] for d in metrics.get("detection_delay_s", []) if d["scored"]]
