@@ -112,6 +112,7 @@ def extract_features(
     files = sorted(Path(data).glob("scenario=*/*.parquet"))
     if not files:
         raise DataContractError(f"{data}: no run files (scenario=*/*.parquet); run fdd simulate")
+    code = provenance()  # as extraction starts: the code that computes the features
     workers = max(1, min(workers or os.cpu_count() or 1, len(files)))
     jobs = [(p, window) for p in files]
     if workers == 1:
@@ -131,7 +132,7 @@ def extract_features(
         executor.shutdown()
     names = [*META, *pool()]
     columns = {n: np.concatenate([p[n] for p in parts]) for n in names}
-    return write_table(out, columns, window=window.model_dump(), runs=runs, provenance=provenance())
+    return write_table(out, columns, window=window.model_dump(), runs=runs, provenance=code)
 
 
 def default_features_path(data: Path) -> Path:

@@ -118,6 +118,7 @@ def evaluate_dataset(
     from fdd.dataset.batch import campaign_runs
     from fdd.features.extract import default_features_path, ensure_features
 
+    code = provenance()
     exp = read_experiment(exp_dir)
     window = WindowConfig.model_validate(exp.window | ({"policy": policy} if policy else {}))
     path = Path(features) if features else default_features_path(data)
@@ -178,7 +179,7 @@ def evaluate_dataset(
         "n_runs": len(used),
         "n_windows": len(frame),
         "window": window.model_dump(),
-        "provenance": provenance(),  # the code that scored it
+        "provenance": code,  # the code that scored it, as it started
         "false_alarm_target_per_hour": false_alarm_target,
         "windows_per_class": {c: int((labels == c).sum()) for c in classes},
     }

@@ -95,6 +95,9 @@ def train(
     """
     import optuna
 
+    from fdd.provenance import provenance
+
+    code = provenance()  # the commit that starts the training is the code that runs it
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     check_models(cfg, "train config")
     df = table.frame
@@ -250,14 +253,12 @@ def train(
         )
         explanation = (explained, ex)
         step(f"{explained} SHAP done")
-    from fdd.provenance import provenance
-
     return write_experiment(
         Path(exp_dir),
         config=experiment_config(cfg, table),
         metrics=metrics,
         dataset=_dataset_record(df, table, data_dir, run_ids),
-        versions=provenance() | _library_versions(),
+        versions=code | _library_versions(),
         selected=selected,
         finals=finals,
         magnitudes={"features": features, "regressors": regressors, "units": units}
