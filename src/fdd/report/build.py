@@ -395,7 +395,7 @@ def _evaluations(exp: Experiment, figs: _Figures) -> str:
 
         fig = plots.alarm_curves(curves, f"{display_name(exp.primary)}: alarm curves")
         caption = ("Lower and further left is better: each point is a threshold on the "
-                   "Normal-class probability (some are labelled).")  # fmt: skip
+                   "Normal-class probability (the lowest and highest are labelled).")  # fmt: skip
         out += figs.add("alarm_curves", fig, caption)
     return out + html.para(
         "Every window of the other dataset (cut with this experiment's window settings) is "

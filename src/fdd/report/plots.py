@@ -190,7 +190,7 @@ def alarm_curves(curves: dict[str, list[dict]], title: str) -> Figure:
             continue
         fa = [max(p["false_alarms_per_hour"], 0.1) for p in pts]  # 0 shown on the log axis
         ax.plot(fa, [p["median_delay_s"] for p in pts], marker="o", ms=3, label=name)
-        for p, x in zip(pts[:: max(1, len(pts) // 4)], fa[:: max(1, len(pts) // 4)], strict=True):
+        for p, x in ((pts[0], fa[0]), (pts[-1], fa[-1])):  # the ends: which way is which
             ax.annotate(f"{p['threshold']:.2f}", (x, p["median_delay_s"]), fontsize=7,
                         xytext=(3, 3), textcoords="offset points")  # fmt: skip
     ax.set_xscale("log")
