@@ -15,8 +15,9 @@ robot lacks: the map, the laser's mount, the scan and the pose the navigator use
 
 Expected ranges are not cast from the sensor. Each beam's residual is found by walking back
 from its measured endpoint to the map surface with Newton steps on the map's signed distance
-field (two steps reach the cell-accurate surface of a straight wall): three bilinear lookups per
-beam instead of a march across the room, so the cast costs a fraction of a run's extraction.
+field (two reach the cell-accurate surface of a straight wall): two bilinear lookups per beam
+instead of a march across the room, so the cast costs a fraction of a run's extraction (the
+features benchmark measures its share).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ BEAM_STEP = 2  # every second logged beam: 175 of 350, for half the cost and the
 GATE = 0.5  # m; residuals beyond are unmapped objects (clutter, people) or other surfaces
 MIN_COS = 0.3  # cos of incidence below which a beam grazes its surface: no reliable residual
 MIN_BEAMS = 30  # inliers a scan needs for the fit; fewer give zeros
+CONVERGED = 0.01  # m; a beam whose last Newton step is longer has not found its surface
 FIT_TERMS = ("cos", "sin", "bias", "dx", "dy", "yaw")
 
 
@@ -119,7 +121,7 @@ def residuals(sm: ScanMap, poses: np.ndarray, ranges: np.ndarray, range_max: flo
         cos_inc = -(ux * nx + uy * ny)
         step = d / np.maximum(cos_inc, f32(MIN_COS))
         e -= step
-    inlier = valid & (np.abs(e) < GATE) & (cos_inc > MIN_COS) & (np.abs(step) < 0.01)
+    inlier = valid & (np.abs(e) < GATE) & (cos_inc > MIN_COS) & (np.abs(step) < CONVERGED)
     e = np.where(inlier, e, f32(0.0))
     # Basis in the laser frame: the normals rotated by -(yaw + laser yaw).
     inv_cos = 1.0 / np.maximum(cos_inc, f32(MIN_COS))

@@ -101,11 +101,11 @@ class Diagnoser:
         values = compute(batch, self.features)
         scores = self.model.scores(np.array([[values[f][0] for f in self.features]]))[0]
         k = int(scores.argmax())
-        cls_ = self.classes[k]
-        regressor = self.magnitudes["regressors"].get(cls_)
+        label = self.classes[k]
+        regressor = self.magnitudes["regressors"].get(label)
         if regressor is None:
-            return Diagnosis(cls_, float(scores[k]))
+            return Diagnosis(label, float(scores[k]))
         names = self.magnitudes["features"]
         values |= compute(batch, [f for f in names if f not in values])
         size = float(regressor.predict(np.array([[values[f][0] for f in names]]))[0])
-        return Diagnosis(cls_, float(scores[k]), size, self.magnitudes["units"].get(cls_, ""))
+        return Diagnosis(label, float(scores[k]), size, self.magnitudes["units"].get(label, ""))
