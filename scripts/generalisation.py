@@ -16,7 +16,8 @@ from fdd.learn.artifacts import Evaluation, Experiment, evaluations, read_experi
 
 DIAGNOSERS = {
     "paper-grouped": "ideal profile, trained on the paper campaign (one room)",
-    "magnitudes-grouped": "ideal profile, trained on faults of drawn sizes (magnitudes.yaml)",
+    "magnitudes-grouped": "ideal profile, trained on faults of drawn sizes (magnitudes.yaml; "
+    "its 'unseen magnitudes' draw from the same size ranges: new seeds, not new sizes)",
     "paper-perrun-grouped": "ideal profile, trained on the paper campaign in per-run rooms",
     "stretch-paper-grouped": "stretch profile, trained on the paper campaign (per-run rooms)",
 }

@@ -64,8 +64,11 @@ def main() -> None:
         cells.append(_f(TABLE_IV.get(m)))
         print("| " + " | ".join(cells) + " |")
     rocket = args.artifacts / "paper-grouped" / "baseline-minirocket.json"
-    if rocket.is_file():
-        r = json.loads(rocket.read_text())
+    r = json.loads(rocket.read_text()) if rocket.is_file() else None
+    if r is not None and r.get("experiment_commit") != grouped.versions.get("git_commit"):
+        print("| MiniRocket | (baseline-minirocket.json is of an earlier training; rerun "
+              "scripts/minirocket_baseline.py) | | | | |")  # fmt: skip
+    elif r is not None:
         f, t = r["folds"], r["test"]
         print(f"| MiniRocket + ridge (raw windows) | {f['macro_f1_mean']:.2f} ± "
               f"{f['macro_f1_std']:.2f} | {_f(t['macro_f1'])} | - | - | - |")  # fmt: skip

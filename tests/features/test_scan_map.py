@@ -114,5 +114,31 @@ def test_unmapped_objects_and_no_returns_are_not_inliers():
 
 
 def test_too_few_inliers_give_zeros():
-    res = residuals(room_map(), TRUE_POSE[None], np.full((1, 350), 20.0), 12.0)
-    assert not res.inlier.any() and not res.fit.any() and res.fit_rms[0] == 0.0
+    """20 beams hit the map with a 5 cm offset (a fit would read it); below MIN_BEAMS = 30
+    inliers the scan gives zeros, and with 40 it gives the offset."""
+    ranges = radial_offset(scan_from(TRUE_POSE), ANGLES, 0.05, 20.0)
+    few, more = np.full(350, 20.0), np.full(350, 20.0)
+    few[: 20 * BEAM_STEP] = ranges[: 20 * BEAM_STEP]
+    more[: 40 * BEAM_STEP] = ranges[: 40 * BEAM_STEP]
+    res = residuals(room_map(), np.stack([TRUE_POSE] * 2), np.stack([few, more]), 12.0)
+    assert res.inlier[0].sum() == 20 and np.abs(res.e[0]).max() > 0.01
+    assert not res.fit[0].any() and res.fit_rms[0] == 0.0
+    assert res.fit[1, 0] != 0.0
+
+
+def test_a_laser_mounted_off_the_axis_and_far_endpoints():
+    """A laser 5 cm to the side and yawed, and beams past the padded grid: the fit still
+    reads the offset, and endpoints off the grid are not inliers."""
+    laser = (0.02, 0.05, np.pi / 2)
+    x, y, yaw = TRUE_POSE
+    origin = np.array([x + np.cos(yaw) * laser[0] - np.sin(yaw) * laser[1],
+                       y + np.sin(yaw) * laser[0] + np.cos(yaw) * laser[1]])  # fmt: skip
+    phi = yaw + laser[2] + ANGLES
+    ranges = cast_scene(origin, np.stack([np.cos(phi), np.sin(phi)], axis=1), [*WALLS, BOX], [])
+    ranges = radial_offset(ranges, ANGLES, 0.1, 20.0)
+    ranges[:10] = 11.9  # beyond every wall and the grid's padding
+    grid_map = room_map()
+    moved = ScanMap(grid_map.sdf, grid_map.origin, grid_map.resolution, laser, ANGLES)
+    res = residuals(moved, TRUE_POSE[None], ranges[None], 12.0)
+    assert not res.inlier[0, : 10 // BEAM_STEP].any()
+    assert res.fit[0, 0] == pytest.approx(0.1, abs=3e-3)

@@ -23,10 +23,9 @@ def test_dilations_cover_the_window_and_share_the_features():
     assert share.sum() == 9996 // 84
 
 
-def test_ppv_of_one_kernel_by_hand():
+def test_one_kernels_output_by_hand():
     """Kernel (0, 1, 2) at dilation 1 on a ramp x_t = t without padding: the output is
-    -sum(x_t..x_t+8) + 3 (x_t + x_t+1 + x_t+2) = -9 t - 36 + 9 t + 9 = -27 everywhere, so any
-    bias below -27 gives PPV 1 and any above gives 0."""
+    -sum(x_t..x_t+8) + 3 (x_t + x_t+1 + x_t+2) = -9 t - 36 + 9 t + 9 = -27 everywhere."""
     rocket = MiniRocket(seed=0).fit(np.arange(20.0)[None, None, :])
     i, k = 0, 0
     taps = rocket._taps(np.arange(20.0, dtype=np.float32)[None, None, :], i, pad=False)
@@ -59,6 +58,10 @@ def test_baseline_follows_the_experiments_split(demo_experiment, demo_raw):
     assert x.shape == (5, SECTORS + 1 + 9 + len(SIGNALS), exp.window["size"])
     result = run_baseline(exp, frame, demo_raw)
     assert len(result["folds"]["per_fold"]) == exp.config["folds"]
+    p = exp.predictions
+    cv = p[(p["split"] == "cv") & (p["model"] == "xgboost")]
+    for k, fold in enumerate(result["folds"]["per_fold"]):  # the experiment's own outer folds
+        assert fold["runs"] == sorted(set(cv.loc[cv["fold"] == k, "run_id"]))
     test = result["test"]
     assert 0.0 <= test["macro_f1"] <= 1.0 and len(test["intervals"]["macro_f1"]) == 2
     test_runs = set(exp.test_predictions(exp.primary)["run_id"])

@@ -8,6 +8,7 @@ import copy
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
+import pytest
 
 from fdd.dataset.store import read_metadata
 from fdd.features.extract import scan_map_of
@@ -60,7 +61,13 @@ def test_train_writes_regressors_the_diagnoser_uses(demo_experiment, demo_raw, t
     exp = train(table, cfg, tmp_path / "e")
     m = exp.metrics["magnitude"]
     assert set(m) == {"Lidar_Offset"}
-    assert m["Lidar_Offset"]["trained_on"][0] >= 0.1 and m["Lidar_Offset"]["runs"] >= 1
+    test_runs = set(exp.test_predictions("xgboost")["run_id"])
+    sizes = {r: runs[r]["faults"][0]["magnitude"] for r in offset_runs}
+    trained = [v for r, v in sizes.items() if r not in test_runs]
+    scored = [v for r, v in sizes.items() if r in test_runs]
+    assert m["Lidar_Offset"]["trained_on"] == pytest.approx([min(trained), max(trained)])
+    assert m["Lidar_Offset"]["scored_on"] == pytest.approx([min(scored), max(scored)])
+    assert m["Lidar_Offset"]["runs"] == len(scored)
     path = next(demo_raw.glob("scenario=radial_offset_20cm/*.parquet"))
     meta = read_metadata(path)
     diag = Diagnoser.load(exp.path, start_pose=meta.start_pose, range_max=meta.range_max,
@@ -68,7 +75,7 @@ def test_train_writes_regressors_the_diagnoser_uses(demo_experiment, demo_raw, t
     out = [d for d in map(diag.push, pq.read_table(path).to_pylist()) if d is not None]
     assert out and all(0.0 <= d.probability <= 1.0 for d in out)
     sized = [d for d in out if d.cls == "Lidar_Offset"]
-    assert all(d.magnitude is not None and d.unit == "m" for d in sized)
+    assert sized and all(d.magnitude is not None and d.unit == "m" for d in sized)
     assert all(d.magnitude is None for d in out if d.cls != "Lidar_Offset")
     from fdd.learn.apply import evaluate_dataset
 

@@ -6,9 +6,10 @@ Each window becomes C channels x T samples: the scan in SECTORS angular sectors 
 no-returns counted as range_max) and its share of no-returns; the published TF and AMCL poses
 relative to the window's first sample; TF - AMCL in the map frame; the commands, the IMU's
 forward acceleration and yaw rate, and AMCL's particle spread, n_eff and covariance trace.
-A ridge classifier (balanced class weights) reads the standardised features; its alpha is
-chosen on a grouped inner split of each training part, with the transform fitted on the
-fitting runs only.
+Each channel is standardised (mean and spread of the fitting windows) before the kernels, as
+the channels' scales differ by three orders of magnitude. A ridge classifier (balanced class
+weights) reads the standardised features; its alpha is chosen on a grouped inner split of
+each training part, with the scaling and the transform fitted on the fitting runs only.
 """
 
 from __future__ import annotations
@@ -81,8 +82,22 @@ def dataset_windows(frame: pd.DataFrame, data: Path, size: int) -> np.ndarray:
     return out
 
 
+class ChannelScaler:
+    """Each channel to zero mean and unit spread over the fitting windows: a kernel summing
+    channels would otherwise be ruled by the largest (n_eff in the hundreds against commands
+    of tenths)."""
+
+    def fit(self, X: np.ndarray) -> ChannelScaler:
+        self.mean = X.mean(axis=(0, 2), keepdims=True)
+        self.std = np.maximum(X.std(axis=(0, 2), keepdims=True), 1e-9)
+        return self
+
+    def transform(self, X: np.ndarray) -> np.ndarray:
+        return ((X - self.mean) / self.std).astype(np.float32)
+
+
 class RocketRidge:
-    """MiniRocket features -> standardised -> ridge classifier."""
+    """Channels standardised -> MiniRocket features -> standardised -> ridge classifier."""
 
     def __init__(self, alpha: float, seed: int):
         self.alpha, self.seed = alpha, seed
@@ -91,6 +106,8 @@ class RocketRidge:
         from sklearn.linear_model import RidgeClassifier
         from sklearn.preprocessing import StandardScaler
 
+        self.channels = ChannelScaler().fit(X)
+        X = self.channels.transform(X)
         self.rocket = MiniRocket(seed=self.seed).fit(X)
         f = self.rocket.transform(X)
         self.scaler = StandardScaler().fit(f)
@@ -100,7 +117,8 @@ class RocketRidge:
 
     def scores(self, X: np.ndarray, n_classes: int) -> np.ndarray:
         """(n, n_classes) softmax of the decision values (for AUC; argmax is the class)."""
-        d = self.ridge.decision_function(self.scaler.transform(self.rocket.transform(X)))
+        f = self.rocket.transform(self.channels.transform(X))
+        d = self.ridge.decision_function(self.scaler.transform(f))
         d = d if d.ndim == 2 else np.stack([-d, d], axis=1)
         full = np.full((len(X), n_classes), -np.inf)
         full[:, self.ridge.classes_] = d
@@ -115,8 +133,10 @@ def tuned(X, y, groups, *, fraction: float, seed: int, n_classes: int) -> tuple[
     from sklearn.preprocessing import StandardScaler
 
     fit, val = split.holdout("grouped", y, groups, fraction, seed)
-    rocket = MiniRocket(seed=seed).fit(X[fit])
-    f_fit, f_val = rocket.transform(X[fit]), rocket.transform(X[val])
+    channels = ChannelScaler().fit(X[fit])
+    x_fit, x_val = channels.transform(X[fit]), channels.transform(X[val])
+    rocket = MiniRocket(seed=seed).fit(x_fit)
+    f_fit, f_val = rocket.transform(x_fit), rocket.transform(x_val)
     scaler = StandardScaler().fit(f_fit)
     f_fit, f_val = scaler.transform(f_fit), scaler.transform(f_val)
     best = max(
@@ -173,7 +193,7 @@ def run_baseline(
         s = model.scores(X[rows_va], n_classes)
         truth = [classes[i] for i in y[rows_va]]
         m = classification_metrics(truth, [classes[i] for i in s.argmax(axis=1)], s, classes)
-        per_fold.append(m | {"alpha": alpha})
+        per_fold.append(m | {"alpha": alpha, "runs": sorted(set(groups[rows_va]))})
         step(f"fold {k} done")
     start = time.perf_counter()
     model, alpha = tuned(X[train_idx], y[train_idx], groups[train_idx], **options)
@@ -194,6 +214,8 @@ def run_baseline(
     step("final done")
     return {
         "model": "minirocket",
+        "experiment_commit": exp.versions.get("git_commit"),  # the experiment it stands beside
+        "test_runs": sorted(expected),
         "channels": int(X.shape[1]),
         "n_features": model.rocket.n_features_out_,
         "folds": {

@@ -68,7 +68,8 @@ class Diagnoser:
     ):
         """The final ``model`` of an experiment folder written by ``fdd train``; ``scan_map``
         (the robot's map and laser mount, ``fdd.features.extract.scan_map_of`` for a run file)
-        is needed when the model reads a map feature."""
+        is needed when the model, or a size regressor (which reads every candidate feature),
+        reads a map feature."""
         exp = read_experiment(Path(exp_dir))
         saved, window = exp.final_model(model), exp.window
         return cls(

@@ -4,8 +4,9 @@ dropout probability, beam-loss percent, drift m/s^2; the fault type's own unit).
 
 A class gets a regressor only when its training runs hold at least MIN_LEVELS distinct
 magnitudes: with one value (the paper's 20 cm offset) there is nothing to learn, and a
-regressor would only repeat it. The regressor reads every feature of the pool (a size is not
-what the classifier's selection looked for) with fixed parameters (``configs/train.yaml``,
+regressor would only repeat it. The regressor reads every candidate feature (the pool's,
+of the families the train config allows: a size is not what the classifier's selection
+looked for) with fixed parameters (``configs/train.yaml``,
 ``magnitude``), and is scored on the held-out runs' windows of its class: the error given the
 true class, so it measures the size estimate and not the classifier again.
 """
