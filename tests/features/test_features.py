@@ -142,9 +142,12 @@ def test_roughness_of_a_ramp():
 
 
 def test_linear_motion_has_known_speed_and_slope():
+    """Driving at 0.2 m/s towards what the scan sees: every range shrinks by 2 cm a sample, so
+    the per-scan mean range has a slope of -0.02 m per sample index."""
     n = T + 60
     t = np.arange(n) * 0.1
-    b, _, _ = synthetic(tf_x=0.2 * t, amcl_x=0.2 * t, cmd_v=np.full(n, 0.2))
+    ranges = np.repeat((3.0 - 0.02 * np.arange(n))[:, None], B, axis=1)
+    b, _, _ = synthetic(tf_x=0.2 * t, amcl_x=0.2 * t, cmd_v=np.full(n, 0.2), ranges=ranges)
     f = compute(
         b,
         [
@@ -159,6 +162,7 @@ def test_linear_motion_has_known_speed_and_slope():
     np.testing.assert_allclose(f["tf_speed_std_expert"], 0.0, atol=1e-12)
     np.testing.assert_allclose(f["tf_amcl_dist_mean"], 0.0, atol=1e-12)
     np.testing.assert_allclose(f["tf_cmd_speed_residual_mean"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(f["lidar_mean_slope_expert"], -0.02, rtol=1e-5)
 
 
 def test_known_rotation_gives_zero_yaw_residual():

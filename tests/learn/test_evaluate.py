@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from sklearn.metrics import f1_score, roc_auc_score
+from sklearn.metrics import f1_score
 
 from fdd.learn.evaluate import (
     classification_metrics,
@@ -11,16 +11,24 @@ from fdd.learn.evaluate import (
 from fdd.learn.models import sample_weights
 
 
-def test_metrics_match_sklearn():
-    rng = np.random.default_rng(0)
+def test_metrics_match_counts_by_hand():
+    """Six windows: Normal recalls 2 of 3 (P 1, R 2/3, F1 0.8), Dropout 1 of 2 with one false
+    (P 1/2, R 1/2, F1 1/2), G_Noise 1 of 1 with one false (P 1/2, R 1, F1 2/3); Dropout's
+    scores rank its two positives above 7 of the 8 (positive, negative) pairs: AUC 7/8."""
     classes = ["Normal", "Dropout", "G_Noise"]
-    y = rng.choice(classes, 300)
-    scores = rng.dirichlet(np.ones(3), 300)
-    pred = np.array(classes)[scores.argmax(axis=1)]
+    y = np.array(["Normal", "Normal", "Normal", "Dropout", "Dropout", "G_Noise"])
+    pred = np.array(["Normal", "Normal", "Dropout", "Dropout", "G_Noise", "G_Noise"])
+    dropout = np.array([0.1, 0.5, 0.3, 0.9, 0.4, 0.2])
+    scores = np.column_stack([(1 - dropout) / 2, dropout, (1 - dropout) / 2])
     m = classification_metrics(y, pred, scores, classes)
-    assert m["macro_f1"] == pytest.approx(f1_score(y, pred, average="macro"))
-    assert m["roc_auc"]["Dropout"] == pytest.approx(roc_auc_score(y == "Dropout", scores[:, 1]))
-    assert sum(map(sum, m["confusion"])) == 300
+    assert m["confusion"] == [[2, 1, 0], [0, 1, 1], [0, 0, 1]]
+    f1 = {c: m["per_class"][c]["f1"] for c in classes}
+    assert f1 == pytest.approx({"Normal": 0.8, "Dropout": 0.5, "G_Noise": 2 / 3})
+    assert m["per_class"]["Normal"]["precision"] == 1.0
+    assert m["per_class"]["G_Noise"]["recall"] == 1.0
+    assert m["macro_f1"] == pytest.approx((0.8 + 0.5 + 2 / 3) / 3)
+    assert m["accuracy"] == pytest.approx(4 / 6)
+    assert m["roc_auc"]["Dropout"] == pytest.approx(7 / 8)
 
 
 def test_detection_delay_and_false_alarms():

@@ -77,7 +77,6 @@ def test_no_run_on_both_sides_of_a_grouped_split(experiment):
 
 
 def test_grouped_splits_keep_runs_whole():
-    rng = np.random.default_rng(0)
     groups = np.repeat([f"r{i}" for i in range(30)], 10)
     scen = np.repeat([f"s{i % 5}" for i in range(30)], 10)
     y = np.repeat(np.arange(30) % 5, 10)
@@ -88,7 +87,6 @@ def test_grouped_splits_keep_runs_whole():
         assert not set(groups[tr][a]) & set(groups[tr][b])
     fit, held = split.holdout("grouped", y, groups, 0.1, 1)
     assert not set(groups[fit]) & set(groups[held])
-    assert rng is not None
 
 
 def test_same_seed_same_experiment(campaign, experiment):
