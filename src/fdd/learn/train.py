@@ -206,13 +206,12 @@ def train(
         step(f"{name} final done")
 
     mags, units = magnitude.window_magnitudes(df, table.runs)
-    fit_rows = (train_idx, np.isfinite(mags[train_idx]))
+    fit_mags, fit_labels = mags[train_idx], labels[train_idx]
     regressors = magnitude.fit_regressors(
-        X[train_idx], labels[train_idx], mags[train_idx], cfg.magnitude.model_dump(), seed
+        X[train_idx], fit_labels, fit_mags, cfg.magnitude.model_dump(), seed
     )
     trained_on = {
-        c: magnitude.span(mags[fit_rows[0]][(labels[fit_rows[0]] == c) & fit_rows[1]])
-        for c in regressors
+        c: magnitude.span(fit_mags[(fit_labels == c) & np.isfinite(fit_mags)]) for c in regressors
     }
     step("magnitude done")
     metrics = {
