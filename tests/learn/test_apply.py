@@ -117,3 +117,31 @@ def test_every_window_is_scored_under_the_majority_policy(exp_copy, demo_raw):
     assert ev.dataset["n_windows"] > pure  # the windows where a fault starts are scored too
     m = ev.metrics["models"]["xgboost"]
     assert len(m["alarm_curve"]) == 19 and "alarm threshold" in result.output
+
+
+def test_the_generalisation_table_puts_evaluations_beside_the_own_test(demo_experiment, demo_raw,
+                                                                        tmp_path):  # fmt: skip
+    """scripts/generalisation.py on an experiment named as make generalisation names it, with
+    one evaluation per set label: a column per set, with the evaluation's own macro-F1."""
+    import subprocess
+    import sys
+
+    from fdd.paths import REPO_ROOT
+
+    exp = shutil.copytree(demo_experiment, tmp_path / "artifacts" / "paper-grouped")
+    assert evaluate(exp, demo_raw, "--name", "layouts").exit_code == 0
+    assert evaluate(exp, demo_raw, "--name", "onsets", "--policy", "majority").exit_code == 0
+    out = tmp_path / "gen.md"
+    done = subprocess.run(
+        [sys.executable, str(REPO_ROOT / "scripts" / "generalisation.py"), "--artifacts",
+         str(tmp_path / "artifacts"), "--out", str(out)],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    text = out.read_text()
+    assert text == done.stdout
+    header = next(line for line in text.splitlines() if line.startswith("| | own test"))
+    assert "unseen layouts" in header and "mid-run onsets" in header and "every window" in header
+    macro = json.loads((exp / "eval" / "layouts" / "metrics.json").read_text())
+    assert f"{macro['models']['xgboost']['macro_f1']:.2f}" in next(
+        line for line in text.splitlines() if line.startswith("| **macro F1**")
+    )
