@@ -1,12 +1,12 @@
 """MiniRocket (Dempster, Schmidt & Webb, KDD 2021), multivariate, in numpy: the general
 time-series baseline the hand-made features are measured against.
 
-Why our own: aeon's MiniRocket needs numba, whose releases pin numpy below the version fdd's
-byte-identity digests are recorded under (docs/protocol.md), so the library would move
-numpy for the whole tool. The transform is small; it follows the paper as below, with two
-simplifications of the reference code's bookkeeping (the features per kernel are shared
-among the dilations by an integer multiple of their counts, and an unpadded pair's biases
-come from its valid positions only):
+Why our own: aeon 1.6 caps numba below 0.64, and those numba releases need a numpy older than
+the one fdd's byte-identity digests are recorded under (tests/test_profiles.py), so installing
+aeon would move numpy (2.4.6 -> 2.3.5) for the whole tool. The transform is small; it
+follows the paper as below, with two simplifications of the reference code's bookkeeping
+(the features per kernel are shared among the dilations by an integer multiple of their
+counts, and an unpadded pair's biases come from its valid positions only):
 
 - 84 kernels of length 9, weights -1 except three of 2 (every choice of the three places);
 - dilations 2^e for e evenly spaced in [0, log2((L - 1) / 8)], floored, with the features per
