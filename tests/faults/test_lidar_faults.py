@@ -14,9 +14,23 @@ ranges_st = arrays(np.float64, st.integers(10, 400), elements=st.floats(0.15, 12
 @settings(max_examples=50, deadline=None)
 @given(r=ranges_st, sigma=st.floats(0.0, 0.5), seed=st.integers(0, 2**32 - 1))
 def test_gaussian_noise_is_eq_1_2(r, sigma, seed):
+    """Eq. 1-2 is additive noise that does not depend on the range: the same draws move a
+    scan and the scan shifted by 1 m alike, and a no-return stays one."""
+    r = r.copy()
+    r[0] = R_INF
     out = lidar.gaussian_noise(r, sigma, np.random.default_rng(seed), R_INF)
-    expected = r + np.random.default_rng(seed).normal(0.0, sigma, r.shape)
-    np.testing.assert_array_equal(out, expected)
+    shifted = lidar.gaussian_noise(r + 1.0, sigma, np.random.default_rng(seed), R_INF + 1.0)
+    assert out[0] == R_INF
+    np.testing.assert_allclose(shifted[1:] - 1.0 - r[1:], out[1:] - r[1:], atol=1e-9)
+
+
+def test_gaussian_noise_is_normal_with_sigma():
+    """The noise of 200,000 beams against N(0, 0.056^2): Kolmogorov-Smirnov."""
+    from scipy import stats
+
+    r = np.full(200_000, 5.0)
+    noise = lidar.gaussian_noise(r, 0.056, np.random.default_rng(3), R_INF) - r
+    assert stats.kstest(noise, "norm", args=(0.0, 0.056)).pvalue > 0.001
 
 
 def test_gaussian_noise_has_sigma_and_leaves_no_returns():
@@ -31,9 +45,24 @@ def test_gaussian_noise_has_sigma_and_leaves_no_returns():
 @settings(max_examples=50, deadline=None)
 @given(r=ranges_st, p=st.floats(0.0, 1.0), seed=st.integers(0, 2**32 - 1))
 def test_dropout_is_eq_3(r, p, seed):
+    """Eq. 3: each beam is kept as it is or lost (r_inf), and which beams are lost does not
+    depend on what they measured."""
     out = lidar.dropout(r, p, np.random.default_rng(seed), R_INF)
-    lost = np.random.default_rng(seed).random(r.shape) < p
-    np.testing.assert_array_equal(out, np.where(lost, R_INF, r))
+    other = lidar.dropout(r[::-1].copy(), p, np.random.default_rng(seed), R_INF)
+    lost = out == R_INF
+    assert np.all(lost | (out == r))
+    np.testing.assert_array_equal(lost, other == R_INF)
+    if p == 0.0:
+        assert not lost.any()
+    if p == 1.0:
+        assert lost.all()
+
+
+def test_dropout_losses_are_independent_between_beams():
+    """Neighbouring beams are lost independently: the loss mask's lag-1 correlation is ~0."""
+    lost = lidar.dropout(np.full(400_000, 3.0), 0.1, np.random.default_rng(5), R_INF) == R_INF
+    a, b = lost[:-1].astype(float), lost[1:].astype(float)
+    assert abs(np.corrcoef(a, b)[0, 1]) < 4 / np.sqrt(len(a))
 
 
 @pytest.mark.parametrize("p", [0.07, 0.10, 1.0])
