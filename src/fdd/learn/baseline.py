@@ -99,26 +99,31 @@ class ChannelScaler:
 class RocketRidge:
     """Channels standardised -> MiniRocket features -> standardised -> ridge classifier."""
 
-    def __init__(self, alpha: float, seed: int):
-        self.alpha, self.seed = alpha, seed
+    def __init__(self, seed: int):
+        self.seed = seed
 
-    def fit(self, X: np.ndarray, y: np.ndarray) -> RocketRidge:
-        from sklearn.linear_model import RidgeClassifier
+    def fit_features(self, X: np.ndarray) -> np.ndarray:
+        """Fit the scalings and the transform on ``X``; its standardised features."""
         from sklearn.preprocessing import StandardScaler
 
         self.channels = ChannelScaler().fit(X)
-        X = self.channels.transform(X)
-        self.rocket = MiniRocket(seed=self.seed).fit(X)
-        f = self.rocket.transform(X)
+        self.rocket = MiniRocket(seed=self.seed).fit(self.channels.transform(X))
+        f = self.rocket.transform(self.channels.transform(X))
         self.scaler = StandardScaler().fit(f)
-        self.ridge = RidgeClassifier(alpha=self.alpha, class_weight="balanced")
-        self.ridge.fit(self.scaler.transform(f), y)
+        return self.scaler.transform(f)
+
+    def features(self, X: np.ndarray) -> np.ndarray:
+        return self.scaler.transform(self.rocket.transform(self.channels.transform(X)))
+
+    def fit_ridge(self, f: np.ndarray, y: np.ndarray, alpha: float) -> RocketRidge:
+        from sklearn.linear_model import RidgeClassifier
+
+        self.ridge = RidgeClassifier(alpha=alpha, class_weight="balanced").fit(f, y)
         return self
 
     def scores(self, X: np.ndarray, n_classes: int) -> np.ndarray:
         """(n, n_classes) softmax of the decision values (for AUC; argmax is the class)."""
-        f = self.rocket.transform(self.channels.transform(X))
-        d = self.ridge.decision_function(self.scaler.transform(f))
+        d = self.ridge.decision_function(self.features(X))
         d = d if d.ndim == 2 else np.stack([-d, d], axis=1)
         full = np.full((len(X), n_classes), -np.inf)
         full[:, self.ridge.classes_] = d
@@ -128,26 +133,19 @@ class RocketRidge:
 
 def tuned(X, y, groups, *, fraction: float, seed: int, n_classes: int) -> tuple[RocketRidge, float]:
     """The ridge alpha best on a grouped inner split (macro-F1), refitted on all of X."""
-    from sklearn.linear_model import RidgeClassifier
     from sklearn.metrics import f1_score
-    from sklearn.preprocessing import StandardScaler
 
     fit, val = split.holdout("grouped", y, groups, fraction, seed)
-    channels = ChannelScaler().fit(X[fit])
-    x_fit, x_val = channels.transform(X[fit]), channels.transform(X[val])
-    rocket = MiniRocket(seed=seed).fit(x_fit)
-    f_fit, f_val = rocket.transform(x_fit), rocket.transform(x_val)
-    scaler = StandardScaler().fit(f_fit)
-    f_fit, f_val = scaler.transform(f_fit), scaler.transform(f_val)
-    best = max(
+    probe = RocketRidge(seed)
+    f_fit, f_val = probe.fit_features(X[fit]), probe.features(X[val])
+    best = float(max(
         ALPHAS,
         key=lambda a: f1_score(
-            y[val],
-            RidgeClassifier(alpha=a, class_weight="balanced").fit(f_fit, y[fit]).predict(f_val),
-            average="macro",
+            y[val], probe.fit_ridge(f_fit, y[fit], a).ridge.predict(f_val), average="macro"
         ),
-    )
-    return RocketRidge(float(best), seed).fit(X, y), float(best)
+    ))  # fmt: skip
+    model = RocketRidge(seed)
+    return model.fit_ridge(model.fit_features(X), y, best), best
 
 
 def run_baseline(
