@@ -30,6 +30,13 @@ def atomic_path(path: Path | str) -> Iterator[Path]:
         tmp_path.unlink(missing_ok=True)
 
 
+def write_text(path: Path | str, text: str) -> Path:
+    """Write a UTF-8 text file atomically (``atomic_path``)."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return Path(path)
+
+
 def check_writable(folder: Path, option: str) -> None:
     """Raise a one-line ConfigError naming ``option`` unless files can be created in
     ``folder`` (created if missing): checked before long work, not after it."""

@@ -544,5 +544,184 @@ def info(
     )
 
 
+TopicsOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--topics", exists=True, dir_okay=False,
+        help="Topic and frame names (YAML; default configs/ros/topics.yaml, Stretch's).",
+    ),
+]  # fmt: skip
+BagProfileOption = Annotated[
+    str,
+    typer.Option(
+        "--profile",
+        help="For a bag fdd did not write: the profile whose beam layout and scan rate its "
+        "scans are resampled to (ideal or stretch).",
+    ),
+]
+
+
+@app.command("export")
+def export_(
+    source: Annotated[Path, typer.Argument(help="A run file, or a dataset folder of them.")],
+    out: Annotated[Path, typer.Option(help="Folder for the bags (one rosbag2 folder per run).")],
+    storage: Annotated[str, typer.Option(help="rosbag2 storage: mcap or sqlite3.")] = "mcap",
+    distro: Annotated[str, typer.Option(help="Message definitions: humble or jazzy.")] = "humble",
+    topics: TopicsOption = None,
+) -> None:
+    """Write runs as ROS 2 bags: /scan, /odom, /tf, /tf_static, /amcl_pose, the IMU, /cmd_vel,
+    /joint_states, /map and, under /fdd, the truth, labels and fdd's internals (docs/ros.md)."""
+    from fdd.config.topics import load_topics
+    from fdd.ros.messages import DISTROS
+    from fdd.ros.to_bag import STORAGES, export_run
+
+    if storage not in STORAGES:
+        raise typer.BadParameter(
+            f"must be one of {sorted(STORAGES)}; got {storage!r}", param_hint="--storage"
+        )
+    if distro not in DISTROS:
+        raise typer.BadParameter(
+            f"must be one of {sorted(DISTROS)}; got {distro!r}", param_hint="--distro"
+        )
+    try:
+        runs = _run_files(source)
+        cfg = load_topics(topics)
+        with _progress("export") as bar:
+            task = bar.add_task("export", total=len(runs))
+            for run in runs:
+                path = export_run(run, out, storage=storage, distro=distro, topics=cfg)
+                bar.advance(task)
+                print(path)
+    except (FddError, FileExistsError) as exc:
+        raise _fail(exc) from None
+    err.print(f"{len(runs)} bag(s) -> {out}", highlight=False)
+
+
+def _run_files(source: Path) -> list[Path]:
+    from fdd.dataset.store import INDEX_NAME
+    from fdd.errors import DataContractError
+
+    if not source.exists():
+        raise DataContractError(f"{source}: no such run file or dataset folder")
+    if source.is_file():
+        return [source]
+    runs = sorted(p for p in source.glob("scenario=*/*.parquet") if not p.name.startswith("."))
+    runs = [p for p in runs if p.name != INDEX_NAME]
+    if not runs:
+        raise DataContractError(f"{source}: no run files (scenario=*/<run>.parquet) in it")
+    return runs
+
+
+@app.command("import")
+def import_(
+    bags: Annotated[list[Path], typer.Argument(help="Bags: rosbag2 folders or ROS 1 .bag files.")],
+    out: Annotated[Path, typer.Option(help="Dataset folder to write the runs into.")],
+    topics: TopicsOption = None,
+    profile: BagProfileOption = "stretch",
+) -> None:
+    """Read recorded bags into run files (scans resampled to the logged beams, every topic at
+    10 Hz); what a bag cannot give is null and named in the run's metadata."""
+    from fdd.config.topics import load_topics
+    from fdd.ros.from_bag import import_bag
+
+    try:
+        cfg = load_topics(topics)
+        for bag in bags:
+            with err.status(f"importing {bag} ..."):
+                path = import_bag(bag, out, topics=cfg, profile=profile)
+            print(path)
+    except (FddError, FileExistsError) as exc:
+        raise _fail(exc) from None
+
+
+@app.command()
+def diagnose(
+    source: Annotated[Path, typer.Argument(help="A run file, a bag, or a folder of them.")],
+    exp: Annotated[str, typer.Option(help="Experiment name in --artifacts, or its folder.")],
+    model: Annotated[str, typer.Option(help="Which of the experiment's final models.")] = "xgboost",
+    out: Annotated[
+        Path | None, typer.Option(help="Output folder (default: reports/diagnose/<source name>).")
+    ] = None,
+    artifacts: ArtifactsOption = ARTIFACTS,
+    topics: TopicsOption = None,
+    profile: BagProfileOption = "stretch",
+) -> None:
+    """Stream runs through a trained diagnoser window by window: one line per fault episode
+    found, and per run the verdicts (Parquet, CSV), a timeline figure and an HTML page."""
+    import matplotlib
+    import numpy as np
+
+    from fdd.config.topics import load_topics
+    from fdd.learn.artifacts import read_experiment, resolve
+    from fdd.learn.verdicts import (
+        agreement,
+        diagnose_columns,
+        episodes,
+        load_diagnoser,
+        load_run,
+        sources,
+    )
+    from fdd.report.diagnosis import episode_line, write_diagnosis
+
+    matplotlib.use("Agg")
+    try:
+        exp_dir = resolve(exp, artifacts)
+        experiment = read_experiment(exp_dir)
+        if model not in experiment.models:
+            raise typer.BadParameter(
+                f"must be one of {experiment.models}; got {model!r}", param_hint="--model"
+            )
+        found_sources = sources(source)
+        cfg = load_topics(topics)
+        base = out or Path("reports") / "diagnose" / source.stem
+        for src in found_sources:
+            with err.status(f"reading {src} ..."):
+                cols, meta = load_run(src, topics=cfg, profile=profile)
+            diagnoser = load_diagnoser(exp_dir, meta, model)
+            with _progress("windows") as bar:
+                task = bar.add_task(meta.run_id, total=None)
+                frame = diagnose_columns(
+                    diagnoser,
+                    cols,
+                    lambda done, total, task=task: bar.update(task, completed=done, total=total),
+                )
+            found = episodes(frame)
+            agree = agreement(frame, cols)
+            folder = base if len(found_sources) == 1 else base / meta.run_id
+            period = float(np.median(np.diff(cols["t"]))) if len(cols["t"]) > 1 else 0.0
+            page = write_diagnosis(
+                folder,
+                frame,
+                found,
+                agree,
+                cols,
+                meta,
+                source=src,
+                experiment=experiment.name,
+                model=model,
+                classes=diagnoser.classes,
+                stride_s=diagnoser.stride * period,
+                undefined=sorted(diagnoser.undefined),
+            )
+            print(f"{meta.run_id}: {len(frame)} windows, {len(found)} fault episode(s)")
+            for e in found:
+                print(f"  {episode_line(e)}")
+            if agree is not None:
+                print(
+                    f"  agreement with the labels: {agree['accuracy']:.1%} of windows, "
+                    f"{agree['episodes_found']} of {agree['fault_episodes']} fault episodes found"
+                )
+            if diagnoser.undefined:
+                err.print(
+                    f"  [yellow]note[/yellow]: {len(diagnoser.undefined)} of the model's "
+                    f"{len(diagnoser.features)} features are undefined on this source "
+                    f"(it lacks {', '.join(meta.missing)})",
+                    highlight=False,
+                )
+            err.print(f"  -> {page}", highlight=False)
+    except FddError as exc:
+        raise _fail(exc) from None
+
+
 if __name__ == "__main__":
     app()

@@ -30,3 +30,21 @@ def compose_many(a, b: np.ndarray) -> np.ndarray:
     return np.column_stack(
         [a[0] + c * b[:, 0] - s * b[:, 1], a[1] + s * b[:, 0] + c * b[:, 1], a[2] + b[:, 2]]
     )
+
+
+def compose_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a_i (+) b_i`` row by row (both (N, 3))."""
+    c, s = np.cos(a[:, 2]), np.sin(a[:, 2])
+    return np.column_stack(
+        [
+            a[:, 0] + c * b[:, 0] - s * b[:, 1],
+            a[:, 1] + s * b[:, 0] + c * b[:, 1],
+            a[:, 2] + b[:, 2],
+        ]
+    )
+
+
+def inverse_rows(a: np.ndarray) -> np.ndarray:
+    """``inverse`` of every row of ``a`` (N, 3)."""
+    c, s = np.cos(a[:, 2]), np.sin(a[:, 2])
+    return np.column_stack([-c * a[:, 0] - s * a[:, 1], s * a[:, 0] - c * a[:, 1], -a[:, 2]])

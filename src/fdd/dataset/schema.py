@@ -134,12 +134,13 @@ SIGNALS = tuple(  # the numeric feature inputs, one value per row
 )
 
 
-def arrow_schema(n_logged: int) -> pa.Schema:
-    """The schema of a run file whose scans keep ``n_logged`` beams."""
+def arrow_schema(n_logged: int, missing: tuple[str, ...] = ()) -> pa.Schema:
+    """The schema of a run file whose scans keep ``n_logged`` beams; the ``missing`` columns
+    (a recorded run's, ``RunMetadata.missing``) are nullable and null."""
     fields = []
     for c in COLUMNS:
         type_ = pa.list_(pa.float32(), n_logged) if c.name == "ranges" else c.type
-        fields.append(pa.field(c.name, type_, nullable=False))
+        fields.append(pa.field(c.name, type_, nullable=c.name in missing))
     return pa.schema(fields)
 
 
@@ -175,6 +176,9 @@ class RunMetadata:
     faults: list[dict]
     provenance: dict[str, str] = field(default_factory=dict)  # versions, git commit
     schema_version: str = SCHEMA_VERSION
+    # A run read from a bag (``fdd import``): the bag, its topics, its map and laser mount, and
+    # ``missing``, the columns the bag could not give (null in the file). None: simulated.
+    recorded: dict | None = None
 
     @property
     def start_pose(self) -> tuple[float, float, float]:
@@ -188,6 +192,11 @@ class RunMetadata:
         return str(self.sim_config["profile"])
 
     @property
+    def missing(self) -> list[str]:
+        """Columns the source could not give, null in the run file (none for a simulated run)."""
+        return list(self.recorded.get("missing", [])) if self.recorded else []
+
+    @property
     def range_max(self) -> float:
         """m; LiDAR returns at or beyond are not valid."""
         return float(self.sim_config["lidar"]["range_max"])
@@ -197,6 +206,10 @@ class RunMetadata:
         full configs and the goals."""
         out = {k: v for k, v in asdict(self).items() if k not in _HEAVY}
         out["class"] = out.pop("cls")
+        if self.recorded is None:
+            del out["recorded"]
+        else:  # the bag's map stays in the run file
+            out["recorded"] = {k: v for k, v in self.recorded.items() if k != "map"}
         return out | {"start_pose": list(self.start_pose), "range_max": self.range_max,
                       "profile": self.profile}  # fmt: skip
 
@@ -223,6 +236,8 @@ class RunMetadata:
             "sim_config": canonical_json(self.sim_config),
             "faults": canonical_json(self.faults),
         }
+        if self.recorded is not None:
+            values["recorded"] = canonical_json(self.recorded)
         return {f"fdd.{k}": v for k, v in values.items()}
 
     @classmethod
@@ -238,6 +253,7 @@ class RunMetadata:
             )
         try:
             layout = kv.pop("layout_seed")
+            recorded = kv.pop("recorded", None)
             return cls(
                 run_id=kv.pop("run_id"),
                 scenario=kv.pop("scenario"),
@@ -257,6 +273,7 @@ class RunMetadata:
                 sim_config=json.loads(kv.pop("sim_config")),
                 faults=json.loads(kv.pop("faults")),
                 schema_version=kv.pop("schema_version"),
+                recorded=None if recorded is None else json.loads(recorded),
                 provenance=kv,
             )
         except KeyError as exc:
@@ -276,22 +293,26 @@ def canonical_json(value) -> str:
 def to_table(columns: dict[str, np.ndarray], metadata: RunMetadata) -> pa.Table:
     """An episode's columns (by schema name) as an Arrow table of the schema, with metadata.
 
-    Every recorded column of the schema must be there and nothing else; a floating column
-    recorded as integers (a value typed wrongly at the first row) is refused.
+    Every recorded column of the schema must be there and nothing else, but those the
+    metadata names ``missing``, which are written as nulls; a floating column recorded as
+    integers (a value typed wrongly at the first row) is refused.
     """
-    expected = set(NAMES) - set(CONSTANTS)
+    missing = tuple(metadata.missing)
+    expected = set(NAMES) - set(CONSTANTS) - set(missing)
     if set(columns) != expected:
         missing, extra = sorted(expected - set(columns)), sorted(set(columns) - expected)
         raise DataContractError(f"episode columns differ from the schema: missing {missing}, "
                                 f"not in the schema {extra}")  # fmt: skip
     n = len(columns["t"])
     ranges = np.ascontiguousarray(columns["ranges"], dtype=np.float32)
-    schema = arrow_schema(ranges.shape[1])
+    schema = arrow_schema(ranges.shape[1], missing)
     constants = {"run_id": metadata.run_id, "scenario": metadata.scenario, "seed": metadata.seed}
     arrays = []
     for f in schema:
         name = f.name
-        if name == "ranges":
+        if name in missing:
+            arrays.append(pa.nulls(n, f.type))
+        elif name == "ranges":
             flat = pa.array(ranges.ravel(), pa.float32())
             arrays.append(pa.FixedSizeListArray.from_arrays(flat, ranges.shape[1]))
         elif name == "labels":

@@ -38,7 +38,7 @@ from fdd.features.windows import make_windows
 from fdd.provenance import provenance
 from fdd.sim.layout import make_layout
 from fdd.sim.lidar import beam_angles, logged_indices
-from fdd.sim.occupancy import rasterize
+from fdd.sim.occupancy import OccupancyGrid, grid_from_record, rasterize
 from fdd.sim.robot import mounted_laser
 
 RECOVERY_MODES = ("spin", "backup")  # navigator modes that count as a recovery
@@ -52,20 +52,34 @@ def signals_of(table: pa.Table) -> dict[str, np.ndarray]:
     return cols
 
 
-def scan_map_of(meta: RunMetadata) -> ScanMap:
-    """The map the run's robot localised in (its room's walls and obstacles, rasterised as the
-    simulator did) and its laser's mount and logged beam angles, from the run's metadata."""
+def run_grid(meta: RunMetadata) -> OccupancyGrid:
+    """The map the run's robot localised in: a recorded run's own (its bag's ``/map``), else
+    its room's walls and obstacles rasterised as the simulator did."""
+    if meta.recorded and "map" in meta.recorded:
+        return grid_from_record(meta.recorded["map"])
     cfg = SimConfig.model_validate(meta.sim_config)
-    grid = rasterize(make_layout(cfg.room, meta.layout_seed), cfg.map.resolution)
+    return rasterize(make_layout(cfg.room, meta.layout_seed), cfg.map.resolution)
+
+
+def scan_map_of(meta: RunMetadata) -> ScanMap:
+    """The run's map (``run_grid``) with its laser's mount (a recorded run's from its bag's
+    ``/tf_static``, else the robot description's) and logged beam angles."""
+    cfg = SimConfig.model_validate(meta.sim_config)
     n, logged = cfg.lidar.n_beams, cfg.lidar.n_logged
     angles = beam_angles(n)[logged_indices(n, logged)]
-    return ScanMap.from_grid(grid, mounted_laser(cfg.robot.mjcf), angles)
+    laser = (meta.recorded or {}).get("laser") or mounted_laser(cfg.robot.mjcf)
+    return ScanMap.from_grid(run_grid(meta), laser, angles)
 
 
 def run_windows(path: Path, window: WindowConfig) -> tuple[dict, RunMetadata]:
     """Feature columns (and window metadata) of one run file, and the run's metadata."""
-    table = read_run(path)
     meta = read_metadata(path)
+    if "label" in meta.missing:
+        raise DataContractError(
+            f"{path}: recorded without labels (imported from a bag without /fdd/label), so it "
+            "has no windows to learn or score; fdd diagnose gives its verdicts"
+        )
+    table = read_run(path)
     cols = signals_of(table)
     labels = np.asarray(table.column("label").to_pylist(), dtype=object)
     size = window.size

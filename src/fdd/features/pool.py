@@ -22,11 +22,14 @@ def pool() -> dict[str, Feature]:
     return _POOL
 
 
-def compute(batch: Batch, names: list[str] | None = None) -> dict[str, np.ndarray]:
+def compute(
+    batch: Batch, names: list[str] | None = None, *, strict: bool = True
+) -> dict[str, np.ndarray]:
     """Feature values (W,) for every feature of the pool (or ``names``).
 
     Every feature is finite by construction (guarded ratios, zero for degenerate windows);
-    a non-finite value is a bug and raises, naming the feature.
+    a non-finite value is a bug and raises, naming the feature. ``strict=False`` lets NaN
+    through, for sources that lack some inputs (a recorded bag without fdd's internals).
     """
     out = {}
     for name in names or list(_POOL):
@@ -34,7 +37,7 @@ def compute(batch: Batch, names: list[str] | None = None) -> dict[str, np.ndarra
         if values.shape != (batch.n,):
             raise ValueError(f"feature {name!r} returned shape {values.shape}, not ({batch.n},)")
         bad = ~np.isfinite(values)
-        if bad.any():
+        if strict and bad.any():
             raise FloatingPointError(f"feature {name!r} is not finite in {bad.sum()} windows")
         out[name] = values
     return out

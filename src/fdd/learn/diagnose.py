@@ -3,11 +3,12 @@
 It keeps the last ``size`` samples and, every ``stride`` samples once it has a full window,
 computes the selected features of that window with the same code as training and predicts
 the class, its probability and, where the experiment learnt sizes for it, the fault's size.
+Samples come one at a time (``push``, as on the robot) or in blocks (``push_many``: the same
+verdicts, the windows a block completes computed in one batch, as a recording is replayed).
 """
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,14 +47,17 @@ class Diagnoser:
         range_max: float,
         scan_map: ScanMap | None = None,
         magnitudes: dict | None = None,
+        missing: tuple[str, ...] = (),
     ):
         self.model, self.features, self.classes = model, features, classes
         self.magnitudes = magnitudes or {"features": [], "regressors": {}, "units": {}}
         self.size, self.stride = size, stride
         self.start_pose, self.range_max = tuple(start_pose), range_max
         self.scan_map = scan_map
-        self._rows: deque = deque(maxlen=size)
-        self._scans: deque = deque(maxlen=size)
+        self.missing = tuple(missing)  # input columns the source lacks (NaN): features may be NaN
+        self.undefined: set[str] = set()  # selected features that came out NaN so far
+        self._signals: dict[str, np.ndarray] | None = None  # the last size - 1 samples
+        self._scans: np.ndarray | None = None
         self.seen = 0
 
     @classmethod
@@ -65,11 +69,13 @@ class Diagnoser:
         range_max: float,
         scan_map: ScanMap | None = None,
         model: str = "xgboost",
+        missing: tuple[str, ...] = (),
     ):
         """The final ``model`` of an experiment folder written by ``fdd train``; ``scan_map``
         (the robot's map and laser mount, ``fdd.features.extract.scan_map_of`` for a run file)
         is needed when the model, or a size regressor (which reads every candidate feature),
-        reads a map feature."""
+        reads a map feature. ``missing`` names input columns the source lacks (NaN): features
+        that read them are NaN, which the trees treat as missing values, instead of an error."""
         exp = read_experiment(Path(exp_dir))
         saved, window = exp.final_model(model), exp.window
         return cls(
@@ -82,31 +88,65 @@ class Diagnoser:
             range_max=range_max,
             scan_map=scan_map,
             magnitudes=exp.magnitude_model(),
+            missing=missing,
         )
 
     def push(self, sample: Mapping) -> Diagnosis | None:
         """Add one sample (the run columns of one row, ``ranges`` as (B,)); return the
         diagnosis of the window it completes, or None."""
-        self._rows.append(
-            {name: float(sample[name]) for name in SIGNALS}
-            | {"nav_recovery": float(sample["nav_state"] in RECOVERY_MODES)}
-        )
-        self._scans.append(np.asarray(sample["ranges"], dtype=np.float32))
-        self.seen += 1
-        if self.seen < self.size or (self.seen - self.size) % self.stride:
-            return None
-        signals = {k: np.array([r[k] for r in self._rows]) for k in self._rows[0]}
-        rows = np.arange(self.size)[None, :]
-        scans = np.stack(self._scans)
+        block = {name: np.array([sample[name]]) for name in (*SIGNALS, "nav_state")}
+        block["ranges"] = np.asarray(sample["ranges"], dtype=np.float32)[None, :]
+        verdicts = self.push_many(block)
+        return verdicts[0] if verdicts else None
+
+    def push_many(self, block: Mapping[str, np.ndarray]) -> list[Diagnosis]:
+        """Add consecutive samples (each column an array over them, ``ranges`` (k, B)); return
+        the diagnoses of the windows they complete, in order: the same as pushing them one by
+        one, computed in one batch."""
+        signals = {name: np.asarray(block[name], dtype=np.float64) for name in SIGNALS}
+        signals["nav_recovery"] = np.isin(np.asarray(block["nav_state"]), RECOVERY_MODES)
+        scans = np.asarray(block["ranges"], dtype=np.float32)
+        k = len(scans)
+        if self._signals is not None:
+            signals = {n: np.concatenate([self._signals[n], v]) for n, v in signals.items()}
+            scans = np.concatenate([self._scans, scans])
+        held = len(scans) - k  # samples kept from earlier pushes
+        ends = np.arange(self.seen, self.seen + k)  # sample numbers of the new samples
+        done = ends[(ends >= self.size - 1) & ((ends - (self.size - 1)) % self.stride == 0)]
+        self.seen += k
+        keep = max(len(scans) - (self.size - 1), 0)
+        self._signals = {n: v[keep:] for n, v in signals.items()}
+        self._scans = scans[keep:]
+        if not len(done):
+            return []
+        last = done - (self.seen - k) + held  # positions of the windows' last samples
+        rows = last[:, None] - np.arange(self.size - 1, -1, -1)[None, :]
         batch = Batch(signals, scans, rows, self.start_pose, self.range_max, self.scan_map)
-        values = compute(batch, self.features)
-        scores = self.model.scores(np.array([[values[f][0] for f in self.features]]))[0]
-        k = int(scores.argmax())
-        label = self.classes[k]
-        regressor = self.magnitudes["regressors"].get(label)
-        if regressor is None:
-            return Diagnosis(label, float(scores[k]))
-        names = self.magnitudes["features"]
-        values |= compute(batch, [f for f in names if f not in values])
-        size = float(regressor.predict(np.array([[values[f][0] for f in names]]))[0])
-        return Diagnosis(label, float(scores[k]), size, self.magnitudes["units"].get(label, ""))
+        strict = not self.missing
+        values = compute(batch, self.features, strict=strict)
+        x = np.column_stack([values[f] for f in self.features])
+        self.undefined |= {f for f in self.features if not np.isfinite(values[f]).all()}
+        scores = self.model.scores(x)
+        picked = scores.argmax(axis=1)
+        labels = [self.classes[i] for i in picked]
+        sizes: list[float | None] = [None] * len(labels)
+        regressors = self.magnitudes["regressors"]
+        if any(label in regressors for label in labels):
+            names = self.magnitudes["features"]
+            values |= compute(batch, [f for f in names if f not in values], strict=strict)
+            xm = np.column_stack([values[f] for f in names])
+            for label, reg in regressors.items():
+                at = [i for i, c in enumerate(labels) if c == label]
+                if at:
+                    for i, v in zip(at, reg.predict(xm[at]), strict=True):
+                        sizes[i] = float(v)
+        units = self.magnitudes["units"]
+        return [
+            Diagnosis(
+                c,
+                float(scores[i, picked[i]]),
+                sizes[i],
+                units.get(c, "") if sizes[i] is not None else "",
+            )
+            for i, c in enumerate(labels)
+        ]

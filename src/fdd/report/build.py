@@ -16,7 +16,7 @@ from urllib.parse import quote
 import numpy as np
 import pandas as pd
 
-from fdd.atomic import atomic_path, check_writable
+from fdd.atomic import check_writable, write_text
 from fdd.dataset.schema import EARLY_ENDS
 from fdd.errors import ConfigError
 from fdd.faults.catalog import CLASSES
@@ -82,7 +82,7 @@ def build_report(
         f"{m['n_test_windows']:,} windows. Detailed model: {display_name(primary)}.</p>"
     )
     page = html.page(f"fdd report: {exp.name}", subtitle, sections)
-    return _write(out / "index.html", page)
+    return write_text(out / "index.html", page)
 
 
 def build_comparison(exps: list[Experiment], out_dir: Path) -> Path:
@@ -179,13 +179,7 @@ def build_comparison(exps: list[Experiment], out_dir: Path) -> Path:
         + (f"Leaky (paper protocol): {', '.join(leaky)}." if leaky else "All grouped by run.")
     )
     page = html.page("fdd comparison: " + ", ".join(names), subtitle, sections)
-    return _write(Path(out_dir) / "index.html", page)
-
-
-def _write(path: Path, text: str) -> Path:
-    with atomic_path(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    return path
+    return write_text(Path(out_dir) / "index.html", page)
 
 
 def _dataset(exp: Experiment) -> str:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import base64
+import zlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,6 +53,22 @@ class OccupancyGrid:
         rc = np.asarray(rc)
         h, w = self.shape
         return (rc[..., 0] >= 0) & (rc[..., 0] < h) & (rc[..., 1] >= 0) & (rc[..., 1] < w)
+
+
+def grid_record(grid: OccupancyGrid) -> dict:
+    """The grid as JSON-safe values (cells zlib-compressed), for a run file's metadata."""
+    h, w = grid.shape
+    cells = base64.b64encode(zlib.compress(np.ascontiguousarray(grid.data, np.uint8).tobytes()))
+    return {"shape": [h, w], "origin": [float(v) for v in grid.origin],
+            "resolution": float(grid.resolution), "cells": cells.decode("ascii")}  # fmt: skip
+
+
+def grid_from_record(record: dict) -> OccupancyGrid:
+    """The grid ``grid_record`` wrote."""
+    h, w = record["shape"]
+    data = np.frombuffer(zlib.decompress(base64.b64decode(record["cells"])), np.uint8)
+    origin = tuple(float(v) for v in record["origin"])
+    return OccupancyGrid(data.reshape(h, w).copy(), origin, float(record["resolution"]))
 
 
 def distance_field(grid: OccupancyGrid, max_dist: float = np.inf) -> np.ndarray:

@@ -93,12 +93,21 @@ def laser_pose(m: mujoco.MjModel, h: RobotHandles) -> tuple[float, float, float]
     return _site_pose(m, h.lidar_site)
 
 
-@functools.lru_cache(maxsize=4)
-def mounted_laser(mjcf: str) -> tuple[float, float, float]:
-    """``laser_pose`` from the robot description file alone, without a room: what a reader of
-    a run file needs (its metadata names the description, not the mount)."""
+@functools.lru_cache(maxsize=8)
+def site_mount(mjcf: str, site: str) -> tuple[float, float, float, float]:
+    """(x, y, z m, yaw rad) of a sensor site in base_link, from the robot description file
+    alone, without a room: what a reader of a run file needs (its metadata names the
+    description, not the mounts)."""
     m = mujoco.MjModel.from_xml_path(str(robot_asset(mjcf)))
-    return _site_pose(m, m.site("laser").id)
+    k = m.site(site).id
+    x, y, z = m.site_pos[k]
+    return float(x), float(y), float(z), yaw_from_quat(m.site_quat[k])
+
+
+def mounted_laser(mjcf: str) -> tuple[float, float, float]:
+    """``laser_pose`` from the robot description file alone (``site_mount``)."""
+    x, y, _, yaw = site_mount(mjcf, "laser")
+    return x, y, yaw
 
 
 def _site_pose(m: mujoco.MjModel, site: int) -> tuple[float, float, float]:

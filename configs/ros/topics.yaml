@@ -1,0 +1,28 @@
+# Topic and frame names of a bag, for `fdd export` and `fdd import` (`--topics FILE` gives
+# another). The defaults are Hello Robot Stretch's under stretch_ros2 (reference/ros_interop.md):
+# a bag recorded on a Stretch imports as it is, and an exported run looks like one.
+topics:
+  scan: /scan                   # sensor_msgs/LaserScan (the RPLIDAR, frame laser)
+  odom: /odom                   # nav_msgs/Odometry: the published, possibly faulty odometry
+  tf: /tf                       # odom -> base_link and AMCL's map -> odom
+  tf_static: /tf_static         # base_link -> laser, latched
+  amcl_pose: /amcl_pose         # geometry_msgs/PoseWithCovarianceStamped, on every filter update
+  imu: /imu_mobile_base         # sensor_msgs/Imu of the base (Stretch's name; the issue's /imu)
+  cmd_vel: /cmd_vel             # geometry_msgs/Twist
+  joint_states: /joint_states   # sensor_msgs/JointState: the wheel rates
+  map: /map                     # nav_msgs/OccupancyGrid, latched
+  # What only fdd publishes: its filter and navigator internals, the truth and the labels.
+  filter_state: /fdd/filter_state   # fdd_msgs/FilterState
+  nav_state: /fdd/nav_state         # fdd_msgs/NavState
+  ground_truth: /fdd/ground_truth   # nav_msgs/Odometry, map -> base_link as simulated
+  wheel_odom: /fdd/wheel_odom       # nav_msgs/Odometry, the fault-free wheel odometry
+  collision: /fdd/collision         # std_msgs/Bool
+  label: /fdd/label                 # std_msgs/String: JSON label, labels, fault_active, fault_magnitude
+  run: /fdd/run                     # std_msgs/String, latched: the run's metadata as JSON
+frames:
+  map: map
+  odom: odom
+  base: base_link
+  laser: laser
+  imu: imu_mobile_base
+wheels: [joint_left_wheel, joint_right_wheel]   # Stretch's URDF joint names, in JointState.name

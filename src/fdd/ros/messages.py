@@ -1,0 +1,96 @@
+"""The message types fdd writes and reads, and the conversions every topic shares.
+
+Standard types come from rosbags' typestore of the chosen distro. What no standard message
+carries (AMCL's particle-set statistics, the navigator's mode and goals) goes in two small
+types of our own, ``fdd_msgs/msg/FilterState`` and ``fdd_msgs/msg/NavState``; their
+definitions travel inside every bag (MCAP schema records, rosbag2 metadata), so Foxglove and
+any ROS 2 reader decode them without a package installed.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys.store import Typestore
+
+DISTROS = {"humble": Stores.ROS2_HUMBLE, "jazzy": Stores.ROS2_JAZZY}
+
+FILTER_STATE = "fdd_msgs/msg/FilterState"
+NAV_STATE = "fdd_msgs/msg/NavState"
+_DEFINITIONS = {
+    FILTER_STATE: """\
+# fdd's AMCL particle set after a filter update; published on every update only.
+std_msgs/Header header
+int32 particle_count
+float64 mean_x
+float64 mean_y
+float64 mean_yaw
+float64 std_x
+float64 std_y
+float64 std_yaw
+float64 n_eff
+int32 n_clusters
+""",
+    NAV_STATE: """\
+# fdd's navigator at a scan: its mode (navigate, spin, backup), its goal and what it asked
+# of the wheels (surface speeds in m/s after the wheel limits).
+std_msgs/Header header
+string mode
+int32 goal_index
+int32 goals_reached
+float64 goal_x
+float64 goal_y
+float64 wheel_cmd_left
+float64 wheel_cmd_right
+""",
+}
+
+
+@cache
+def typestore(distro: str = "humble") -> Typestore:
+    """The distro's standard messages plus fdd's own."""
+    if distro not in DISTROS:
+        raise ValueError(f"distro must be one of {sorted(DISTROS)}; got {distro!r}")
+    store = get_typestore(DISTROS[distro])
+    for name, text in _DEFINITIONS.items():
+        store.register(get_types_from_msg(text, name))
+    return store
+
+
+def _qos(durability: QosDurability, depth: int) -> Qos:
+    zero = QosTime(sec=0, nsec=0)
+    return Qos(
+        history=QosHistory.KEEP_LAST,
+        depth=depth,
+        reliability=QosReliability.RELIABLE,
+        durability=durability,
+        deadline=zero,
+        lifespan=zero,
+        liveliness=QosLiveliness.AUTOMATIC,
+        liveliness_lease_duration=zero,
+        avoid_ros_namespace_conventions=False,
+    )
+
+
+LATCHED = _qos(QosDurability.TRANSIENT_LOCAL, 1)  # /tf_static, /map: what tf2 and RViz expect
+STREAM = _qos(QosDurability.VOLATILE, 10)
+
+
+def stamp_ns(t: np.ndarray) -> np.ndarray:
+    """Simulated seconds as integer nanoseconds, the bag's clock."""
+    return np.rint(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64)
+
+
+def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of a rotation by ``yaw`` about z."""
+    return 0.0, 0.0, float(np.sin(yaw / 2.0)), float(np.cos(yaw / 2.0))

@@ -1,0 +1,409 @@
+"""``fdd export``: a run file as a rosbag2 (MCAP or SQLite3), one bag per run.
+
+What a robot running the scenario would have recorded, on Stretch's topics (REP 103 / 105
+frames, stamps in simulated time from 0): the logged scan, the published (possibly faulty)
+odometry and TF, AMCL's pose on every filter update and its map -> odom, the IMU, the commands,
+the wheel rates, the map and the laser mount (latched); and on ``/fdd/*`` what only the
+simulator knows: the filter's and navigator's internals, the ground truth, the fault-free wheel
+odometry, collisions, the labels and the run's metadata. ``fdd import`` reads it back into the
+same run, so the bag is a lossless second form of the run file.
+
+The scan keeps the run's raw beam grid (``angle_increment`` = 2 pi / n_beams): the logged beams
+sit at their true angles and the beams the dataset did not keep are NaN (REP 117: no
+measurement); r_inf (no return, dropped) is +inf.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
+
+from fdd.config.sim import SimConfig
+from fdd.config.topics import TopicConfig, load_topics
+from fdd.dataset.schema import RunMetadata
+from fdd.dataset.store import read_metadata, read_run
+from fdd.errors import DataContractError
+from fdd.features.extract import run_grid
+from fdd.ros.messages import FILTER_STATE, LATCHED, NAV_STATE, STREAM, stamp_ns, typestore
+from fdd.se2 import compose_rows, inverse_rows
+from fdd.sim.lidar import logged_indices
+from fdd.sim.robot import site_mount
+
+STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+BAG_VERSION = 9  # rosbag2's current format (Jazzy; Humble's ros2 bag reads 8 and 9 with rosbags)
+
+
+def export_run(
+    run: Path,
+    out: Path,
+    *,
+    storage: str = "mcap",
+    distro: str = "humble",
+    topics: TopicConfig | None = None,
+) -> Path:
+    """Write the run file ``run`` as the bag ``out/<run_id>`` and return its folder.
+
+    The bag appears by an atomic rename of a complete one; an existing bag is refused.
+    """
+    if storage not in STORAGES:
+        raise ValueError(f"storage must be one of {sorted(STORAGES)}; got {storage!r}")
+    meta = read_metadata(run)
+    table = read_run(run)
+    dest = Path(out) / meta.run_id
+    if dest.exists():
+        raise FileExistsError(f"{dest} exists; remove it or choose another --out")
+    Path(out).mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out, prefix=f".{meta.run_id}.", suffix=".tmp"))
+    try:
+        _write(tmp / meta.run_id, table, meta, storage, distro, topics or load_topics())
+        os.replace(tmp / meta.run_id, dest)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return dest
+
+
+def _write(
+    path: Path, table: pa.Table, meta: RunMetadata, storage: str, distro: str, cfg: TopicConfig
+) -> None:
+    if meta.missing:
+        raise DataContractError(
+            f"run {meta.run_id} was imported without {', '.join(meta.missing)}; "
+            "only complete runs are exported"
+        )
+    ts = typestore(distro)
+    m = _Messages(ts, cfg)
+    sim = SimConfig.model_validate(meta.sim_config)
+    col = {name: table.column(name).to_numpy() for name in table.column_names if name != "ranges"}
+    n = len(col["t"])
+    stamps = stamp_ns(col["t"])
+    writer = Writer(path, version=BAG_VERSION, storage_plugin=STORAGES[storage])
+    if storage == "mcap":  # chunk compression, which Foxglove and ros2 bag read
+        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    for key, value in _custom_data(meta).items():
+        writer.set_custom_data(key, value)
+    t = cfg.topics
+    with writer:
+        conns = {}
+
+        def connect(key: str, msgtype: str, latched: bool = False):
+            conns[key] = writer.add_connection(
+                getattr(t, key),
+                msgtype,
+                typestore=ts,
+                offered_qos_profiles=[LATCHED if latched else STREAM],
+            )
+
+        for key, msgtype in _TYPES.items():
+            connect(key, msgtype, latched=key in _LATCHED)
+
+        def put(key: str, i: int, msg) -> None:
+            writer.write(conns[key], int(stamps[i]), ts.serialize_cdr(msg, _TYPES[key]))
+
+        laser = site_mount(sim.robot.mjcf, "laser")
+        imu = site_mount(sim.robot.mjcf, "imu")
+        put(
+            "tf_static",
+            0,
+            m.tf(
+                [
+                    m.transform(0, cfg.frames.base, cfg.frames.laser, *laser),
+                    m.transform(0, cfg.frames.base, cfg.frames.imu, *imu),
+                ]
+            ),
+        )
+        put("map", 0, m.occupancy(run_grid(meta)))
+        put("run", 0, m.string(json.dumps(meta.to_parquet(), sort_keys=True)))
+
+        ranges = np.asarray(table.column("ranges").combine_chunks().flatten(), np.float32)
+        ranges = ranges.reshape(n, -1)
+        scan = _ScanGrid(sim)
+        tf = np.column_stack([col["tf_x"], col["tf_y"], col["tf_yaw"]])
+        map_pose = np.column_stack([col["map_x"], col["map_y"], col["map_yaw"]])
+        map_odom = compose_rows(map_pose, inverse_rows(tf))  # map (+) tf^-1
+        tf_twist = _body_twist(tf, col["t"])
+        updated = col["amcl_updated"]
+        for i in range(n):
+            st = stamps[i]
+            put("scan", i, m.scan(st, scan, ranges[i]))
+            put("odom", i, m.odometry(st, cfg.frames.odom, tf[i], tf_twist[i]))
+            put(
+                "tf",
+                i,
+                m.tf(
+                    [
+                        m.transform(st, cfg.frames.odom, cfg.frames.base, *_xyz0(tf[i])),
+                        m.transform(st, cfg.frames.map, cfg.frames.odom, *_xyz0(map_odom[i])),
+                    ]
+                ),
+            )
+            if updated[i]:
+                put("amcl_pose", i, m.amcl_pose(st, col, i))
+                put("filter_state", i, m.filter_state(st, col, i))
+            put("imu", i, m.imu(st, col, i))
+            put("cmd_vel", i, m.twist(col["cmd_v"][i], col["cmd_w"][i]))
+            put("joint_states", i, m.joint_state(st, col, i))
+            put("nav_state", i, m.nav_state(st, col, i))
+            put(
+                "ground_truth",
+                i,
+                m.odometry(st, cfg.frames.map, (col["gt_x"][i], col["gt_y"][i], col["gt_yaw"][i])),
+            )
+            odom = (col["odom_x"][i], col["odom_y"][i], col["odom_yaw"][i])
+            put("wheel_odom", i, m.odometry(st, cfg.frames.odom, odom))
+            put("collision", i, m.boolean(bool(col["collision"][i])))
+            put("label", i, m.string(_label_json(table, col, i)))
+
+
+_TYPES = {
+    "tf_static": "tf2_msgs/msg/TFMessage",
+    "map": "nav_msgs/msg/OccupancyGrid",
+    "run": "std_msgs/msg/String",
+    "scan": "sensor_msgs/msg/LaserScan",
+    "odom": "nav_msgs/msg/Odometry",
+    "tf": "tf2_msgs/msg/TFMessage",
+    "amcl_pose": "geometry_msgs/msg/PoseWithCovarianceStamped",
+    "filter_state": FILTER_STATE,
+    "imu": "sensor_msgs/msg/Imu",
+    "cmd_vel": "geometry_msgs/msg/Twist",
+    "joint_states": "sensor_msgs/msg/JointState",
+    "nav_state": NAV_STATE,
+    "ground_truth": "nav_msgs/msg/Odometry",
+    "wheel_odom": "nav_msgs/msg/Odometry",
+    "collision": "std_msgs/msg/Bool",
+    "label": "std_msgs/msg/String",
+}
+_LATCHED = ("tf_static", "map", "run")
+
+
+def _custom_data(meta: RunMetadata) -> dict[str, str]:
+    """rosbag2 metadata.yaml ``custom_data``: who the run is, readable without opening it."""
+    fields = {
+        "run_id": meta.run_id,
+        "scenario": meta.scenario,
+        "class": meta.cls,
+        "seed": str(meta.seed),
+        "config_hash": meta.config_hash,
+        "profile": meta.profile,
+        "schema_version": meta.schema_version,
+    }
+    return {f"fdd.{k}": v for k, v in fields.items()} | {
+        f"fdd.{k}": v for k, v in meta.provenance.items()
+    }
+
+
+def _label_json(table: pa.Table, col: dict, i: int) -> str:
+    return json.dumps(
+        {
+            "label": str(col["label"][i]),
+            "labels": [str(x) for x in table.column("labels")[i].as_py()],
+            "fault_active": bool(col["fault_active"][i]),
+            "fault_magnitude": float(col["fault_magnitude"][i]),
+        }
+    )
+
+
+def _xyz0(pose) -> tuple[float, float, float, float]:
+    return float(pose[0]), float(pose[1]), 0.0, float(pose[2])
+
+
+def _body_twist(pose: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """(v_x, v_y, w) in the base frame by backward differences of the published odometry:
+    the run logs poses, not the odometry's own velocity (zero at the first row)."""
+    out = np.zeros_like(pose)
+    if len(t) < 2:
+        return out
+    dt = np.diff(t)
+    d = np.diff(pose, axis=0) / dt[:, None]
+    c, s = np.cos(pose[1:, 2]), np.sin(pose[1:, 2])
+    out[1:, 0] = c * d[:, 0] + s * d[:, 1]
+    out[1:, 1] = -s * d[:, 0] + c * d[:, 1]
+    out[1:, 2] = d[:, 2]
+    return out
+
+
+class _ScanGrid:
+    """The logged beams placed in the raw beam grid, NaN elsewhere, r_inf as +inf."""
+
+    def __init__(self, sim: SimConfig):
+        lidar = sim.lidar
+        self.n = lidar.n_beams
+        self.logged = logged_indices(lidar.n_beams, lidar.n_logged)
+        self.r_inf = lidar.r_inf
+        self.range_min, self.range_max = lidar.range_min, lidar.range_max
+        self.scan_time = 1.0 / sim.rates.lidar_hz
+        self._buf = np.full(self.n, np.nan, np.float32)
+
+    def fill(self, logged: np.ndarray) -> np.ndarray:
+        out = self._buf.copy()
+        out[self.logged] = np.where(logged >= self.r_inf, np.inf, logged)
+        return out
+
+
+class _Messages:
+    """Builders of the message objects, from the typestore's classes."""
+
+    def __init__(self, ts, cfg: TopicConfig):
+        self.T = ts.types
+        self.cfg = cfg
+        self._zero36 = np.zeros(36)
+        self._zero9 = np.zeros(9)
+
+    def header(self, st: int, frame: str):
+        t = self.T["builtin_interfaces/msg/Time"](
+            sec=int(st // 1_000_000_000), nanosec=int(st % 1_000_000_000)
+        )
+        return self.T["std_msgs/msg/Header"](stamp=t, frame_id=frame)
+
+    def pose(self, x: float, y: float, z: float, yaw: float):
+        g = self.T
+        p = g["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=float(z))
+        q = g["geometry_msgs/msg/Quaternion"](
+            x=0.0, y=0.0, z=float(np.sin(yaw / 2.0)), w=float(np.cos(yaw / 2.0))
+        )
+        return g["geometry_msgs/msg/Pose"](position=p, orientation=q)
+
+    def transform(self, st: int, parent: str, child: str, x, y, z, yaw):
+        g = self.T
+        p = self.pose(x, y, z, yaw)
+        v = g["geometry_msgs/msg/Vector3"](x=p.position.x, y=p.position.y, z=p.position.z)
+        tr = g["geometry_msgs/msg/Transform"](translation=v, rotation=p.orientation)
+        return g["geometry_msgs/msg/TransformStamped"](
+            header=self.header(st, parent), child_frame_id=child, transform=tr
+        )
+
+    def tf(self, transforms: list):
+        return self.T["tf2_msgs/msg/TFMessage"](transforms=transforms)
+
+    def vector(self, x=0.0, y=0.0, z=0.0):
+        return self.T["geometry_msgs/msg/Vector3"](x=float(x), y=float(y), z=float(z))
+
+    def twist(self, v: float, w: float, vy: float = 0.0):
+        return self.T["geometry_msgs/msg/Twist"](
+            linear=self.vector(v, vy), angular=self.vector(z=w)
+        )
+
+    def odometry(self, st: int, frame: str, pose, twist=(0.0, 0.0, 0.0)):
+        g = self.T
+        p = g["geometry_msgs/msg/PoseWithCovariance"](
+            pose=self.pose(pose[0], pose[1], 0.0, pose[2]), covariance=self._zero36
+        )
+        tw = g["geometry_msgs/msg/TwistWithCovariance"](
+            twist=self.twist(twist[0], twist[2], twist[1]), covariance=self._zero36
+        )
+        return g["nav_msgs/msg/Odometry"](
+            header=self.header(st, frame), child_frame_id=self.cfg.frames.base, pose=p, twist=tw
+        )
+
+    def amcl_pose(self, st: int, col: dict, i: int):
+        g = self.T
+        cov = np.zeros(36)
+        cov[0], cov[1], cov[6], cov[7] = (
+            col["amcl_cov_xx"][i],
+            col["amcl_cov_xy"][i],
+            col["amcl_cov_xy"][i],
+            col["amcl_cov_yy"][i],
+        )
+        cov[35] = col["amcl_cov_yaw"][i]
+        p = g["geometry_msgs/msg/PoseWithCovariance"](
+            pose=self.pose(col["amcl_x"][i], col["amcl_y"][i], 0.0, col["amcl_yaw"][i]),
+            covariance=cov,
+        )
+        return g["geometry_msgs/msg/PoseWithCovarianceStamped"](
+            header=self.header(st, self.cfg.frames.map), pose=p
+        )
+
+    def filter_state(self, st: int, col: dict, i: int):
+        return self.T[FILTER_STATE](
+            header=self.header(st, self.cfg.frames.map),
+            particle_count=int(col["particle_count"][i]),
+            mean_x=float(col["particle_mean_x"][i]),
+            mean_y=float(col["particle_mean_y"][i]),
+            mean_yaw=float(col["particle_mean_yaw"][i]),
+            std_x=float(col["particle_std_x"][i]),
+            std_y=float(col["particle_std_y"][i]),
+            std_yaw=float(col["particle_std_yaw"][i]),
+            n_eff=float(col["n_eff"][i]),
+            n_clusters=int(col["n_clusters"][i]),
+        )
+
+    def nav_state(self, st: int, col: dict, i: int):
+        return self.T[NAV_STATE](
+            header=self.header(st, self.cfg.frames.map),
+            mode=str(col["nav_state"][i]),
+            goal_index=int(col["goal_index"][i]),
+            goals_reached=int(col["goals_reached"][i]),
+            goal_x=float(col["goal_x"][i]),
+            goal_y=float(col["goal_y"][i]),
+            wheel_cmd_left=float(col["cmd_wheel_left"][i]),
+            wheel_cmd_right=float(col["cmd_wheel_right"][i]),
+        )
+
+    def imu(self, st: int, col: dict, i: int):
+        g = self.T
+        orientation_cov = self._zero9.copy()
+        orientation_cov[0] = -1.0  # sensor_msgs/Imu: no orientation estimate
+        return g["sensor_msgs/msg/Imu"](
+            header=self.header(st, self.cfg.frames.imu),
+            orientation=g["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+            orientation_covariance=orientation_cov,
+            angular_velocity=self.vector(z=col["imu_gyro_z"][i]),
+            angular_velocity_covariance=self._zero9,
+            linear_acceleration=self.vector(
+                col["imu_acc_x"][i], col["imu_acc_y"][i], col["imu_acc_z"][i]
+            ),
+            linear_acceleration_covariance=self._zero9,
+        )
+
+    def joint_state(self, st: int, col: dict, i: int):
+        rates = np.array([col["wheel_rate_left"][i], col["wheel_rate_right"][i]])
+        return self.T["sensor_msgs/msg/JointState"](
+            header=self.header(st, ""),
+            name=list(self.cfg.wheels),
+            position=np.zeros(0),
+            velocity=rates,
+            effort=np.zeros(0),
+        )
+
+    def scan(self, st: int, grid: _ScanGrid, logged: np.ndarray):
+        inc = 2.0 * np.pi / grid.n
+        return self.T["sensor_msgs/msg/LaserScan"](
+            header=self.header(st, self.cfg.frames.laser),
+            angle_min=-np.pi,
+            angle_max=-np.pi + (grid.n - 1) * inc,
+            angle_increment=inc,
+            time_increment=0.0,  # the simulator casts every beam at the scan's instant
+            scan_time=grid.scan_time,
+            range_min=grid.range_min,
+            range_max=grid.range_max,
+            ranges=grid.fill(logged),
+            intensities=np.zeros(0, np.float32),
+        )
+
+    def string(self, text: str):
+        return self.T["std_msgs/msg/String"](data=text)
+
+    def boolean(self, value: bool):
+        return self.T["std_msgs/msg/Bool"](data=value)
+
+    def occupancy(self, grid):
+        g = self.T
+        h, w = grid.shape
+        info = g["nav_msgs/msg/MapMetaData"](
+            map_load_time=g["builtin_interfaces/msg/Time"](sec=0, nanosec=0),
+            resolution=float(grid.resolution),
+            width=w,
+            height=h,
+            origin=self.pose(grid.origin[0], grid.origin[1], 0.0, 0.0),
+        )
+        cells = np.ascontiguousarray(grid.data, np.uint8).view(np.int8).ravel()
+        return g["nav_msgs/msg/OccupancyGrid"](
+            header=self.header(0, self.cfg.frames.map), info=info, data=cells
+        )

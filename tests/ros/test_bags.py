@@ -1,0 +1,464 @@
+"""ROS 2 bags: export -> import is the same run (features and verdicts), a second MCAP reader
+decodes every exported message, and a bag written by plain rosbags code in Stretch's layout
+imports by angle and by time."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from typer.testing import CliRunner
+
+from fdd.cli import app
+from fdd.config.features import WindowConfig
+from fdd.config.sim import load_sim_config
+from fdd.dataset.store import read_metadata, read_run
+from fdd.features.extract import run_windows
+from fdd.learn.verdicts import diagnose_columns, load_diagnoser, load_run
+from fdd.ros.from_bag import BagError, read_bag
+from fdd.ros.to_bag import export_run
+from fdd.sim.lidar import beam_angles, logged_indices
+
+PER_ROW = (
+    "/scan",
+    "/odom",
+    "/tf",
+    "/imu_mobile_base",
+    "/cmd_vel",
+    "/joint_states",
+    "/fdd/nav_state",
+    "/fdd/ground_truth",
+    "/fdd/wheel_odom",
+    "/fdd/collision",
+    "/fdd/label",
+)
+LATCHED = ("/tf_static", "/map", "/fdd/run")
+
+
+def one_run_per_class(raw: Path) -> list[Path]:
+    runs = {}
+    for p in sorted(raw.glob("scenario=*/*.parquet")):
+        runs.setdefault(read_metadata(p).cls, p)
+    assert len(runs) == 6
+    return list(runs.values())
+
+
+@pytest.fixture(scope="module")
+def exported(demo_raw, tmp_path_factory):
+    """One run of every class as an MCAP bag (one also as SQLite3) and imported back."""
+    root = tmp_path_factory.mktemp("bags")
+    pairs = []
+    for k, run in enumerate(one_run_per_class(demo_raw)):
+        storage = "sqlite3" if k == 0 else "mcap"
+        bag = export_run(
+            run, root / "bags", storage=storage, distro="jazzy" if k == 1 else "humble"
+        )
+        result = CliRunner().invoke(app, ["import", str(bag), "--out", str(root / "runs")])
+        assert result.exit_code == 0, result.output
+        pairs.append((run, bag, Path(result.stdout.strip().splitlines()[-1])))
+    return pairs
+
+
+def test_round_trip_gives_the_same_run_and_features(exported):
+    window = WindowConfig(size=60, stride=30, policy="majority")
+    for run, _, back in exported:
+        a, b = read_run(run), read_run(back)
+        assert a.column_names == b.column_names and a.num_rows == b.num_rows
+        for name in a.column_names:
+            x, y = a.column(name).to_pylist(), b.column(name).to_pylist()
+            if name == "map_yaw":  # map -> odom's yaw comes back in (-pi, pi]: equal modulo 2 pi
+                d = np.angle(np.exp(1j * (np.array(x) - np.array(y))))
+                assert np.abs(d).max() < 1e-9
+            elif a.schema.field(name).type in (pq.read_schema(run).field("t").type,):
+                np.testing.assert_allclose(x, y, rtol=0, atol=1e-9, err_msg=name)
+            else:
+                assert x == y, name
+        fa, _ = run_windows(run, window)
+        fb, _ = run_windows(back, window)
+        for f in fa:
+            if f in ("run_id", "scenario"):
+                continue
+            va, vb = np.asarray(fa[f]), np.asarray(fb[f])
+            if va.dtype.kind == "f":
+                np.testing.assert_allclose(va, vb, rtol=1e-5, atol=1e-6, err_msg=f)
+            else:
+                assert (va == vb).all(), f
+        meta_a, meta_b = read_metadata(run), read_metadata(back)
+        assert meta_b.recorded["missing"] == [] and meta_b.run_id == meta_a.run_id
+        assert meta_b.config_hash == meta_a.config_hash and meta_b.seed == meta_a.seed
+
+
+def test_diagnose_on_the_imported_bag_equals_the_run(exported, demo_experiment):
+    for run, bag, _ in exported:
+        verdicts = []
+        for src in (run, bag):
+            cols, meta = load_run(src)
+            verdicts.append(
+                diagnose_columns(load_diagnoser(demo_experiment, meta, "xgboost"), cols)
+            )
+        a, b = verdicts
+        assert len(a) > 0 and list(a["predicted"]) == list(b["predicted"])
+        np.testing.assert_allclose(a["probability"], b["probability"], atol=1e-5)
+
+
+def test_every_exported_message_decodes_with_the_mcap_reader(exported):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    for run, bag, _ in exported:
+        files = list(bag.glob("*.mcap"))
+        if not files:
+            continue
+        table = read_run(run)
+        rows = table.num_rows
+        seen: dict[str, list] = {}
+        with files[0].open("rb") as f:
+            reader = make_reader(f, decoder_factories=[DecoderFactory()])
+            for _, channel, message, decoded in reader.iter_decoded_messages():
+                seen.setdefault(channel.topic, []).append((channel, message, decoded))
+        assert set(seen) == set(PER_ROW) | set(LATCHED) | {"/amcl_pose", "/fdd/filter_state"}
+        for topic in PER_ROW:
+            assert len(seen[topic]) == rows, topic
+            stamps = np.array([m.log_time for _, m, _ in seen[topic]])
+            assert (np.diff(stamps) > 0).all(), topic
+        updates = int(np.sum(table.column("amcl_updated").to_numpy()))
+        assert len(seen["/amcl_pose"]) == len(seen["/fdd/filter_state"]) == updates
+        for topic in LATCHED:
+            ((channel, msg, _),) = seen[topic]
+            assert msg.log_time == 0
+            assert "transient_local" in channel.metadata["offered_qos_profiles"], topic
+        sim = load_sim_config()
+        logged = logged_indices(sim.lidar.n_beams, sim.lidar.n_logged)
+        ranges = np.stack(table.column("ranges").to_numpy(zero_copy_only=False))
+        t = table.column("t").to_numpy()
+        for i, (_, m, scan) in enumerate(seen["/scan"]):
+            assert scan.header.frame_id == "laser"
+            n = len(scan.ranges)
+            angles = scan.angle_min + scan.angle_increment * np.arange(n)
+            # LaserScan's angles are float32: 2e-8 rad from the true ones at most over 2,000 beams
+            np.testing.assert_allclose(angles[logged], beam_angles(n)[logged], atol=1e-6)
+            got = np.asarray(scan.ranges, dtype=np.float32)[logged]
+            want = np.where(ranges[i] >= sim.lidar.r_inf, np.inf, ranges[i])
+            assert np.array_equal(got, want)
+            assert np.isnan(np.delete(np.asarray(scan.ranges), logged)).all()
+            assert m.log_time == round(t[i] * 1e9)
+        ((_, _, static),) = seen["/tf_static"]
+        frames = {(tr.header.frame_id, tr.child_frame_id) for tr in static.transforms}
+        assert ("base_link", "laser") in frames
+        run_meta = json.loads(seen["/fdd/run"][0][2].data)
+        assert run_meta["fdd.run_id"] == read_metadata(run).run_id
+        labels = [json.loads(d.data)["label"] for _, _, d in seen["/fdd/label"]]
+        assert labels == table.column("label").to_pylist()
+
+
+# --- a bag written without fdd's exporter, in Stretch's layout ---------------------------------
+
+
+def _stretch_bag(
+    path: Path,
+    *,
+    beams: int = 1440,
+    scans: int = 51,
+    with_scan: bool = True,
+    shuffle_odom: bool = False,
+) -> dict:
+    """A 5 s recording: a 1,440-beam scan at 10 Hz whose range is a known function of the
+    angle, /odom at 30 Hz driving at 0.2 m/s with a yaw rate, AMCL's map -> odom on /tf,
+    /amcl_pose at 2 Hz, the IMU at 100 Hz, /cmd_vel, /joint_states and a latched /map."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    T = ts.types
+    Time, Header = T["builtin_interfaces/msg/Time"], T["std_msgs/msg/Header"]
+    P, Q = T["geometry_msgs/msg/Point"], T["geometry_msgs/msg/Quaternion"]
+    V = T["geometry_msgs/msg/Vector3"]
+    t0 = 1_700_000_000_000_000_000  # a wall-clock epoch, as on a robot
+
+    def header(ns, frame):
+        return Header(stamp=Time(sec=ns // 10**9, nanosec=ns % 10**9), frame_id=frame)
+
+    def quat(yaw):
+        return Q(x=0.0, y=0.0, z=np.sin(yaw / 2), w=np.cos(yaw / 2))
+
+    def pose(x, y, yaw):
+        return T["geometry_msgs/msg/Pose"](position=P(x=x, y=y, z=0.0), orientation=quat(yaw))
+
+    def tr(ns, parent, child, x, y, yaw):
+        return T["geometry_msgs/msg/TransformStamped"](
+            header=header(ns, parent),
+            child_frame_id=child,
+            transform=T["geometry_msgs/msg/Transform"](
+                translation=V(x=x, y=y, z=0.0), rotation=quat(yaw)
+            ),
+        )
+
+    truth = {"odom": [], "scan": []}
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        c = {
+            name: w.add_connection(topic, typ, typestore=ts)
+            for name, topic, typ in (
+                ("scan", "/scan", "sensor_msgs/msg/LaserScan"),
+                ("odom", "/odom", "nav_msgs/msg/Odometry"),
+                ("tf", "/tf", "tf2_msgs/msg/TFMessage"),
+                ("static", "/tf_static", "tf2_msgs/msg/TFMessage"),
+                ("amcl", "/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped"),
+                ("imu", "/imu_mobile_base", "sensor_msgs/msg/Imu"),
+                ("cmd", "/cmd_vel", "geometry_msgs/msg/Twist"),
+                ("joints", "/joint_states", "sensor_msgs/msg/JointState"),
+                ("map", "/map", "nav_msgs/msg/OccupancyGrid"),
+                ("other", "/camera/info", "std_msgs/msg/String"),
+            )
+        }
+
+        def put(name, ns, msg, typ):
+            w.write(c[name], ns, ts.serialize_cdr(msg, typ))
+
+        static = T["tf2_msgs/msg/TFMessage"](
+            transforms=[tr(t0, "base_link", "laser", 0.004, 0.0, np.pi)]
+        )
+        put("static", t0, static, "tf2_msgs/msg/TFMessage")
+        grid = np.zeros((40, 60), np.int8)
+        grid[0, :], grid[:, 0], grid[10:12, 20:25] = 100, 100, 100
+        grid[30:, 50:] = -1
+        info = T["nav_msgs/msg/MapMetaData"](
+            map_load_time=Time(sec=0, nanosec=0),
+            resolution=0.1,
+            width=60,
+            height=40,
+            origin=pose(-1.0, -2.0, 0.0),
+        )
+        put(
+            "map",
+            t0,
+            T["nav_msgs/msg/OccupancyGrid"](header=header(t0, "map"), info=info, data=grid.ravel()),
+            "nav_msgs/msg/OccupancyGrid",
+        )
+        put("other", t0, T["std_msgs/msg/String"](data="ignored"), "std_msgs/msg/String")
+        odom_times = t0 + np.arange(0, 5_000_000_000, 33_333_333)
+        stamped = odom_times.copy()  # header stamps; recorded in the order of odom_times
+        if shuffle_odom:
+            stamped[5], stamped[6] = stamped[6], stamped[5]
+        for ns, hdr in zip(odom_times, stamped, strict=True):
+            s = (ns - t0) / 1e9
+            x, y, yaw = 0.2 * s, 0.0, 0.3 * s
+            truth["odom"].append((ns, x, y, yaw))
+            tw = T["geometry_msgs/msg/TwistWithCovariance"](
+                twist=T["geometry_msgs/msg/Twist"](
+                    linear=V(x=0.2, y=0.0, z=0.0), angular=V(x=0.0, y=0.0, z=0.3)
+                ),
+                covariance=np.zeros(36),
+            )
+            odom = T["nav_msgs/msg/Odometry"](
+                header=header(int(hdr), "odom"),
+                child_frame_id="base_link",
+                pose=T["geometry_msgs/msg/PoseWithCovariance"](
+                    pose=pose(x, y, yaw), covariance=np.zeros(36)
+                ),
+                twist=tw,
+            )
+            put("odom", int(ns), odom, "nav_msgs/msg/Odometry")
+            tf = T["tf2_msgs/msg/TFMessage"](
+                transforms=[
+                    tr(int(ns), "odom", "base_link", x, y, yaw),
+                    tr(int(ns), "map", "odom", 1.0, 2.0, 0.5),
+                ]
+            )
+            put("tf", int(ns), tf, "tf2_msgs/msg/TFMessage")
+        for k in range(0, 5000, 10):  # IMU at 100 Hz
+            ns = t0 + k * 1_000_000
+            imu = T["sensor_msgs/msg/Imu"](
+                header=header(ns, "imu_mobile_base"),
+                orientation=quat(0.0),
+                orientation_covariance=np.r_[-1.0, np.zeros(8)],
+                angular_velocity=V(x=0.0, y=0.0, z=0.3),
+                angular_velocity_covariance=np.zeros(9),
+                linear_acceleration=V(x=0.01 * k, y=0.0, z=9.81),
+                linear_acceleration_covariance=np.zeros(9),
+            )
+            put("imu", ns, imu, "sensor_msgs/msg/Imu")
+        for k in range(10):  # AMCL at 2 Hz
+            ns = t0 + k * 500_000_000
+            cov = np.zeros(36)
+            cov[0], cov[7], cov[35] = 0.01 * (k + 1), 0.02, 0.003
+            amcl = T["geometry_msgs/msg/PoseWithCovarianceStamped"](
+                header=header(ns, "map"),
+                pose=T["geometry_msgs/msg/PoseWithCovariance"](
+                    pose=pose(1.0 + k, 2.0, 0.1), covariance=cov
+                ),
+            )
+            put("amcl", ns, amcl, "geometry_msgs/msg/PoseWithCovarianceStamped")
+        inc = 2 * np.pi / beams
+        angles = -np.pi + inc * np.arange(beams)
+        for k in range(scans if with_scan else 0):
+            ns = t0 + k * 100_000_000 + 3_000_000  # the driver stamps 3 ms after the grid
+            r = (2.0 + np.cos(angles) + 0.01 * k).astype(np.float32)
+            r[:10] = np.inf  # no return
+            r[10:20] = np.nan  # erroneous
+            r[20:30] = 0.05  # below range_min
+            r[30:40] = 30.0  # beyond range_max
+            truth["scan"].append(r)
+            scan = T["sensor_msgs/msg/LaserScan"](
+                header=header(ns, "laser"),
+                angle_min=-np.pi,
+                angle_max=-np.pi + inc * (beams - 1),
+                angle_increment=inc,
+                time_increment=0.0,
+                scan_time=0.1,
+                range_min=0.15,
+                range_max=12.0,
+                ranges=r,
+                intensities=np.zeros(0, np.float32),
+            )
+            put("scan", ns, scan, "sensor_msgs/msg/LaserScan")
+            put(
+                "cmd",
+                ns,
+                T["geometry_msgs/msg/Twist"](
+                    linear=V(x=0.2, y=0.0, z=0.0), angular=V(x=0.0, y=0.0, z=0.3)
+                ),
+                "geometry_msgs/msg/Twist",
+            )
+            js = T["sensor_msgs/msg/JointState"](
+                header=header(ns, ""),
+                name=["joint_lift", "joint_right_wheel", "joint_left_wheel"],
+                position=np.zeros(3),
+                velocity=np.array([0.0, 2.5, 1.5]),
+                effort=np.zeros(0),
+            )
+            put("joints", ns, js, "sensor_msgs/msg/JointState")
+    return truth
+
+
+def test_a_plain_rosbags_stretch_bag_imports_by_angle_and_time(tmp_path):
+    truth = _stretch_bag(tmp_path / "stretch")
+    cols, meta = read_bag(tmp_path / "stretch")
+    sim = load_sim_config(profile="stretch")
+    assert meta.rows == 51 and meta.scenario == "recorded" and meta.cls == "unknown"
+    np.testing.assert_allclose(cols["t"], np.arange(51) / 10)
+    # Scans: the nearest of the 1,440 beams to each logged angle; invalid readings -> r_inf.
+    target = beam_angles(sim.lidar.n_beams)[logged_indices(sim.lidar.n_beams, sim.lidar.n_logged)]
+    inc = 2 * np.pi / 1440
+    nearest = np.rint((target + np.pi) / inc).astype(int) % 1440
+    for k in (0, 25, 50):
+        want = truth["scan"][k][nearest]
+        want = np.where(np.isfinite(want) & (want >= 0.15) & (want <= 12.0), want, sim.lidar.r_inf)
+        assert np.array_equal(cols["ranges"][k], want.astype(np.float32))
+    assert (cols["ranges"][:, :3] == sim.lidar.r_inf).all()  # the first beams were invalid
+    # Every other topic as of each row: its latest message stamped at or before the row.
+    odom = np.array(truth["odom"])
+    for k in (0, 7, 50):
+        row_ns = truth["odom"][0][0] + 3_000_000 + k * 10**8  # rows start at the first scan
+        j = np.searchsorted(odom[:, 0], row_ns, side="right") - 1
+        np.testing.assert_allclose([cols["tf_x"][k], cols["tf_yaw"][k]], odom[j, [1, 3]], atol=1e-9)
+    np.testing.assert_allclose(cols["wheel_rate_left"], 1.5)  # found by joint name
+    np.testing.assert_allclose(cols["wheel_rate_right"], 2.5)
+    np.testing.assert_allclose(cols["amcl_x"][[0, 4, 5, 50]], [1.0, 1.0, 2.0, 10.0])
+    np.testing.assert_allclose(cols["amcl_cov_trace"][0], 0.01 + 0.02 + 0.003)
+    np.testing.assert_allclose(cols["map_x"][0], 1.0 + np.cos(0.5) * cols["tf_x"][0], atol=1e-9)
+    assert meta.start_pose == pytest.approx((1.0, 2.0, 0.5))
+    assert meta.recorded["laser"] == pytest.approx([0.004, 0.0, np.pi])
+    assert meta.recorded["scan"]["beams"] == 1440
+    # What the bag cannot give is null and named.
+    for name in (
+        "gt_x",
+        "odom_x",
+        "label",
+        "labels",
+        "fault_active",
+        "particle_count",
+        "n_eff",
+        "amcl_updated",
+        "nav_state",
+        "cmd_wheel_left",
+        "collision",
+    ):
+        assert name in meta.missing, name
+    for name in ("tf_x", "map_x", "amcl_x", "imu_acc_x", "cmd_v", "wheel_rate_left"):
+        assert name not in meta.missing, name
+
+
+def test_an_imported_recording_is_diagnosed_with_undefined_features_named(
+    tmp_path, demo_experiment
+):
+    _stretch_bag(tmp_path / "stretch", scans=101)
+    out = tmp_path / "diag"
+    result = CliRunner().invoke(
+        app,
+        ["diagnose", str(tmp_path / "stretch"), "--exp", str(demo_experiment), "--out", str(out)],
+    )
+    assert result.exit_code == 0, result.output
+    assert "stretch: " in result.stdout and "windows" in result.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["agreement"] is None and "label" in summary["missing_columns"]
+    assert (out / "timeline.png").stat().st_size > 0 and (out / "predictions.csv").exists()
+    run = CliRunner().invoke(
+        app, ["import", str(tmp_path / "stretch"), "--out", str(tmp_path / "d")]
+    )
+    assert run.exit_code == 0, run.output
+    features = CliRunner().invoke(
+        app, ["features", "--data", str(tmp_path / "d"), "--out", str(tmp_path / "w.parquet")]
+    )
+    assert features.exit_code == 2 and "labels" in features.output
+
+
+def test_diagnose_reports_the_fault_episodes_of_an_exported_run(
+    exported, demo_experiment, tmp_path
+):
+    _, bag, _ = next(p for p in exported if read_metadata(p[0]).cls == "Lidar_Offset")
+    result = CliRunner().invoke(
+        app, ["diagnose", str(bag), "--exp", str(demo_experiment), "--out", str(tmp_path / "d")]
+    )
+    assert result.exit_code == 0, result.output
+    assert "Lidar_Offset from 5.9 s to" in result.stdout
+    assert "agreement with the labels" in result.stdout
+    frame = pq.read_table(tmp_path / "d" / "predictions.parquet").to_pandas()
+    assert (frame["label"] == "Lidar_Offset").all()
+
+
+@pytest.mark.parametrize(
+    "case,needle",
+    [
+        ("missing", "no such"),
+        ("corrupt", "unreadable bag"),
+        ("no_scan", "no scans on /scan"),
+        ("unordered", "not increasing"),
+    ],
+)
+def test_bad_bags_give_one_clear_line_and_exit_2(tmp_path, demo_experiment, case, needle):
+    bag = tmp_path / "bag"
+    if case == "corrupt":
+        _stretch_bag(bag, scans=5)
+        mcap = next(bag.glob("*.mcap"))
+        mcap.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
+    elif case == "no_scan":
+        _stretch_bag(bag, with_scan=False)
+    elif case == "unordered":
+        _stretch_bag(bag, scans=5, shuffle_odom=True)
+    for command in (
+        ["import", str(bag), "--out", str(tmp_path / "o")],
+        ["diagnose", str(bag), "--exp", str(demo_experiment), "--out", str(tmp_path / "d")],
+    ):
+        result = CliRunner().invoke(app, command)
+        assert result.exit_code == 2, result.output
+        assert needle in result.output and len(result.output.strip().splitlines()) == 1
+
+
+def test_export_refuses_bad_input_in_one_line(tmp_path, demo_raw):
+    run = next(demo_raw.glob("scenario=normal/*.parquet"))
+    for args, needle in (
+        ([str(tmp_path / "nope.parquet")], "no such run file"),
+        ([str(run), "--storage", "zip"], "mcap"),
+        ([str(run), "--distro", "noetic"], "humble"),
+    ):
+        result = CliRunner().invoke(app, ["export", *args, "--out", str(tmp_path / "b")])
+        assert result.exit_code == 2 and needle in result.output, result.output
+    garbage = tmp_path / "g.parquet"
+    garbage.write_bytes(b"not parquet")
+    result = CliRunner().invoke(app, ["export", str(garbage), "--out", str(tmp_path / "b")])
+    assert result.exit_code == 2 and "not a readable Parquet run file" in result.output
+    with pytest.raises(BagError):
+        read_bag(tmp_path)
