@@ -29,6 +29,7 @@ BENCHMARKS = {
     "campaign": "bench_campaign",
     "features": "bench_features",
     "train": "bench_train",
+    "ros": "bench_ros",
 }
 DOC = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 HEADER = """# Benchmarks

@@ -1,3 +1,4 @@
+import itertools
 import json
 
 import numpy as np
@@ -48,7 +49,10 @@ def test_pipeline_writes_every_artifact(experiment):
     assert metrics["protocol"] == "grouped" and metrics["leaky"] is False
     assert set(metrics["test"]) == {"xgboost", "svm"}
     assert len(metrics["folds"]["xgboost"]["per_fold"]) == 3
-    assert 0.5 < metrics["test"]["xgboost"]["macro_f1"] <= 1.0
+    # Training is seeded: the fixture's known scores (24 runs of 30 s, 3 folds x 2 trials), so
+    # a regression in features, selection or tuning shows here.
+    assert metrics["test"]["xgboost"]["macro_f1"] == pytest.approx(1.0, abs=0.03)
+    assert metrics["test"]["svm"]["macro_f1"] == pytest.approx(0.750, abs=0.03)
     selected = json.loads((experiment / "selected_features.json").read_text())
     assert 0 < len(selected["xgboost"]) <= 50
 
@@ -118,6 +122,27 @@ def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
     x = np.column_stack([batch[f] for f in diag.features])
     expected = [diag.classes[i] for i in diag.model.predict(x)]
     assert streamed == expected and len(streamed) == len(batch["run_id"])
+
+    # Blocks of uneven sizes give the same verdicts as single samples, probabilities included.
+    def fresh():
+        return Diagnoser.load(
+            experiment,
+            start_pose=meta.start_pose,
+            range_max=meta.range_max,
+            scan_map=scan_map_of(meta),
+        )
+
+    single, blocks = fresh(), fresh()
+    one = [v for v in (single.push(r) for r in rows) if v is not None]
+    cols = {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
+    cols["ranges"] = np.stack(cols["ranges"])
+    cuts = [0, 7, 8, 75, 140, len(rows)]
+    many = [
+        v
+        for a, b in itertools.pairwise(cuts)
+        for v in blocks.push_many({k: c[a:b] for k, c in cols.items()})
+    ]
+    assert many == one and len(one) == len(streamed)
 
 
 @pytest.mark.parametrize(
