@@ -14,7 +14,7 @@ import pyarrow as pa
 
 from fdd.config.topics import TopicConfig
 from fdd.dataset.schema import SIGNALS, RunMetadata
-from fdd.dataset.store import INDEX_NAME, read_metadata, read_run
+from fdd.dataset.store import read_metadata, read_run
 from fdd.errors import DataContractError
 from fdd.faults.catalog import NORMAL
 from fdd.features.extract import scan_map_of
@@ -23,7 +23,8 @@ from fdd.ros.from_bag import bag_paths, is_bag, read_bag
 
 
 def sources(path: Path) -> list[Path]:
-    """The runs under ``path``: a run file, a bag, or a folder of either (searched below)."""
+    """The runs under ``path``: a run file, a bag, or a folder searched for bags and for run
+    files of datasets (``scenario=*/<run>.parquet``)."""
     path = Path(path)
     if not path.exists():
         raise DataContractError(f"{path}: no such run file, bag or folder")
@@ -34,13 +35,7 @@ def sources(path: Path) -> list[Path]:
             raise DataContractError(f"{path}: not a run file (.parquet) or a bag")
         return [path]
     bags = sorted(p.parent for p in path.rglob("metadata.yaml"))
-    files = sorted(
-        p
-        for p in path.rglob("*.parquet")
-        if p.name != INDEX_NAME
-        and not p.name.startswith(".")
-        and not any(b in p.parents for b in bags)
-    )
+    files = sorted(p for p in path.rglob("scenario=*/*.parquet") if not p.name.startswith("."))
     found = bags + sorted(path.rglob("*.bag")) + files
     if not found:
         raise DataContractError(f"{path}: no run files or bags in this folder")

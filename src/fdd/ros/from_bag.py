@@ -472,16 +472,26 @@ def _occupancy(streams: dict) -> OccupancyGrid | None:
     return OccupancyGrid(data, (float(o.position.x), float(o.position.y)), float(info.resolution))
 
 
-def _amcl(streams, rows, cols) -> bool | None:
-    s = streams.get("amcl_pose")
+def _columns(streams, key, rows, cols, names: tuple[str, ...], read) -> bool | None:
+    """``read(msg)`` (a value per name) of the ``key`` stream as of every row into ``cols``;
+    None when the bag has no such stream."""
+    s = streams.get(key)
     if s is None:
         return None
+    v = _take(s, rows, read, len(names))
+    for k, name in enumerate(names):
+        cols[name] = v[:, k].astype(np.int32) if name in _COUNTS else v[:, k]
+    return True
 
+
+_COUNTS = ("particle_count", "n_clusters")
+
+
+def _amcl(streams, rows, cols) -> bool | None:
     def read(m):
         c = m.pose.covariance
         return (*_pose_of(m.pose.pose), c[0], c[1], c[7], c[35])
 
-    v = _take(s, rows, read, 7)
     names = (
         "amcl_x",
         "amcl_y",
@@ -491,16 +501,13 @@ def _amcl(streams, rows, cols) -> bool | None:
         "amcl_cov_yy",
         "amcl_cov_yaw",
     )
-    for k, name in enumerate(names):
-        cols[name] = v[:, k]
+    if _columns(streams, "amcl_pose", rows, cols, names, read) is None:
+        return None
     cols["amcl_cov_trace"] = cols["amcl_cov_xx"] + cols["amcl_cov_yy"] + cols["amcl_cov_yaw"]
     return True
 
 
 def _filter(streams, rows, cols) -> bool | None:
-    s = streams.get("filter_state")
-    if s is None:
-        return None
     fields = (
         "particle_count",
         "mean_x",
@@ -512,43 +519,29 @@ def _filter(streams, rows, cols) -> bool | None:
         "n_eff",
         "n_clusters",
     )
-    v = _take(s, rows, lambda m: tuple(getattr(m, f) for f in fields), len(fields))
-    for k, f in enumerate(fields):
-        name = f if f in ("particle_count", "n_eff", "n_clusters") else f"particle_{f}"
-        cols[name] = (
-            v[:, k].astype(np.int32) if name in ("particle_count", "n_clusters") else v[:, k]
-        )
-    cols["amcl_updated"] = rows.arrived(s.stamps)
+    names = tuple(f if f in (*_COUNTS, "n_eff") else f"particle_{f}" for f in fields)
+    read = lambda m: tuple(getattr(m, f) for f in fields)  # noqa: E731
+    if _columns(streams, "filter_state", rows, cols, names, read) is None:
+        return None
+    cols["amcl_updated"] = rows.arrived(streams["filter_state"].stamps)
     return True
 
 
 def _imu(streams, rows, cols) -> bool | None:
-    s = streams.get("imu")
-    if s is None:
-        return None
-
     def read(m):
         a = m.linear_acceleration
         return a.x, a.y, a.z, m.angular_velocity.z
 
-    v = _take(s, rows, read, 4)
-    for k, name in enumerate(("imu_acc_x", "imu_acc_y", "imu_acc_z", "imu_gyro_z")):
-        cols[name] = v[:, k]
-    return True
+    names = ("imu_acc_x", "imu_acc_y", "imu_acc_z", "imu_gyro_z")
+    return _columns(streams, "imu", rows, cols, names, read)
 
 
 def _cmd(streams, rows, cols) -> bool | None:
-    s = streams.get("cmd_vel")
-    if s is None:
-        return None
-
     def read(m):
         tw = getattr(m, "twist", m)  # TwistStamped carries the Twist inside
         return tw.linear.x, tw.angular.z
 
-    v = _take(s, rows, read, 2)
-    cols["cmd_v"], cols["cmd_w"] = v[:, 0], v[:, 1]
-    return True
+    return _columns(streams, "cmd_vel", rows, cols, ("cmd_v", "cmd_w"), read)
 
 
 def _wheels(streams, rows, cols, names: list[str]) -> bool | None:
@@ -571,12 +564,6 @@ def _wheels(streams, rows, cols, names: list[str]) -> bool | None:
 
 
 def _nav(streams, rows, cols) -> bool | None:
-    s = streams.get("nav_state")
-    if s is None:
-        return None
-    k = np.maximum(rows.latest(s.stamps), 0)
-    modes = np.array([m.mode for m in s.msgs], dtype=object)
-    cols["nav_state"] = modes[k]
     fields = (
         "goal_index",
         "goals_reached",
@@ -585,18 +572,22 @@ def _nav(streams, rows, cols) -> bool | None:
         "wheel_cmd_left",
         "wheel_cmd_right",
     )
-    v = _take(s, rows, lambda m: tuple(getattr(m, f) for f in fields), len(fields))
-    cols["goal_index"], cols["goals_reached"] = v[:, 0].astype(np.int32), v[:, 1].astype(np.int32)
-    cols["goal_x"], cols["goal_y"] = v[:, 2], v[:, 3]
-    cols["cmd_wheel_left"], cols["cmd_wheel_right"] = v[:, 4], v[:, 5]
+    names = ("goal_index", "goals_reached", "goal_x", "goal_y", "cmd_wheel_left", "cmd_wheel_right")
+    read = lambda m: tuple(getattr(m, f) for f in fields)  # noqa: E731
+    if _columns(streams, "nav_state", rows, cols, names, read) is None:
+        return None
+    s = streams["nav_state"]
+    modes = np.array([m.mode for m in s.msgs], dtype=object)
+    cols["nav_state"] = modes[np.maximum(rows.latest(s.stamps), 0)]
+    for name in ("goal_index", "goals_reached"):
+        cols[name] = cols[name].astype(np.int32)
     return True
 
 
 def _collision(streams, rows, cols) -> bool | None:
-    s = streams.get("collision")
-    if s is None:
+    if _columns(streams, "collision", rows, cols, ("collision",), lambda m: (m.data,)) is None:
         return None
-    cols["collision"] = _take(s, rows, lambda m: (float(m.data),), 1)[:, 0] > 0.5
+    cols["collision"] = cols["collision"] > 0.5
     return True
 
 
