@@ -58,6 +58,7 @@ class Diagnoser:
         self.undefined: set[str] = set()  # selected features that came out NaN so far
         self._signals: dict[str, np.ndarray] | None = None  # the last size - 1 samples
         self._scans: np.ndarray | None = None
+        self._pending: list[Mapping] = []  # samples pushed one at a time, not yet in a batch
         self.seen = 0
 
     @classmethod
@@ -93,16 +94,24 @@ class Diagnoser:
 
     def push(self, sample: Mapping) -> Diagnosis | None:
         """Add one sample (the run columns of one row, ``ranges`` as (B,)); return the
-        diagnosis of the window it completes, or None."""
-        block = {name: np.array([sample[name]]) for name in (*SIGNALS, "nav_state")}
-        block["ranges"] = np.asarray(sample["ranges"], dtype=np.float32)[None, :]
-        verdicts = self.push_many(block)
-        return verdicts[0] if verdicts else None
+        diagnosis of the window it completes, or None. Samples wait in a list until one
+        completes a window, and then go in as one block."""
+        self._pending.append(sample)
+        end = self.seen + len(self._pending) - 1
+        if end < self.size - 1 or (end - (self.size - 1)) % self.stride:
+            return None
+        return self.push_many({})[-1]
 
     def push_many(self, block: Mapping[str, np.ndarray]) -> list[Diagnosis]:
         """Add consecutive samples (each column an array over them, ``ranges`` (k, B)); return
         the diagnoses of the windows they complete, in order: the same as pushing them one by
         one, computed in one batch."""
+        if self._pending:  # samples pushed one at a time go first
+            rows, self._pending = self._pending, []
+            names = (*SIGNALS, "nav_state")
+            head = {n: np.array([r[n] for r in rows]) for n in names}
+            head["ranges"] = np.stack([np.asarray(r["ranges"], np.float32) for r in rows])
+            block = {n: np.concatenate([head[n], block[n]]) if block else head[n] for n in head}
         signals = {name: np.asarray(block[name], dtype=np.float64) for name in SIGNALS}
         signals["nav_recovery"] = np.isin(np.asarray(block["nav_state"]), RECOVERY_MODES)
         scans = np.asarray(block["ranges"], dtype=np.float32)
@@ -120,8 +129,10 @@ class Diagnoser:
         if not len(done):
             return []
         last = done - (self.seen - k) + held  # positions of the windows' last samples
-        rows = last[:, None] - np.arange(self.size - 1, -1, -1)[None, :]
-        batch = Batch(signals, scans, rows, self.start_pose, self.range_max, self.scan_map)
+        first = int(last[0]) - (self.size - 1)  # the batch starts at the first window's start
+        rows = last[:, None] - first - np.arange(self.size - 1, -1, -1)[None, :]
+        signals = {n: v[first:] for n, v in signals.items()}
+        batch = Batch(signals, scans[first:], rows, self.start_pose, self.range_max, self.scan_map)
         strict = not self.missing
         values = compute(batch, self.features, strict=strict)
         x = np.column_stack([values[f] for f in self.features])
