@@ -88,7 +88,8 @@ def test_same_seed_same_filter(world, cfg):
 
 
 def test_recovery_injects_random_particles(world, cfg):
-    """With alpha_slow < alpha_fast, a sudden drop in likelihood injects random poses.
+    """With alpha_slow < alpha_fast, a sudden drop in likelihood injects random poses; with
+    recovery off (both alphas 0: w_slow = w_fast, w_diff = 0) the same kidnapping injects none.
 
     The particle count is pinned: pf.c's mean weight is mean(p) / n, so a shrinking set alone
     would raise w_fast above w_slow and mask the drop.
@@ -96,22 +97,40 @@ def test_recovery_injects_random_particles(world, cfg):
     m, d = world.model, mujoco.MjData(world.model)
     h = RobotHandles.from_model(m)
     lidar = Lidar(world, h, cfg.lidar)
-    place_robot(m, d, h, (0.0, 0.0, 0.0))
-    good = lidar.scan(d)
+    good = []  # the scans at the two headings the odometry alternates between
+    for yaw in (0.0, 0.21):
+        place_robot(m, d, h, (0.0, 0.0, yaw))
+        good.append(lidar.scan(d))
     place_robot(m, d, h, (-2.0, 3.0, 2.0))
     elsewhere = lidar.scan(d)
-    amcl = make_amcl(
-        world,
-        cfg,
-        recovery_alpha_slow=0.001,
-        recovery_alpha_fast=0.1,
-        min_particles=1000,
-        max_particles=1000,
-    )
-    amcl.initialize((0.0, 0.0, 0.0), cov=(0.01, 0.01, 0.001))
-    for k in range(5):
-        amcl.update((0.0, 0.0, 0.21 * (k % 2)), good)
-    spread_before = amcl.estimate.cov_trace
-    for k in range(5, 12):  # kidnapped: the scan no longer matches
-        amcl.update((0.0, 0.0, 0.21 * (k % 2)), elsewhere)
-    assert amcl.estimate.cov_trace > 10 * spread_before
+
+    def kidnap(slow: float, fast: float) -> tuple[list[int], float, float]:
+        amcl = make_amcl(
+            world,
+            cfg,
+            recovery_alpha_slow=slow,
+            recovery_alpha_fast=fast,
+            min_particles=1000,
+            max_particles=1000,
+        )
+        injected: list[int] = []  # random poses drawn at each update
+        draw = amcl._random_poses
+        amcl._random_poses = lambda n: injected.append(n) or draw(n)
+        amcl.initialize((0.0, 0.0, 0.0), cov=(0.01, 0.01, 0.001))
+        counts = []
+        for k in range(12):  # five scans that match, then seven taken elsewhere
+            before = sum(injected)
+            amcl.update((0.0, 0.0, 0.21 * (k % 2)), good[k % 2] if k < 5 else elsewhere)
+            counts.append(sum(injected) - before)
+            if k == 4:
+                spread_before = amcl.estimate.cov_trace
+        return counts, spread_before, amcl.estimate.cov_trace
+
+    on, spread_before, spread_on = kidnap(0.001, 0.1)
+    off, _, spread_off = kidnap(0.0, 0.0)
+    # pf.c injects a few whenever the short-term mean weight dips below the long-term one
+    # (12 and 2 here while the filter settles); the kidnap draws the most, over 5 % of the set.
+    assert max(on) == max(on[5:]) >= 50 and sum(on[5:]) > 2 * sum(on[:5])
+    assert sum(off) == 0
+    assert spread_on > 10 * spread_before
+    assert spread_on > 10 * spread_off  # the spread comes from the injected poses
