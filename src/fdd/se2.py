@@ -48,3 +48,9 @@ def inverse_rows(a: np.ndarray) -> np.ndarray:
     """``inverse`` of every row of ``a`` (N, 3)."""
     c, s = np.cos(a[:, 2]), np.sin(a[:, 2])
     return np.column_stack([-c * a[:, 0] - s * a[:, 1], s * a[:, 0] - c * a[:, 1], -a[:, 2]])
+
+
+def quaternion_yaw(w, x, y, z):
+    """Yaw (rad, in (-pi, pi]) of rotations given as quaternions (arrays or numbers), their
+    roll and pitch ignored (REP 103)."""
+    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))

@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -31,11 +32,11 @@ from fdd.dataset.schema import CONSTANTS, RunMetadata, to_table
 from fdd.dataset.store import RunIndex, parquet_bytes, run_path, write_bytes
 from fdd.errors import DataContractError
 from fdd.provenance import provenance
+from fdd.ros import cdr
 from fdd.ros.messages import typestore
-from fdd.se2 import compose_rows
+from fdd.se2 import compose_rows, quaternion_yaw
 from fdd.sim.lidar import beam_angles, logged_indices
 from fdd.sim.occupancy import FREE, OCCUPIED, OccupancyGrid, grid_record
-from fdd.sim.robot import yaw_from_quat
 
 RECORDED_SCENARIO = "recorded"
 UNKNOWN_CLASS = "unknown"
@@ -67,14 +68,80 @@ class BagError(DataContractError):
     """A bag that cannot be read into a run: missing, corrupt, or without what a run needs."""
 
 
-@dataclass
 class _Stream:
-    """One topic's messages in stamp order: stamps (ns) and decoded messages."""
+    """One topic's messages in bag order: raw CDR (rosbag2) or decoded (ROS 1) messages,
+    their stamps, and their fields as arrays: from one numpy view when every message shares
+    the first one's byte layout (``fdd.ros.cdr``), else decoded one by one."""
 
-    topic: str
-    stamps: np.ndarray
-    msgs: list
-    bag_stamps: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    def __init__(self, topic: str, msgtype: str, bag_stamps, *, raws=None, store=None, msgs=None):
+        self.topic, self.msgtype = topic, msgtype
+        self.bag_stamps = np.asarray(bag_stamps, np.int64)
+        self._raws, self._store = raws, store
+        if msgs is not None:
+            self.msgs = msgs
+
+    def __len__(self) -> int:
+        return len(self.bag_stamps)
+
+    def _decode(self, raw: bytes):
+        return self._store.deserialize_cdr(raw, self.msgtype)
+
+    @cached_property
+    def msgs(self) -> list:
+        return [self._decode(r) for r in self._raws]
+
+    @cached_property
+    def first(self):
+        return self._decode(self._raws[0]) if self._raws is not None else self.msgs[0]
+
+    @cached_property
+    def last(self):
+        return self._decode(self._raws[-1]) if self._raws is not None else self.msgs[-1]
+
+    @cached_property
+    def _block(self) -> tuple[np.ndarray, cdr.Layout] | None:
+        if self._raws is None:
+            return None
+        first = cdr.layout(self._store, self.msgtype, self.first)
+        block = cdr.stack(self._raws, first)
+        if block is None:
+            return None
+        for path in first.fields:  # the layout read back equals the decoder's first and last
+            ends = cdr.column(block[[0, -1]], first, path)
+            want = np.array([cdr.field_of(self.first, path), cdr.field_of(self.last, path)])
+            if not np.array_equal(np.asarray(ends, dtype=want.dtype), want, equal_nan=True):
+                return None
+        return block, first
+
+    @property
+    def uniform(self) -> bool:
+        """Every message has the first one's layout: same strings, same array lengths."""
+        return self._block is not None
+
+    def values(self, paths: tuple[str, ...]) -> np.ndarray:
+        """(messages, len(paths)) float64 of scalar fields (dotted paths, list indices as
+        numbers)."""
+        if self._block is not None:
+            block, first = self._block
+            return np.column_stack([cdr.column(block, first, p).astype(np.float64) for p in paths])
+        return np.array(
+            [[cdr.field_of(m, p) for p in paths] for m in self.msgs], np.float64
+        ).reshape(len(self), len(paths))
+
+    def array(self, path: str) -> np.ndarray | None:
+        """(messages, count) of an array field when every message has one of one length."""
+        if self._block is not None:
+            block, first = self._block
+            return cdr.column(block, first, path)
+        return None
+
+    @cached_property
+    def stamps(self) -> np.ndarray:
+        """Header stamps (ns) where the type has a header, else when the bag received them."""
+        if not hasattr(self.first, "header"):
+            return self.bag_stamps
+        v = self.values(("header.stamp.sec", "header.stamp.nanosec")).astype(np.int64)
+        return v[:, 0] * 1_000_000_000 + v[:, 1]
 
 
 def bag_paths(path: Path) -> list[Path]:
@@ -123,7 +190,7 @@ def read_bag(
     rows = _Rows(streams["scan"].stamps, sim.rates.lidar_hz)
     cols: dict[str, np.ndarray] = {"t": rows.t}
     missing: list[str] = []
-    scan = streams["scan"].msgs[0]
+    scan = streams["scan"].first
     range_max = min(sim.lidar.range_max, float(scan.range_max))
     cols["ranges"] = _ranges(streams["scan"], rows, sim, range_max)
     laser = _laser_mount(streams, cfg)
@@ -238,8 +305,12 @@ def _read_streams(paths: list[Path], cfg: TopicConfig) -> tuple[dict[str, _Strea
                     wanted.append(conn)
                     chosen.setdefault(key, conn.topic)
             raw: dict[str, list] = {topic: [] for topic in chosen.values()}
+            types = {conn.topic: conn.msgtype for conn in wanted}
             for conn, stamp, data in reader.messages(connections=wanted):
-                raw[conn.topic].append((stamp, reader.deserialize(data, conn.msgtype)))
+                item = data if reader.is2 else reader.deserialize(data, conn.msgtype)
+                raw[conn.topic].append((stamp, item))
+            store = reader.typestore
+            is2 = reader.is2
     except (AnyReaderError, Reader1Error, Reader2Error) as exc:
         raise BagError(f"{paths[0]}: unreadable bag ({exc})") from None
     streams = {}
@@ -247,10 +318,13 @@ def _read_streams(paths: list[Path], cfg: TopicConfig) -> tuple[dict[str, _Strea
         entries = raw[topic]
         if not entries:
             continue
-        bag_stamps = np.array([s for s, _ in entries], np.int64)
-        msgs = [m for _, m in entries]
-        stamps = np.array([_stamp(m, s) for s, m in entries], np.int64)
-        streams[key] = _Stream(topic, stamps, msgs, bag_stamps)
+        bag_stamps = [s for s, _ in entries]
+        items = [m for _, m in entries]
+        msgtype = _ROS1_NAMES.get(types[topic], types[topic])
+        if is2:
+            streams[key] = _Stream(topic, types[topic], bag_stamps, raws=items, store=store)
+        else:
+            streams[key] = _Stream(topic, msgtype, bag_stamps, msgs=items)
     for key in ("scan", "odom", "amcl_pose", "imu", "filter_state"):
         s = streams.get(key)
         if s is not None and (bad := np.flatnonzero(np.diff(s.stamps) <= 0)).size:
@@ -269,11 +343,7 @@ def _storage(reader: AnyReader) -> str:
     return "mcap" if ".mcap" in names else "sqlite3" if ".db3" in names else "rosbag2"
 
 
-def _stamp(msg, bag_stamp: int) -> int:
-    """The header stamp (ns) where the message has one, else when the bag received it."""
-    header = getattr(msg, "header", None)
-    if header is None:
-        return int(bag_stamp)
+def _stamp(header) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
@@ -298,17 +368,33 @@ class _Rows:
         return np.diff(np.r_[-1, k]) > 0
 
 
-def _take(stream: _Stream, rows: _Rows, fn, width: int) -> np.ndarray:
-    """``fn(msg)`` (a tuple of ``width`` floats) as of every row; NaN before the first."""
-    values = np.array([fn(m) for m in stream.msgs], dtype=np.float64).reshape(-1, width)
-    k = rows.latest(stream.stamps)
-    out = np.where((k >= 0)[:, None], values[np.maximum(k, 0)], np.nan)
-    return out
+def _take(stream: _Stream, rows: _Rows, paths: tuple[str, ...]) -> np.ndarray:
+    """The fields ``paths`` as of every row; NaN before the first message."""
+    return _as_of(rows, stream.stamps, stream.values(paths))
+
+
+def _pose_paths(prefix: str) -> tuple[str, ...]:
+    return tuple(
+        f"{prefix}.{p}"
+        for p in (
+            "position.x",
+            "position.y",
+            "orientation.w",
+            "orientation.x",
+            "orientation.y",
+            "orientation.z",
+        )
+    )
+
+
+def _poses(v: np.ndarray) -> np.ndarray:
+    """(x, y, w, qx, qy, qz) columns as (x, y, yaw)."""
+    return np.column_stack([v[:, 0], v[:, 1], quaternion_yaw(*v[:, 2:6].T)])
 
 
 def _pose_of(p) -> tuple[float, float, float]:
     q = p.orientation
-    return p.position.x, p.position.y, yaw_from_quat((q.w, q.x, q.y, q.z))
+    return p.position.x, p.position.y, float(quaternion_yaw(q.w, q.x, q.y, q.z))
 
 
 def _put_pose(cols: dict, prefix: str, pose: np.ndarray) -> None:
@@ -372,20 +458,27 @@ def _ranges(stream: _Stream, rows: _Rows, sim: SimConfig, range_max: float) -> n
     lidar = sim.lidar
     target = beam_angles(lidar.n_beams)[logged_indices(lidar.n_beams, lidar.n_logged)]
     k = np.maximum(rows.latest(stream.stamps), 0)
+    limits = stream.values(("angle_min", "angle_increment", "range_min"))
+    block = stream.array("ranges")  # (messages, beams) when every scan has as many
     out = np.empty((rows.n, lidar.n_logged), np.float32)
-    layouts: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
-    for j in np.unique(k):
-        msg = stream.msgs[j]
-        r = np.asarray(msg.ranges, dtype=np.float32)
-        key = (len(r), float(msg.angle_min), float(msg.angle_increment))
-        if key not in layouts:
-            layouts[key] = _beam_map(len(r), msg.angle_min, msg.angle_increment, target)
-        idx, inside = layouts[key]
-        v = r[idx]
-        bad = (
-            ~inside | ~np.isfinite(v) | (v < max(msg.range_min, lidar.range_min)) | (v > range_max)
-        )
-        out[k == j] = np.where(bad, np.float32(lidar.r_inf), v)
+    used = np.unique(k)
+    scans = {
+        j: (block[j] if block is not None else np.asarray(stream.msgs[j].ranges, np.float32))
+        for j in used
+    }
+    groups: dict[tuple, list[int]] = {}
+    for j in used:
+        groups.setdefault((len(scans[j]), *limits[j]), []).append(j)
+    r_inf = np.float32(lidar.r_inf)
+    for (n, angle_min, inc, range_min), members in groups.items():
+        idx, inside = _beam_map(n, angle_min, inc, target)
+        picked = np.stack([scans[j] for j in members])[:, idx]
+        low = max(float(range_min), lidar.range_min)
+        bad = ~inside | ~np.isfinite(picked) | (picked < low) | (picked > range_max)
+        values = np.where(bad, r_inf, picked)
+        at = np.searchsorted(np.asarray(members), k)
+        hit = np.isin(k, members)
+        out[hit] = values[at[hit]]
     return out
 
 
@@ -408,17 +501,47 @@ def _transforms(streams: dict, key: str, parent: str, child: str):
     s = streams.get(key)
     if s is None:
         return None
-    stamps, poses = [], []
-    for msg in s.msgs:
-        for tr in msg.transforms:
-            if tr.header.frame_id.lstrip("/") == parent and tr.child_frame_id.lstrip("/") == child:
-                q, v = tr.transform.rotation, tr.transform.translation
-                stamps.append(_stamp(tr, 0))
-                poses.append((v.x, v.y, yaw_from_quat((q.w, q.x, q.y, q.z))))
-    if not stamps:
-        return None
-    order = np.argsort(np.array(stamps), kind="stable")
-    return np.array(stamps, np.int64)[order], np.array(poses, np.float64)[order]
+
+    def match(tr) -> bool:
+        return tr.header.frame_id.lstrip("/") == parent and tr.child_frame_id.lstrip("/") == child
+
+    if s.uniform:  # every message carries the same transforms in the same order
+        k = next((k for k, tr in enumerate(s.first.transforms) if match(tr)), None)
+        if k is None:
+            return None
+        base = f"transforms.{k}"
+        v = s.values(
+            (
+                f"{base}.header.stamp.sec",
+                f"{base}.header.stamp.nanosec",
+                f"{base}.transform.translation.x",
+                f"{base}.transform.translation.y",
+                f"{base}.transform.rotation.w",
+                f"{base}.transform.rotation.x",
+                f"{base}.transform.rotation.y",
+                f"{base}.transform.rotation.z",
+            )
+        )
+        stamps = v[:, 0].astype(np.int64) * 1_000_000_000 + v[:, 1].astype(np.int64)
+        poses = _poses(v[:, 2:])
+    else:
+        found = [
+            (_stamp(tr.header), _pose_of_transform(tr))
+            for m in s.msgs
+            for tr in m.transforms
+            if match(tr)
+        ]
+        if not found:
+            return None
+        stamps = np.array([a for a, _ in found], np.int64)
+        poses = np.array([b for _, b in found], np.float64)
+    order = np.argsort(stamps, kind="stable")
+    return stamps[order], poses[order]
+
+
+def _pose_of_transform(tr) -> tuple[float, float, float]:
+    v, q = tr.transform.translation, tr.transform.rotation
+    return v.x, v.y, float(quaternion_yaw(q.w, q.x, q.y, q.z))
 
 
 def _as_of(rows: _Rows, stamps: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -439,7 +562,7 @@ def _odometry_topic(streams: dict, key: str, rows: _Rows, *, unwrap: bool) -> np
     s = streams.get(key)
     if s is None:
         return None
-    pose = _take(s, rows, lambda m: _pose_of(m.pose.pose), 3)
+    pose = _poses(_take(s, rows, _pose_paths("pose.pose")))
     return _unwrap_yaw(pose) if unwrap else pose
 
 
@@ -460,7 +583,7 @@ def _occupancy(streams: dict) -> OccupancyGrid | None:
     s = streams.get("map")
     if s is None:
         return None
-    msg = s.msgs[-1]
+    msg = s.last
     info = msg.info
     o = info.origin
     if abs(_pose_of(o)[2]) > 1e-9:
@@ -472,26 +595,29 @@ def _occupancy(streams: dict) -> OccupancyGrid | None:
     return OccupancyGrid(data, (float(o.position.x), float(o.position.y)), float(info.resolution))
 
 
-def _columns(streams, key, rows, cols, names: tuple[str, ...], read) -> bool | None:
-    """``read(msg)`` (a value per name) of the ``key`` stream as of every row into ``cols``;
+def _columns(streams, key, rows, cols, names: tuple[str, ...], paths: tuple[str, ...]):
+    """The fields ``paths`` of the ``key`` stream as of every row into ``cols`` as ``names``;
     None when the bag has no such stream."""
     s = streams.get(key)
     if s is None:
         return None
-    v = _take(s, rows, read, len(names))
+    v = _take(s, rows, paths)
     for k, name in enumerate(names):
         cols[name] = v[:, k].astype(np.int32) if name in _COUNTS else v[:, k]
     return True
 
 
-_COUNTS = ("particle_count", "n_clusters")
+_COUNTS = ("particle_count", "n_clusters", "goal_index", "goals_reached")
 
 
 def _amcl(streams, rows, cols) -> bool | None:
-    def read(m):
-        c = m.pose.covariance
-        return (*_pose_of(m.pose.pose), c[0], c[1], c[7], c[35])
-
+    s = streams.get("amcl_pose")
+    if s is None:
+        return None
+    v = _take(
+        s, rows, _pose_paths("pose.pose") + tuple(f"pose.covariance.{i}" for i in (0, 1, 7, 35))
+    )
+    pose = _poses(v[:, :6])
     names = (
         "amcl_x",
         "amcl_y",
@@ -501,8 +627,8 @@ def _amcl(streams, rows, cols) -> bool | None:
         "amcl_cov_yy",
         "amcl_cov_yaw",
     )
-    if _columns(streams, "amcl_pose", rows, cols, names, read) is None:
-        return None
+    for k, name in enumerate(names):
+        cols[name] = pose[:, k] if k < 3 else v[:, 6 + k - 3]
     cols["amcl_cov_trace"] = cols["amcl_cov_xx"] + cols["amcl_cov_yy"] + cols["amcl_cov_yaw"]
     return True
 
@@ -520,43 +646,50 @@ def _filter(streams, rows, cols) -> bool | None:
         "n_clusters",
     )
     names = tuple(f if f in (*_COUNTS, "n_eff") else f"particle_{f}" for f in fields)
-    read = lambda m: tuple(getattr(m, f) for f in fields)  # noqa: E731
-    if _columns(streams, "filter_state", rows, cols, names, read) is None:
+    if _columns(streams, "filter_state", rows, cols, names, fields) is None:
         return None
     cols["amcl_updated"] = rows.arrived(streams["filter_state"].stamps)
     return True
 
 
 def _imu(streams, rows, cols) -> bool | None:
-    def read(m):
-        a = m.linear_acceleration
-        return a.x, a.y, a.z, m.angular_velocity.z
-
     names = ("imu_acc_x", "imu_acc_y", "imu_acc_z", "imu_gyro_z")
-    return _columns(streams, "imu", rows, cols, names, read)
+    paths = (
+        "linear_acceleration.x",
+        "linear_acceleration.y",
+        "linear_acceleration.z",
+        "angular_velocity.z",
+    )
+    return _columns(streams, "imu", rows, cols, names, paths)
 
 
 def _cmd(streams, rows, cols) -> bool | None:
-    def read(m):
-        tw = getattr(m, "twist", m)  # TwistStamped carries the Twist inside
-        return tw.linear.x, tw.angular.z
-
-    return _columns(streams, "cmd_vel", rows, cols, ("cmd_v", "cmd_w"), read)
+    s = streams.get("cmd_vel")
+    if s is None:
+        return None
+    inner = "twist." if s.msgtype.endswith("TwistStamped") else ""  # it carries a Twist
+    paths = (f"{inner}linear.x", f"{inner}angular.z")
+    return _columns(streams, "cmd_vel", rows, cols, ("cmd_v", "cmd_w"), paths)
 
 
 def _wheels(streams, rows, cols, names: list[str]) -> bool | None:
     s = streams.get("joint_states")
     if s is None:
         return None
+    if s.uniform:  # the same joints in the same order in every message
+        joints = list(s.first.name)
+        if not all(n in joints for n in names) or len(s.first.velocity) != len(joints):
+            return None
+        paths = tuple(f"velocity.{joints.index(n)}" for n in names)
+        v = _take(s, rows, paths)
+    else:
 
-    def read(m):
-        out = []
-        for name in names:
+        def rate(m, name):
             ok = name in m.name and len(m.velocity) == len(m.name)
-            out.append(float(m.velocity[list(m.name).index(name)]) if ok else np.nan)
-        return tuple(out)
+            return float(m.velocity[list(m.name).index(name)]) if ok else np.nan
 
-    v = _take(s, rows, read, 2)
+        values = np.array([[rate(m, n) for n in names] for m in s.msgs], np.float64)
+        v = _as_of(rows, s.stamps, values)
     if np.isnan(v).all():
         return None
     cols["wheel_rate_left"], cols["wheel_rate_right"] = v[:, 0], v[:, 1]
@@ -573,19 +706,19 @@ def _nav(streams, rows, cols) -> bool | None:
         "wheel_cmd_right",
     )
     names = ("goal_index", "goals_reached", "goal_x", "goal_y", "cmd_wheel_left", "cmd_wheel_right")
-    read = lambda m: tuple(getattr(m, f) for f in fields)  # noqa: E731
-    if _columns(streams, "nav_state", rows, cols, names, read) is None:
+    if _columns(streams, "nav_state", rows, cols, names, fields) is None:
         return None
     s = streams["nav_state"]
-    modes = np.array([m.mode for m in s.msgs], dtype=object)
-    cols["nav_state"] = modes[np.maximum(rows.latest(s.stamps), 0)]
-    for name in ("goal_index", "goals_reached"):
-        cols[name] = cols[name].astype(np.int32)
+    k = np.maximum(rows.latest(s.stamps), 0)
+    if s.uniform:  # one mode throughout
+        cols["nav_state"] = np.full(rows.n, s.first.mode, dtype=object)
+    else:
+        cols["nav_state"] = np.array([m.mode for m in s.msgs], dtype=object)[k]
     return True
 
 
 def _collision(streams, rows, cols) -> bool | None:
-    if _columns(streams, "collision", rows, cols, ("collision",), lambda m: (m.data,)) is None:
+    if _columns(streams, "collision", rows, cols, ("collision",), ("data",)) is None:
         return None
     cols["collision"] = cols["collision"] > 0.5
     return True
@@ -596,7 +729,7 @@ def _labels(streams, rows, cols) -> bool | None:
     if s is None:
         return None
     try:
-        values = [json.loads(m.data) for m in s.msgs]
+        values = [json.loads(m.data) for m in s.msgs]  # JSON strings differ: no one layout
         k = np.maximum(rows.latest(s.stamps), 0)
         picked = [values[j] for j in k]
         cols["label"] = np.array([v["label"] for v in picked], dtype=object)
@@ -618,7 +751,7 @@ def _original_metadata(streams: dict, path: Path) -> RunMetadata | None:
     if s is None:
         return None
     try:
-        kv = json.loads(s.msgs[-1].data)
+        kv = json.loads(s.last.data)
         return RunMetadata.from_parquet({k.encode(): v.encode() for k, v in kv.items()}, str(path))
     except (ValueError, AttributeError) as exc:
         raise BagError(f"{path}: {s.topic} is not fdd run metadata ({exc})") from None

@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from fdd.paths import robot_asset
+from fdd.se2 import quaternion_yaw
 from fdd.sim.world import ROBOT_PREFIX, WORLD_GROUP
 
 
@@ -84,8 +85,7 @@ def _subtree(m: mujoco.MjModel, root: int) -> np.ndarray:
 
 def yaw_from_quat(q: np.ndarray) -> float:
     """Yaw (rad) of a MuJoCo quaternion (w, x, y, z)."""
-    w, x, y, z = q
-    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    return float(quaternion_yaw(*q))
 
 
 def laser_pose(m: mujoco.MjModel, h: RobotHandles) -> tuple[float, float, float]:
