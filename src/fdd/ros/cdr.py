@@ -106,20 +106,32 @@ def stack(raws: list[bytes], first: Layout) -> np.ndarray | None:
     return block
 
 
+def _locate(first: Layout, path: str) -> tuple[int, str, int | None]:
+    """(offset, dtype, count) of a field, or of one element of an array field (``path.k``)."""
+    if path in first.fields:
+        return first.fields[path]
+    head, _, index = path.rpartition(".")
+    offset, dtype, count = first.fields[head]
+    if not index.isdigit() or count is None or int(index) >= count:
+        raise KeyError(path)
+    return offset + int(index) * np.dtype(dtype).itemsize, dtype, None
+
+
 def column(block: np.ndarray, first: Layout, path: str) -> np.ndarray:
     """One field of every message: (n,) for a scalar or an array's element (``path.k``),
     (n, count) for an array."""
-    if path not in first.fields:  # an element of an array field
-        head, _, index = path.rpartition(".")
-        offset, dtype, count = first.fields[head]
-        if not index.isdigit() or count is None or int(index) >= count:
-            raise KeyError(path)
-        offset, count = offset + int(index) * np.dtype(dtype).itemsize, None
-    else:
-        offset, dtype, count = first.fields[path]
+    offset, dtype, count = _locate(first, path)
     width = np.dtype(dtype).itemsize * (count if count is not None else 1)
     values = np.ascontiguousarray(block[:, offset : offset + width]).view(dtype)
     return values[:, 0] if count is None else values
+
+
+def fill(block: np.ndarray, first: Layout, path: str, values) -> None:
+    """Write one field of every message (``column``'s inverse), cast to the field's type."""
+    offset, dtype, count = _locate(first, path)
+    n = len(block)
+    typed = np.ascontiguousarray(np.asarray(values).astype(dtype).reshape(n, count or 1))
+    block[:, offset : offset + typed.shape[1] * typed.itemsize] = typed.view(np.uint8)
 
 
 def field_of(msg, path: str):

@@ -32,6 +32,7 @@ from fdd.dataset.schema import RunMetadata
 from fdd.dataset.store import read_metadata, read_run
 from fdd.errors import DataContractError
 from fdd.features.extract import run_grid
+from fdd.ros import cdr
 from fdd.ros.messages import FILTER_STATE, LATCHED, NAV_STATE, STREAM, stamp_ns, typestore
 from fdd.se2 import compose_rows, inverse_rows
 from fdd.sim.lidar import logged_indices
@@ -109,57 +110,204 @@ def _write(
 
         laser = site_mount(sim.robot.mjcf, "laser")
         imu = site_mount(sim.robot.mjcf, "imu")
-        put(
-            "tf_static",
-            0,
-            m.tf(
-                [
-                    m.transform(0, cfg.frames.base, cfg.frames.laser, *laser),
-                    m.transform(0, cfg.frames.base, cfg.frames.imu, *imu),
-                ]
-            ),
-        )
+        mounts = [(cfg.frames.laser, laser), (cfg.frames.imu, imu)]
+        statics = [
+            m.transform(0, cfg.frames.base, child, x, y, z, *_half_angles(yaw))
+            for child, (x, y, z, yaw) in mounts
+        ]
+        put("tf_static", 0, m.tf(statics))
         put("map", 0, m.occupancy(run_grid(meta)))
         put("run", 0, m.string(json.dumps(meta.to_parquet(), sort_keys=True)))
-
-        ranges = np.asarray(table.column("ranges").combine_chunks().flatten(), np.float32)
-        ranges = ranges.reshape(n, -1)
-        scan = _ScanGrid(sim)
-        tf = np.column_stack([col["tf_x"], col["tf_y"], col["tf_yaw"]])
-        map_pose = np.column_stack([col["map_x"], col["map_y"], col["map_yaw"]])
-        map_odom = compose_rows(map_pose, inverse_rows(tf))  # map (+) tf^-1
-        tf_twist = _body_twist(tf, col["t"])
-        updated = col["amcl_updated"]
+        encoded = _encode_rows(ts, m, table, col, stamps, sim, cfg)
+        rows_of = {
+            key: np.flatnonzero(col["amcl_updated"]) if key in _ON_UPDATE else None
+            for key in encoded
+        }
+        cursor = dict.fromkeys(encoded, 0)
         for i in range(n):
-            st = stamps[i]
-            put("scan", i, m.scan(st, scan, ranges[i]))
-            put("odom", i, m.odometry(st, cfg.frames.odom, tf[i], tf_twist[i]))
-            put(
-                "tf",
-                i,
-                m.tf(
-                    [
-                        m.transform(st, cfg.frames.odom, cfg.frames.base, *_xyz0(tf[i])),
-                        m.transform(st, cfg.frames.map, cfg.frames.odom, *_xyz0(map_odom[i])),
-                    ]
+            for key, data in encoded.items():
+                at = rows_of[key]
+                if at is None:
+                    writer.write(conns[key], int(stamps[i]), data[i])
+                elif cursor[key] < len(at) and at[cursor[key]] == i:
+                    writer.write(conns[key], int(stamps[i]), data[cursor[key]])
+                    cursor[key] += 1
+
+
+_ON_UPDATE = ("amcl_pose", "filter_state")  # published on filter updates only, as AMCL does
+
+
+def _half_angles(yaw) -> tuple:
+    """(qz, qw) of rotations by ``yaw`` about z (arrays or numbers)."""
+    return np.sin(np.asarray(yaw) / 2.0), np.cos(np.asarray(yaw) / 2.0)
+
+
+def _encode_rows(ts, m: _Messages, table, col, stamps, sim, cfg) -> dict[str, list[bytes]]:
+    """Every per-scan topic's messages, serialised, in _TYPES order."""
+    n = len(stamps)
+    sec, nsec = stamps // 1_000_000_000, stamps % 1_000_000_000
+    head = {"header.stamp.sec": sec, "header.stamp.nanosec": nsec}
+    ranges = np.asarray(table.column("ranges").combine_chunks().flatten(), np.float32)
+    scan = _ScanGrid(sim)
+    full = scan.fill(ranges.reshape(n, -1))
+    tf = np.column_stack([col["tf_x"], col["tf_y"], col["tf_yaw"]])
+    map_pose = np.column_stack([col["map_x"], col["map_y"], col["map_yaw"]])
+    map_odom = compose_rows(map_pose, inverse_rows(tf))  # map (+) tf^-1
+    twist = _body_twist(tf, col["t"])
+    q = {name: _half_angles(col[f"{name}_yaw"]) for name in ("tf", "gt", "odom", "amcl")}
+    q["map_odom"] = _half_angles(map_odom[:, 2])
+    f = cfg.frames
+
+    def pose_columns(prefix: str, xy: tuple, quat: tuple, at=slice(None)) -> dict:
+        return {
+            f"{prefix}.position.x": xy[0][at],
+            f"{prefix}.position.y": xy[1][at],
+            f"{prefix}.orientation.z": quat[0][at],
+            f"{prefix}.orientation.w": quat[1][at],
+        }
+
+    def odometry(frame, name, tw=None):
+        def build(i):
+            pose = (col[f"{name}_x"][i], col[f"{name}_y"][i], q[name][0][i], q[name][1][i])
+            return m.odometry(stamps[i], frame, pose, (0.0, 0.0, 0.0) if tw is None else tw[i])
+
+        cols = head | pose_columns("pose.pose", (col[f"{name}_x"], col[f"{name}_y"]), q[name])
+        if tw is not None:
+            cols |= {
+                "twist.twist.linear.x": tw[:, 0],
+                "twist.twist.linear.y": tw[:, 1],
+                "twist.twist.angular.z": tw[:, 2],
+            }
+        return build, cols
+
+    def tf_build(i):
+        return m.tf(
+            [
+                m.transform(
+                    stamps[i], f.odom, f.base, tf[i, 0], tf[i, 1], 0.0, q["tf"][0][i], q["tf"][1][i]
                 ),
-            )
-            if updated[i]:
-                put("amcl_pose", i, m.amcl_pose(st, col, i))
-                put("filter_state", i, m.filter_state(st, col, i))
-            put("imu", i, m.imu(st, col, i))
-            put("cmd_vel", i, m.twist(col["cmd_v"][i], col["cmd_w"][i]))
-            put("joint_states", i, m.joint_state(st, col, i))
-            put("nav_state", i, m.nav_state(st, col, i))
-            put(
-                "ground_truth",
-                i,
-                m.odometry(st, cfg.frames.map, (col["gt_x"][i], col["gt_y"][i], col["gt_yaw"][i])),
-            )
-            odom = (col["odom_x"][i], col["odom_y"][i], col["odom_yaw"][i])
-            put("wheel_odom", i, m.odometry(st, cfg.frames.odom, odom))
-            put("collision", i, m.boolean(bool(col["collision"][i])))
-            put("label", i, m.string(_label_json(table, col, i)))
+                m.transform(
+                    stamps[i],
+                    f.map,
+                    f.odom,
+                    map_odom[i, 0],
+                    map_odom[i, 1],
+                    0.0,
+                    q["map_odom"][0][i],
+                    q["map_odom"][1][i],
+                ),
+            ]
+        )
+
+    tf_cols = {}
+    for k, (xy, quat) in enumerate(
+        (((tf[:, 0], tf[:, 1]), q["tf"]), ((map_odom[:, 0], map_odom[:, 1]), q["map_odom"]))
+    ):
+        base = f"transforms.{k}"
+        tf_cols |= {
+            f"{base}.header.stamp.sec": sec,
+            f"{base}.header.stamp.nanosec": nsec,
+            f"{base}.transform.translation.x": xy[0],
+            f"{base}.transform.translation.y": xy[1],
+            f"{base}.transform.rotation.z": quat[0],
+            f"{base}.transform.rotation.w": quat[1],
+        }
+    up = np.flatnonzero(col["amcl_updated"])
+    cov = {
+        f"pose.covariance.{i}": col[name][up]
+        for i, name in (
+            (0, "amcl_cov_xx"),
+            (1, "amcl_cov_xy"),
+            (6, "amcl_cov_xy"),
+            (7, "amcl_cov_yy"),
+            (35, "amcl_cov_yaw"),
+        )
+    }
+    up_head = {"header.stamp.sec": sec[up], "header.stamp.nanosec": nsec[up]}
+    filter_fields = {
+        "particle_count": "particle_count",
+        "mean_x": "particle_mean_x",
+        "mean_y": "particle_mean_y",
+        "mean_yaw": "particle_mean_yaw",
+        "std_x": "particle_std_x",
+        "std_y": "particle_std_y",
+        "std_yaw": "particle_std_yaw",
+        "n_eff": "n_eff",
+        "n_clusters": "n_clusters",
+    }
+    nav_fields = {
+        "goal_index": "goal_index",
+        "goals_reached": "goals_reached",
+        "goal_x": "goal_x",
+        "goal_y": "goal_y",
+        "wheel_cmd_left": "cmd_wheel_left",
+        "wheel_cmd_right": "cmd_wheel_right",
+    }
+    modes = col["nav_state"]
+    plan = {
+        "scan": (lambda i: m.scan(stamps[i], scan, full[i]), head | {"ranges": full}),
+        "odom": odometry(f.odom, "tf", twist),
+        "tf": (tf_build, tf_cols),
+        "amcl_pose": (
+            lambda k: m.amcl_pose(stamps[up[k]], col, up[k], q["amcl"]),
+            up_head
+            | pose_columns("pose.pose", (col["amcl_x"], col["amcl_y"]), q["amcl"], up)
+            | cov,
+        ),
+        "filter_state": (
+            lambda k: m.filter_state(stamps[up[k]], col, up[k]),
+            up_head | {a: col[b][up] for a, b in filter_fields.items()},
+        ),
+        "imu": (
+            lambda i: m.imu(stamps[i], col, i),
+            head
+            | {
+                "angular_velocity.z": col["imu_gyro_z"],
+                "linear_acceleration.x": col["imu_acc_x"],
+                "linear_acceleration.y": col["imu_acc_y"],
+                "linear_acceleration.z": col["imu_acc_z"],
+            },
+        ),
+        "cmd_vel": (
+            lambda i: m.twist(col["cmd_v"][i], col["cmd_w"][i]),
+            {"linear.x": col["cmd_v"], "angular.z": col["cmd_w"]},
+        ),
+        "joint_states": (
+            lambda i: m.joint_state(stamps[i], col, i),
+            head | {"velocity.0": col["wheel_rate_left"], "velocity.1": col["wheel_rate_right"]},
+        ),
+        "nav_state": (
+            lambda i: m.nav_state(stamps[i], col, i),
+            head | {a: col[b] for a, b in nav_fields.items()} if len(set(modes)) == 1 else None,
+        ),  # a mode of other length: one by one
+        "ground_truth": odometry(f.map, "gt"),
+        "wheel_odom": odometry(f.odom, "odom"),
+        "collision": (lambda i: m.boolean(bool(col["collision"][i])), {"data": col["collision"]}),
+        "label": (lambda i: m.string(_label_json(table, col, i)), None),  # JSON: one by one
+    }
+    out = {}
+    for key, (build, columns) in plan.items():
+        count = len(up) if key in _ON_UPDATE else n
+        out[key] = _encode(ts, _TYPES[key], build, count, columns)
+    return out
+
+
+def _encode(ts, msgtype: str, build, n: int, columns: dict | None) -> list[bytes]:
+    """Messages 0..n-1 serialised: message 0's bytes with every varying field written in at
+    its offset (``fdd.ros.cdr``), proven equal to rosbags' serialisation of the first, middle
+    and last message; else (or without ``columns``) each serialised by rosbags."""
+    if n == 0:
+        return []
+    one_by_one = [bytes(ts.serialize_cdr(build(i), msgtype)) for i in sorted({0, n // 2, n - 1})]
+    if columns is not None:
+        first = cdr.layout(ts, msgtype, build(0))
+        block = np.tile(np.frombuffer(one_by_one[0], np.uint8), (n, 1))
+        for path, values in columns.items():
+            cdr.fill(block, first, path, values)
+        rows = [row.tobytes() for row in block]
+        if [rows[i] for i in sorted({0, n // 2, n - 1})] == one_by_one:
+            return rows
+    return [bytes(ts.serialize_cdr(build(i), msgtype)) for i in range(n)]
 
 
 _TYPES = {
@@ -210,10 +358,6 @@ def _label_json(table: pa.Table, col: dict, i: int) -> str:
     )
 
 
-def _xyz0(pose) -> tuple[float, float, float, float]:
-    return float(pose[0]), float(pose[1]), 0.0, float(pose[2])
-
-
 def _body_twist(pose: np.ndarray, t: np.ndarray) -> np.ndarray:
     """(v_x, v_y, w) in the base frame by backward differences of the published odometry:
     the run logs poses, not the odometry's own velocity (zero at the first row)."""
@@ -239,11 +383,11 @@ class _ScanGrid:
         self.r_inf = lidar.r_inf
         self.range_min, self.range_max = lidar.range_min, lidar.range_max
         self.scan_time = 1.0 / sim.rates.lidar_hz
-        self._buf = np.full(self.n, np.nan, np.float32)
 
     def fill(self, logged: np.ndarray) -> np.ndarray:
-        out = self._buf.copy()
-        out[self.logged] = np.where(logged >= self.r_inf, np.inf, logged)
+        """(scans, n_logged) logged ranges as (scans, n_beams) float32."""
+        out = np.full((len(logged), self.n), np.nan, np.float32)
+        out[:, self.logged] = np.where(logged >= self.r_inf, np.inf, logged)
         return out
 
 
@@ -262,17 +406,16 @@ class _Messages:
         )
         return self.T["std_msgs/msg/Header"](stamp=t, frame_id=frame)
 
-    def pose(self, x: float, y: float, z: float, yaw: float):
+    def pose(self, x: float, y: float, z: float, qz: float, qw: float):
+        """A pose yawed by the rotation (0, 0, qz, qw) (``_half_angles``)."""
         g = self.T
         p = g["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=float(z))
-        q = g["geometry_msgs/msg/Quaternion"](
-            x=0.0, y=0.0, z=float(np.sin(yaw / 2.0)), w=float(np.cos(yaw / 2.0))
-        )
+        q = g["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=float(qz), w=float(qw))
         return g["geometry_msgs/msg/Pose"](position=p, orientation=q)
 
-    def transform(self, st: int, parent: str, child: str, x, y, z, yaw):
+    def transform(self, st: int, parent: str, child: str, x, y, z, qz, qw):
         g = self.T
-        p = self.pose(x, y, z, yaw)
+        p = self.pose(x, y, z, qz, qw)
         v = g["geometry_msgs/msg/Vector3"](x=p.position.x, y=p.position.y, z=p.position.z)
         tr = g["geometry_msgs/msg/Transform"](translation=v, rotation=p.orientation)
         return g["geometry_msgs/msg/TransformStamped"](
@@ -291,9 +434,10 @@ class _Messages:
         )
 
     def odometry(self, st: int, frame: str, pose, twist=(0.0, 0.0, 0.0)):
+        """``pose`` (x, y, qz, qw), ``twist`` (v_x, v_y, w) in the base frame."""
         g = self.T
         p = g["geometry_msgs/msg/PoseWithCovariance"](
-            pose=self.pose(pose[0], pose[1], 0.0, pose[2]), covariance=self._zero36
+            pose=self.pose(pose[0], pose[1], 0.0, pose[2], pose[3]), covariance=self._zero36
         )
         tw = g["geometry_msgs/msg/TwistWithCovariance"](
             twist=self.twist(twist[0], twist[2], twist[1]), covariance=self._zero36
@@ -302,7 +446,7 @@ class _Messages:
             header=self.header(st, frame), child_frame_id=self.cfg.frames.base, pose=p, twist=tw
         )
 
-    def amcl_pose(self, st: int, col: dict, i: int):
+    def amcl_pose(self, st: int, col: dict, i: int, q: tuple):
         g = self.T
         cov = np.zeros(36)
         cov[0], cov[1], cov[6], cov[7] = (
@@ -313,7 +457,7 @@ class _Messages:
         )
         cov[35] = col["amcl_cov_yaw"][i]
         p = g["geometry_msgs/msg/PoseWithCovariance"](
-            pose=self.pose(col["amcl_x"][i], col["amcl_y"][i], 0.0, col["amcl_yaw"][i]),
+            pose=self.pose(col["amcl_x"][i], col["amcl_y"][i], 0.0, q[0][i], q[1][i]),
             covariance=cov,
         )
         return g["geometry_msgs/msg/PoseWithCovarianceStamped"](
@@ -372,7 +516,8 @@ class _Messages:
             effort=np.zeros(0),
         )
 
-    def scan(self, st: int, grid: _ScanGrid, logged: np.ndarray):
+    def scan(self, st: int, grid: _ScanGrid, ranges: np.ndarray):
+        """``ranges`` in the raw beam grid (``_ScanGrid.fill``)."""
         inc = 2.0 * np.pi / grid.n
         return self.T["sensor_msgs/msg/LaserScan"](
             header=self.header(st, self.cfg.frames.laser),
@@ -383,7 +528,7 @@ class _Messages:
             scan_time=grid.scan_time,
             range_min=grid.range_min,
             range_max=grid.range_max,
-            ranges=grid.fill(logged),
+            ranges=ranges,
             intensities=np.zeros(0, np.float32),
         )
 
@@ -401,7 +546,7 @@ class _Messages:
             resolution=float(grid.resolution),
             width=w,
             height=h,
-            origin=self.pose(grid.origin[0], grid.origin[1], 0.0, 0.0),
+            origin=self.pose(grid.origin[0], grid.origin[1], 0.0, 0.0, 1.0),
         )
         cells = np.ascontiguousarray(grid.data, np.uint8).view(np.int8).ravel()
         return g["nav_msgs/msg/OccupancyGrid"](
