@@ -235,6 +235,13 @@ def features(
         typer.Option(help="pure (drop mixed-label windows) or majority; default: the config's."),
     ] = None,
     workers: WorkersOption = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            help="Address of a dask.distributed scheduler, tcp://HOST:PORT: runs go "
+            "to its workers as bytes (no shared file system needed)."
+        ),
+    ] = None,
 ) -> None:
     """Extract sliding-window features of every run (windows as in configs/features.yaml)."""
     from rich.progress import TimeRemainingColumn
@@ -258,6 +265,7 @@ def features(
                 out,
                 window,
                 workers=workers,
+                scheduler=scheduler,
                 on_run=lambda k, n: progress.update(task, completed=k, total=n),
             )
     except FddError as exc:

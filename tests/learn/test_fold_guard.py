@@ -100,7 +100,7 @@ def test_selection_and_tuning_never_see_held_out_or_test_runs(table, tmp_path, m
     for k, segment in enumerate(segments):
         allowed = folds[k][0] if k < len(folds) else set().union(*(a | b for a, b in folds))
         tag = f"fold{k}" if k < len(folds) else "final"
-        assert segment[2][0] == f"tune xgboost-{tag}"
+        assert segment[2][0].endswith(f".xgboost-{tag}")
         for stage, seen, _ in segment:
             assert seen <= allowed, (tag, stage, sorted(seen - allowed))
             assert not seen & test_runs, (tag, stage)  # the test runs wait for the end

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fdd.cluster import map_unordered
 from fdd.config.campaign import CampaignConfig, load_campaign
 from fdd.config.scenario import ScenarioConfig, load_scenario
 from fdd.config.sim import SimConfig, load_sim_config
@@ -336,34 +337,6 @@ def _pool_results(specs: list[RunSpec], workers: int) -> Iterator[RunOutcome]:
         pool.shutdown(wait=False, cancel_futures=True)
 
 
-def _dask_results(
-    specs: list[RunSpec], workers: int, scheduler: str | None
-) -> Iterator[RunOutcome]:
-    try:
-        from dask.distributed import Client, LocalCluster, as_completed
-    except ImportError:
-        raise ConfigError("--backend dask needs the dask extra: pip install 'fdd[dask]'") from None
-    if scheduler:
-        try:
-            client = Client(scheduler, timeout="20s")
-        except (OSError, TimeoutError) as exc:
-            raise ConfigError(f"--scheduler: cannot reach {scheduler} ({exc})") from None
-        cluster = None
-    else:
-        cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        )
-        client = Client(cluster)
-    try:
-        futures = client.map(simulate_run, specs, pure=False)
-        for fut in as_completed(futures):
-            yield fut.result()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
 def check_backend(backend: str) -> None:
     if backend not in BACKENDS:
         raise ConfigError(f"--backend must be one of {set(BACKENDS)}; got {backend!r}")
@@ -396,7 +369,7 @@ def run_campaign(
         on_progress(None, report)
     start = time.perf_counter()
     if scheduler or backend == "dask":
-        results = _dask_results(todo, workers, scheduler)
+        results = map_unordered(simulate_run, todo, scheduler, workers)
     else:
         results = _pool_results(todo, workers)
     try:

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 
+from fdd.cluster import map_unordered
 from fdd.config.features import WindowConfig
 from fdd.config.sim import SimConfig
 from fdd.dataset.schema import SIGNALS, RunMetadata
@@ -112,15 +113,30 @@ def _one(args) -> tuple[dict, RunMetadata]:
     return run_windows(*args)
 
 
+def _remote(args) -> tuple[int, dict, RunMetadata]:
+    """A run shipped as its file's bytes (workers need no shared file system), read from a
+    private temporary copy."""
+    import tempfile
+
+    k, data, window = args
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "run.parquet"
+        path.write_bytes(data)
+        part, meta = run_windows(path, window)
+    return k, part, meta
+
+
 def extract_features(
     data: Path,
     out: Path,
     window: WindowConfig,
     *,
     workers: int | None = None,
+    scheduler: str | None = None,
     on_run: Callable[[int, int], None] | None = None,
 ) -> pa.Table:
-    """Features of every run file under ``data``, written atomically to ``out``."""
+    """Features of every run file under ``data``, written atomically to ``out``; with
+    ``scheduler`` (tcp://HOST:PORT) the runs go to a dask cluster's workers."""
     if Path(out).is_dir():
         raise ConfigError(f"{out}: is a directory; give the features table a file name")
     files = sorted(Path(data).glob("scenario=*/*.parquet"))
@@ -128,24 +144,29 @@ def extract_features(
         raise DataContractError(f"{data}: no run files (scenario=*/*.parquet); run fdd simulate")
     code = provenance()  # as extraction starts: the code that computes the features
     workers = max(1, min(workers or os.cpu_count() or 1, len(files)))
-    jobs = [(p, window) for p in files]
-    if workers == 1:
-        results = map(_one, jobs)
+    executor = None
+    if scheduler:
+        jobs = ((k, p.read_bytes(), window) for k, p in enumerate(files))
+        results = map_unordered(_remote, jobs, scheduler, workers)
+    elif workers == 1:
+        results = ((k, *_one((p, window))) for k, p in enumerate(files))
     else:
         import multiprocessing as mp
 
         executor = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
-        results = executor.map(_one, jobs)
-    parts, runs = [], {}
-    for k, (part, meta) in enumerate(results, 1):
-        parts.append(part)
-        runs[meta.run_id] = meta.record()
+        results = ((k, *r) for k, r in enumerate(executor.map(_one, [(p, window) for p in files])))
+    parts: dict[int, dict] = {}
+    records: dict[int, RunMetadata] = {}
+    for done, (k, part, meta) in enumerate(results, 1):
+        parts[k], records[k] = part, meta
         if on_run:
-            on_run(k, len(files))
-    if workers > 1:
+            on_run(done, len(files))
+    if executor is not None:
         executor.shutdown()
+    order = sorted(parts)  # the files' order, however the results arrived
+    runs = {records[k].run_id: records[k].record() for k in order}
     names = [*META, *pool()]
-    columns = {n: np.concatenate([p[n] for p in parts]) for n in names}
+    columns = {n: np.concatenate([parts[k][n] for k in order]) for n in names}
     return write_table(out, columns, window=window.model_dump(), runs=runs, provenance=code)
 
 

@@ -404,6 +404,9 @@ def default_name(config: dict, run_ids) -> str:
     return f"{config['protocol']}-{hashlib.sha256(text.encode()).hexdigest()[:8]}"
 
 
+HEARTBEAT_S = 30  # s between a running trial's heartbeats in an RDB storage
+
+
 def study_storage(exp_dir: Path, url: str | None):
     """Optuna's storage: an RDB URL (opened now, so a bad one fails before any work), else a
     journal file in the experiment folder."""
@@ -411,13 +414,24 @@ def study_storage(exp_dir: Path, url: str | None):
     from optuna.storages.journal import JournalFileBackend
 
     if url:
+        import warnings
+
+        from optuna.exceptions import ExperimentalWarning
         from sqlalchemy.exc import SQLAlchemyError
 
-        try:
-            return RDBStorage(url)
-        except (SQLAlchemyError, ImportError, ValueError) as exc:
-            reason = str(exc).splitlines()[0]
-            raise ConfigError(f"--storage: cannot open {url!r} ({reason})") from None
+        for attempt in range(3):
+            try:  # the heartbeat fails the running trials of a process that died
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", ExperimentalWarning)
+                    return RDBStorage(
+                        url, heartbeat_interval=HEARTBEAT_S, grace_period=3 * HEARTBEAT_S
+                    )
+            except (SQLAlchemyError, ImportError, ValueError) as exc:
+                # Processes started together race to create the schema: the loser retries.
+                if "already exists" in str(exc) and attempt < 2:
+                    continue
+                reason = str(exc).splitlines()[0]
+                raise ConfigError(f"--storage: cannot open {url!r} ({reason})") from None
 
     Path(exp_dir).mkdir(parents=True, exist_ok=True)
     return JournalStorage(JournalFileBackend(str(Path(exp_dir) / JOURNAL)))

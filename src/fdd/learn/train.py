@@ -155,7 +155,7 @@ def train(
         keep = select(tr)
         out = {}
         for name in cfg.models:
-            study = f"{name}-{tag}"
+            study = f"{Path(exp_dir).name}.{name}-{tag}"  # one RDB may hold many experiments
             result = tune(
                 name, fit, val,
                 cfg=cfg, protocol=protocol, seed=seed, storage=storage, study_name=study,

@@ -7,6 +7,8 @@ machines can share one study; a rerun resumes a study instead of repeating its t
 
 from __future__ import annotations
 
+import os
+import socket
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -96,22 +98,81 @@ def tune(
     on_trial: Callable[[], None] | None = None,
 ) -> TuneResult:
     """Tune ``name`` on the inner split (``fit``, ``val``): each already holds only the
-    features selected on ``fit``, so the validation runs never inform the selection."""
-    import optuna
+    features selected on ``fit``, so the validation runs never inform the selection.
 
+    In a journal (one process) the study runs its remaining trials in order, seeded: the
+    same config gives the same trials. In an RDB storage the study may be shared by several
+    processes or machines (``shared_optimize``): together they complete exactly ``trials``.
+    """
+    import optuna
+    from optuna.storages import RDBStorage
+
+    shared = isinstance(storage, RDBStorage)
+    sampler = optuna.samplers.TPESampler(
+        seed=_process_seed(seed) if shared else seed, constant_liar=shared
+    )
     study = optuna.create_study(
         direction="maximize",
-        sampler=optuna.samplers.TPESampler(seed=seed),
+        sampler=sampler,
         storage=storage,
         study_name=study_name,
         load_if_exists=True,
     )
-    done = sum(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
-    callbacks = [lambda study, trial: on_trial()] if on_trial else []
-    if done < cfg.trials:
-        study.optimize(
-            make_objective(name, fit, val, cfg, protocol, seed, n_classes),
-            n_trials=cfg.trials - done,
-            callbacks=callbacks,
-        )
+    objective = make_objective(name, fit, val, cfg, protocol, seed, n_classes)
+    if shared:
+        shared_optimize(study, objective, cfg.trials, on_trial)
+    else:
+        done = sum(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
+        callbacks = [lambda study, trial: on_trial()] if on_trial else []
+        if done < cfg.trials:
+            study.optimize(objective, n_trials=cfg.trials - done, callbacks=callbacks)
     return TuneResult(dict(study.best_params), float(study.best_value), len(study.trials))
+
+
+POLL_S = 0.2  # s between looks at a shared study whose last trials run elsewhere
+_WORKER = f"{socket.gethostname()}:{os.getpid()}"  # who ran a shared trial, kept with it
+
+
+def shared_optimize(study, objective, trials: int, on_trial=None) -> None:
+    """Run trials of a study other processes may be running too, until it holds exactly
+    ``trials`` complete ones, then wait for theirs: every process returns with the same
+    study. A trial is taken only while complete and running ones number fewer than
+    ``trials``; when two processes take the last place at once, the later trial (the storage
+    numbers trials atomically) is closed as pruned, unrun. Running trials of a process that
+    died are failed by the storage's heartbeat (``study_storage``) and run again here."""
+    import time
+
+    from optuna.storages import fail_stale_trials
+    from optuna.trial import TrialState
+
+    live = (TrialState.COMPLETE, TrialState.RUNNING)
+    while True:
+        fail_stale_trials(study)
+        complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+        if complete >= trials:
+            return
+        if len(study.get_trials(deepcopy=False, states=live)) >= trials:
+            time.sleep(POLL_S)  # the last places are taken: wait for them
+            continue
+        trial = study.ask()
+        ahead = [
+            t for t in study.get_trials(deepcopy=False, states=live) if t.number < trial.number
+        ]
+        if len(ahead) >= trials:
+            study.tell(trial, state=TrialState.PRUNED)
+            continue
+        trial.set_user_attr("worker", _WORKER)
+        try:
+            value = objective(trial)
+        except BaseException:
+            study.tell(trial, state=TrialState.FAIL)
+            raise
+        study.tell(trial, value)
+        if on_trial:
+            on_trial()
+
+
+def _process_seed(seed: int) -> int:
+    """A sampler seed of this process: processes sharing a study must not propose the same
+    parameters (a shared study is reproducible in its trial count, not its order)."""
+    return int(np.random.SeedSequence([seed, os.getpid()]).generate_state(1)[0])
