@@ -94,8 +94,8 @@ def run_episode(
         cfg.lidar.range_max,
         rngs["amcl"],
     )
-    if sim.lidar.realistic:  # nobody reads the other raw beams: no need to model them
-        sim.lidar.read_only(np.union1d(sim.lidar.logged, amcl.beams))
+    # Nobody reads the other raw beams: no need to cast (ideal) or model (stretch) them.
+    sim.lidar.read_only(np.union1d(sim.lidar.logged, amcl.beams))
     start = np.asarray(world.layout.start_pose, dtype=float)
     amcl.initialize(initial_estimate(start, cfg.amcl, rngs["amcl_init"]))
     monitor = None

@@ -69,7 +69,9 @@ class Lidar:
 
         A run reads a few hundred of the 2000 raw beams (the logged ones, AMCL's subset), and
         every fault acts beam by beam, so the beams nobody reads need no model: the same
-        scans for a fifth of the work. Depth edges still come from the full cast.
+        scans for a fifth of the work. The ideal profile casts only these beams (the others
+        hold r_inf; every random draw still covers all 2000, so the streams are unchanged);
+        the realistic one casts all of them, since depth edges need neighbours.
         """
         self.read = np.unique(np.asarray(beams, dtype=np.int64))
         self._read_mask = np.zeros(self.cfg.n_beams, dtype=bool)
@@ -99,28 +101,34 @@ class Lidar:
         pos, rot = self.origin(d)
         if self.realistic:
             return self._realistic_scan(pos, rot, rng)
-        np.matmul(self._local, rot.T, out=self._dirs.reshape(-1, 3))
-        self._cast(pos)
-        r = self._dist.copy()
+        read = self.read
+        k = len(read)
+        dirs = self._dirs.reshape(-1, 3)
+        np.matmul(self._local[read], rot.T, out=dirs[:k])
+        self._cast(pos, k)
+        r = np.full(self.cfg.n_beams, -1.0)  # the beams nobody reads: no return, unseen
+        r[read] = self._dist[:k]
         valid = (r >= self.cfg.range_min) & (r <= self.cfg.range_max)
         if rng is not None and self.cfg.noise_std > 0:
             r += rng.normal(0.0, self.cfg.noise_std, r.shape)
         r[~valid] = self.cfg.r_inf
         return r
 
-    def _cast(self, pos: np.ndarray) -> None:
+    def _cast(self, pos: np.ndarray, n: int | None = None) -> None:
+        """Cast the first ``n`` directions of ``_dirs`` (default: every beam's)."""
+        n = self.cfg.n_beams if n is None else n
         mujoco.mj_multiRay(
             self._rays,
             self._ray_data,
             pos,
-            self._dirs,
+            self._dirs[: 3 * n],
             None,
             1,
             -1,
-            self._geomid,
-            self._dist,
+            self._geomid[:n],
+            self._dist[:n],
             None,
-            self.cfg.n_beams,
+            n,
             self.cfg.range_max,
         )
 
