@@ -30,6 +30,7 @@ BENCHMARKS = {
     "features": "bench_features",
     "train": "bench_train",
     "ros": "bench_ros",
+    "scale": "bench_scale",
 }
 DOC = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 HEADER = """# Benchmarks

@@ -285,3 +285,17 @@ def test_index_is_repaired_for_runs_written_before_an_interruption(tmp_path):
     rows = RunIndex(tmp_path).rows
     assert set(rows) == {"normal-0000", "normal-0001"}
     assert {r["status"] for r in rows.values()} == {"ok"} and rows["normal-0000"]["rows"] == 31
+
+
+def test_the_index_is_written_at_most_once_a_second_and_on_flush(tmp_path, monkeypatch):
+    from fdd.dataset.store import RunIndex
+
+    writes = []
+    monkeypatch.setattr("fdd.dataset.store.write_bytes", lambda p, d: writes.append(len(d)))
+    index = RunIndex(tmp_path)
+    for k in range(200):
+        index.record({"run_id": f"r{k}", "status": "ok"})
+    assert len(writes) == 1  # the first record, then nothing within the second
+    index.flush()
+    index.flush()  # nothing changed since
+    assert len(writes) == 2

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.helpers import train_args
+
 TRIALS = 6
 
 
@@ -71,17 +73,7 @@ def test_two_train_processes_share_one_study(postgres, demo_experiment, tmp_path
     campaign = demo_experiment.parent.parent  # the fixture's raw/ and w.parquet
     procs = []
     for k in range(2):
-        cmd = [
-            sys.executable,
-            "-m",
-            "fdd.cli",
-            "train",
-            "--data",
-            str(campaign / "raw"),
-            "--features",
-            str(campaign / "w.parquet"),
-            "--folds",
-            "3",
+        extra = [
             "--trials",
             str(TRIALS),
             "--models",
@@ -93,6 +85,7 @@ def test_two_train_processes_share_one_study(postgres, demo_experiment, tmp_path
             "--artifacts",
             str(tmp_path / f"a{k}"),
         ]
+        cmd = [sys.executable, "-m", "fdd.cli", *train_args(campaign, *extra)]
         procs.append(subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT))
     for p in procs:
         out, _ = p.communicate(timeout=600)

@@ -390,5 +390,6 @@ def run_campaign(
     except KeyboardInterrupt:
         report.interrupted = True
     finally:
+        index.flush()
         report.wall_time = time.perf_counter() - start
     return report

@@ -8,6 +8,8 @@ ever appears by an atomic rename of a complete one, so a reader never sees a par
 from __future__ import annotations
 
 import io
+import math
+import time
 from pathlib import Path
 
 import pyarrow as pa
@@ -106,11 +108,20 @@ def clean_partials(out: Path) -> int:
 
 
 class RunIndex:
-    """``runs.parquet``: one row per run, rewritten atomically after every change."""
+    """``runs.parquet``: one row per run, rewritten atomically.
+
+    Rewritten at most every ``FLUSH_S`` seconds while a batch records its runs (a rewrite
+    per run costs O(runs) each, 9 ms at 7,000 runs) and by ``flush`` at the end. Nothing is
+    lost if a batch dies between two writes: its run files are the record, and a resumed
+    batch puts the finished runs the index lacks back into it and runs the failed ones again.
+    """
+
+    FLUSH_S = 1.0
 
     def __init__(self, out: Path):
         self.path = Path(out) / INDEX_NAME
         self.rows: dict[str, dict] = {}
+        self._dirty, self._written = False, -math.inf
         if self.path.exists():
             try:
                 table = pq.read_table(self.path)
@@ -120,5 +131,14 @@ class RunIndex:
 
     def record(self, row: dict) -> None:
         self.rows[row["run_id"]] = {name: row.get(name) for name in INDEX_SCHEMA.names}
+        self._dirty = True
+        if time.monotonic() - self._written >= self.FLUSH_S:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the index now if it changed since it was last written."""
+        if not self._dirty:
+            return
         table = pa.Table.from_pylist(list(self.rows.values()), schema=INDEX_SCHEMA)
         write_bytes(self.path, parquet_bytes(table))
+        self._dirty, self._written = False, time.monotonic()

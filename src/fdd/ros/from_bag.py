@@ -33,7 +33,7 @@ from fdd.dataset.store import RunIndex, parquet_bytes, run_path, write_bytes
 from fdd.errors import DataContractError
 from fdd.provenance import provenance
 from fdd.ros import cdr
-from fdd.ros.messages import typestore
+from fdd.ros.messages import COUNTS, FILTER_COLUMNS, NAV_COLUMNS, typestore
 from fdd.se2 import compose_rows, quaternion_yaw
 from fdd.sim.lidar import beam_angles, logged_indices
 from fdd.sim.occupancy import FREE, OCCUPIED, OccupancyGrid, grid_record
@@ -261,7 +261,8 @@ def import_bag(
         raise FileExistsError(f"{dest} exists; remove it or choose another --out")
     table = to_table({k: v for k, v in cols.items() if k not in CONSTANTS}, meta)
     write_bytes(dest, parquet_bytes(table))
-    RunIndex(out).record(
+    index = RunIndex(out)
+    index.record(
         {
             "run_id": meta.run_id,
             "scenario": meta.scenario,
@@ -280,6 +281,7 @@ def import_bag(
             "path": str(dest.relative_to(out)),
         }
     )
+    index.flush()
     return dest
 
 
@@ -603,11 +605,8 @@ def _columns(streams, key, rows, cols, names: tuple[str, ...], paths: tuple[str,
         return None
     v = _take(s, rows, paths)
     for k, name in enumerate(names):
-        cols[name] = v[:, k].astype(np.int32) if name in _COUNTS else v[:, k]
+        cols[name] = v[:, k].astype(np.int32) if name in COUNTS else v[:, k]
     return True
-
-
-_COUNTS = ("particle_count", "n_clusters", "goal_index", "goals_reached")
 
 
 def _amcl(streams, rows, cols) -> bool | None:
@@ -634,18 +633,7 @@ def _amcl(streams, rows, cols) -> bool | None:
 
 
 def _filter(streams, rows, cols) -> bool | None:
-    fields = (
-        "particle_count",
-        "mean_x",
-        "mean_y",
-        "mean_yaw",
-        "std_x",
-        "std_y",
-        "std_yaw",
-        "n_eff",
-        "n_clusters",
-    )
-    names = tuple(f if f in (*_COUNTS, "n_eff") else f"particle_{f}" for f in fields)
+    fields, names = tuple(FILTER_COLUMNS), tuple(FILTER_COLUMNS.values())
     if _columns(streams, "filter_state", rows, cols, names, fields) is None:
         return None
     cols["amcl_updated"] = rows.arrived(streams["filter_state"].stamps)
@@ -697,15 +685,7 @@ def _wheels(streams, rows, cols, names: list[str]) -> bool | None:
 
 
 def _nav(streams, rows, cols) -> bool | None:
-    fields = (
-        "goal_index",
-        "goals_reached",
-        "goal_x",
-        "goal_y",
-        "wheel_cmd_left",
-        "wheel_cmd_right",
-    )
-    names = ("goal_index", "goals_reached", "goal_x", "goal_y", "cmd_wheel_left", "cmd_wheel_right")
+    fields, names = tuple(NAV_COLUMNS), tuple(NAV_COLUMNS.values())
     if _columns(streams, "nav_state", rows, cols, names, fields) is None:
         return None
     s = streams["nav_state"]

@@ -56,6 +56,21 @@ float64 wheel_cmd_right
 }
 
 
+# Run columns carried by fdd's two messages: field -> column.
+FILTER_COLUMNS = {
+    "particle_count": "particle_count", "mean_x": "particle_mean_x",
+    "mean_y": "particle_mean_y", "mean_yaw": "particle_mean_yaw", "std_x": "particle_std_x",
+    "std_y": "particle_std_y", "std_yaw": "particle_std_yaw", "n_eff": "n_eff",
+    "n_clusters": "n_clusters",
+}  # fmt: skip
+NAV_COLUMNS = {
+    "goal_index": "goal_index", "goals_reached": "goals_reached", "goal_x": "goal_x",
+    "goal_y": "goal_y", "wheel_cmd_left": "cmd_wheel_left", "wheel_cmd_right": "cmd_wheel_right",
+}  # fmt: skip
+
+COUNTS = ("particle_count", "n_clusters", "goal_index", "goals_reached")  # int32, both sides
+
+
 @cache
 def typestore(distro: str = "humble") -> Typestore:
     """The distro's standard messages plus fdd's own."""

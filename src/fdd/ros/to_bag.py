@@ -33,7 +33,17 @@ from fdd.dataset.store import read_metadata, read_run
 from fdd.errors import DataContractError
 from fdd.features.extract import run_grid
 from fdd.ros import cdr
-from fdd.ros.messages import FILTER_STATE, LATCHED, NAV_STATE, STREAM, stamp_ns, typestore
+from fdd.ros.messages import (
+    COUNTS,
+    FILTER_COLUMNS,
+    FILTER_STATE,
+    LATCHED,
+    NAV_COLUMNS,
+    NAV_STATE,
+    STREAM,
+    stamp_ns,
+    typestore,
+)
 from fdd.se2 import compose_rows, inverse_rows
 from fdd.sim.lidar import logged_indices
 from fdd.sim.robot import site_mount
@@ -224,25 +234,6 @@ def _encode_rows(ts, m: _Messages, table, col, stamps, sim, cfg) -> dict[str, li
         )
     }
     up_head = {"header.stamp.sec": sec[up], "header.stamp.nanosec": nsec[up]}
-    filter_fields = {
-        "particle_count": "particle_count",
-        "mean_x": "particle_mean_x",
-        "mean_y": "particle_mean_y",
-        "mean_yaw": "particle_mean_yaw",
-        "std_x": "particle_std_x",
-        "std_y": "particle_std_y",
-        "std_yaw": "particle_std_yaw",
-        "n_eff": "n_eff",
-        "n_clusters": "n_clusters",
-    }
-    nav_fields = {
-        "goal_index": "goal_index",
-        "goals_reached": "goals_reached",
-        "goal_x": "goal_x",
-        "goal_y": "goal_y",
-        "wheel_cmd_left": "cmd_wheel_left",
-        "wheel_cmd_right": "cmd_wheel_right",
-    }
     modes = col["nav_state"]
     plan = {
         "scan": (lambda i: m.scan(stamps[i], scan, full[i]), head | {"ranges": full}),
@@ -256,7 +247,7 @@ def _encode_rows(ts, m: _Messages, table, col, stamps, sim, cfg) -> dict[str, li
         ),
         "filter_state": (
             lambda k: m.filter_state(stamps[up[k]], col, up[k]),
-            up_head | {a: col[b][up] for a, b in filter_fields.items()},
+            up_head | {a: col[b][up] for a, b in FILTER_COLUMNS.items()},
         ),
         "imu": (
             lambda i: m.imu(stamps[i], col, i),
@@ -278,7 +269,7 @@ def _encode_rows(ts, m: _Messages, table, col, stamps, sim, cfg) -> dict[str, li
         ),
         "nav_state": (
             lambda i: m.nav_state(stamps[i], col, i),
-            head | {a: col[b] for a, b in nav_fields.items()} if len(set(modes)) == 1 else None,
+            head | {a: col[b] for a, b in NAV_COLUMNS.items()} if len(set(modes)) == 1 else None,
         ),  # a mode of other length: one by one
         "ground_truth": odometry(f.map, "gt"),
         "wheel_odom": odometry(f.odom, "odom"),
@@ -391,6 +382,11 @@ class _ScanGrid:
         return out
 
 
+def _fields(columns: dict[str, str], col: dict, i: int) -> dict:
+    """Message fields from row ``i`` of the run's columns (``columns``: field -> column)."""
+    return {f: (int if f in COUNTS else float)(col[c][i]) for f, c in columns.items()}
+
+
 class _Messages:
     """Builders of the message objects, from the typestore's classes."""
 
@@ -466,28 +462,14 @@ class _Messages:
 
     def filter_state(self, st: int, col: dict, i: int):
         return self.T[FILTER_STATE](
-            header=self.header(st, self.cfg.frames.map),
-            particle_count=int(col["particle_count"][i]),
-            mean_x=float(col["particle_mean_x"][i]),
-            mean_y=float(col["particle_mean_y"][i]),
-            mean_yaw=float(col["particle_mean_yaw"][i]),
-            std_x=float(col["particle_std_x"][i]),
-            std_y=float(col["particle_std_y"][i]),
-            std_yaw=float(col["particle_std_yaw"][i]),
-            n_eff=float(col["n_eff"][i]),
-            n_clusters=int(col["n_clusters"][i]),
+            header=self.header(st, self.cfg.frames.map), **_fields(FILTER_COLUMNS, col, i)
         )
 
     def nav_state(self, st: int, col: dict, i: int):
         return self.T[NAV_STATE](
             header=self.header(st, self.cfg.frames.map),
             mode=str(col["nav_state"][i]),
-            goal_index=int(col["goal_index"][i]),
-            goals_reached=int(col["goals_reached"][i]),
-            goal_x=float(col["goal_x"][i]),
-            goal_y=float(col["goal_y"][i]),
-            wheel_cmd_left=float(col["cmd_wheel_left"][i]),
-            wheel_cmd_right=float(col["cmd_wheel_right"][i]),
+            **_fields(NAV_COLUMNS, col, i),
         )
 
     def imu(self, st: int, col: dict, i: int):
