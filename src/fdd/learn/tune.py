@@ -138,14 +138,26 @@ def shared_optimize(study, objective, trials: int, on_trial=None) -> None:
     ``trials`` complete ones, then wait for theirs: every process returns with the same
     study. A trial is taken only while complete and running ones number fewer than
     ``trials``; when two processes take the last place at once, the later trial (the storage
-    numbers trials atomically) is closed as pruned, unrun. Running trials of a process that
-    died are failed by the storage's heartbeat (``study_storage``) and run again here."""
+    numbers trials atomically) is closed as pruned, unrun. Each trial runs through
+    ``study.optimize`` so the storage's heartbeat covers it: the running trials of a process
+    that died are failed (``study_storage``) and run again here."""
     import time
 
+    import optuna
     from optuna.storages import fail_stale_trials
     from optuna.trial import TrialState
 
     live = (TrialState.COMPLETE, TrialState.RUNNING)
+
+    def within_budget(trial):
+        ahead = [
+            t for t in study.get_trials(deepcopy=False, states=live) if t.number < trial.number
+        ]
+        if len(ahead) >= trials:
+            raise optuna.TrialPruned("another process took the last trial")
+        trial.set_user_attr("worker", _WORKER)
+        return objective(trial)
+
     while True:
         fail_stale_trials(study)
         complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
@@ -154,22 +166,8 @@ def shared_optimize(study, objective, trials: int, on_trial=None) -> None:
         if len(study.get_trials(deepcopy=False, states=live)) >= trials:
             time.sleep(POLL_S)  # the last places are taken: wait for them
             continue
-        trial = study.ask()
-        ahead = [
-            t for t in study.get_trials(deepcopy=False, states=live) if t.number < trial.number
-        ]
-        if len(ahead) >= trials:
-            study.tell(trial, state=TrialState.PRUNED)
-            continue
-        trial.set_user_attr("worker", _WORKER)
-        try:
-            value = objective(trial)
-        except BaseException:
-            study.tell(trial, state=TrialState.FAIL)
-            raise
-        study.tell(trial, value)
-        if on_trial:
-            on_trial()
+        done = [lambda _, t: on_trial() if t.state == TrialState.COMPLETE else None]
+        study.optimize(within_budget, n_trials=1, callbacks=done if on_trial else [])
 
 
 def _process_seed(seed: int) -> int:
