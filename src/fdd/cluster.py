@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
+from itertools import islice
 
 from fdd.errors import ConfigError
 
@@ -43,9 +44,16 @@ def client(scheduler: str | None, workers: int) -> Iterator:
 
 
 def map_unordered(fn: Callable, items: Iterable, scheduler: str | None, workers: int) -> Iterator:
-    """``fn(item)`` for every item on the cluster, yielded as each finishes."""
+    """``fn(item)`` for every item on the cluster, yielded as each finishes. At most two
+    tasks per worker thread are out at a time, so items (a run file's bytes, say) are read
+    as the cluster takes them, not all at once."""
     from dask.distributed import as_completed
 
     with client(scheduler, workers) as c:
-        for future in as_completed(c.map(fn, list(items), pure=False)):
+        todo = iter(items)
+        limit = 2 * max(1, sum(c.nthreads().values()))
+        running = as_completed([c.submit(fn, item, pure=False) for item in islice(todo, limit)])
+        for future in running:
+            for item in islice(todo, 1):
+                running.add(c.submit(fn, item, pure=False))
             yield future.result()

@@ -164,6 +164,7 @@ def _stretch_bag(
     scans: int = 51,
     with_scan: bool = True,
     shuffle_odom: bool = False,
+    jitter_ms: float = 0.0,
 ) -> dict:
     """A 5 s recording: a 1,440-beam scan at 10 Hz whose range is a known function of the
     angle, /odom at 30 Hz driving at 0.2 m/s with a yaw rate, AMCL's map -> odom on /tf,
@@ -295,6 +296,8 @@ def _stretch_bag(
         angles = -np.pi + inc * np.arange(beams)
         for k in range(scans if with_scan else 0):
             ns = t0 + k * 100_000_000 + 3_000_000  # the driver stamps 3 ms after the grid
+            if jitter_ms and 0 < k < scans - 1:  # and its period wanders
+                ns += int(1e6 * jitter_ms * np.sin(1.7 * k))
             r = (2.0 + np.cos(angles) + 0.01 * k).astype(np.float32)
             r[:10] = np.inf  # no return
             r[10:20] = np.nan  # erroneous
@@ -379,6 +382,20 @@ def test_a_plain_rosbags_stretch_bag_imports_by_angle_and_time(tmp_path):
         assert name in meta.missing, name
     for name in ("tf_x", "map_x", "amcl_x", "imu_acc_x", "cmd_v", "wheel_rate_left"):
         assert name not in meta.missing, name
+
+
+def test_scans_that_jitter_about_the_grid_each_fill_their_own_row(tmp_path):
+    truth = _stretch_bag(tmp_path / "jitter", jitter_ms=30.0)
+    cols, meta = read_bag(tmp_path / "jitter")
+    assert meta.rows == 51
+    # r = 2 + cos(theta) + 0.01 k: the offset of each row's scan names the scan it took
+    sim = load_sim_config(profile="stretch")
+    target = beam_angles(sim.lidar.n_beams)[logged_indices(sim.lidar.n_beams, sim.lidar.n_logged)]
+    offset = np.nanmedian(
+        np.where(cols["ranges"] < 12, cols["ranges"] - 2 - np.cos(target), np.nan), axis=1
+    )
+    np.testing.assert_allclose(offset, 0.01 * np.arange(51), atol=2e-3)
+    assert len(truth["scan"]) == 51
 
 
 def test_an_imported_recording_is_diagnosed_with_undefined_features_named(

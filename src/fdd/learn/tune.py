@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from fdd.errors import ConfigError
 from fdd.learn import split
 from fdd.learn.models import MODELS, AllClasses, sample_weights, suggest
 
@@ -130,6 +131,7 @@ def tune(
 
 
 POLL_S = 0.2  # s between looks at a shared study whose last trials run elsewhere
+MAX_WAIT_S = 3600.0  # s without a finished trial before a shared study's wait is an error
 _WORKER = f"{socket.gethostname()}:{os.getpid()}"  # who ran a shared trial, kept with it
 
 
@@ -158,14 +160,25 @@ def shared_optimize(study, objective, trials: int, on_trial=None) -> None:
         trial.set_user_attr("worker", _WORKER)
         return objective(trial)
 
+    waiting = None  # (since, complete count) while the last places run elsewhere
     while True:
         fail_stale_trials(study)
         complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
         if complete >= trials:
             return
         if len(study.get_trials(deepcopy=False, states=live)) >= trials:
+            if waiting is None or waiting[1] != complete:
+                waiting = (time.monotonic(), complete)
+            elif time.monotonic() - waiting[0] > MAX_WAIT_S:
+                raise ConfigError(
+                    f"--storage: study {study.study_name!r} has waited {MAX_WAIT_S / 60:.0f} min "
+                    "for trials running elsewhere that neither finish nor fail (a process "
+                    "killed before its first heartbeat?); fail them with optuna or use a new "
+                    "--exp"
+                )
             time.sleep(POLL_S)  # the last places are taken: wait for them
             continue
+        waiting = None
         done = [lambda _, t: on_trial() if t.state == TrialState.COMPLETE else None]
         study.optimize(within_budget, n_trials=1, callbacks=done if on_trial else [])
 

@@ -130,7 +130,8 @@ def fill(block: np.ndarray, first: Layout, path: str, values) -> None:
     """Write one field of every message (``column``'s inverse), cast to the field's type."""
     offset, dtype, count = _locate(first, path)
     n = len(block)
-    typed = np.ascontiguousarray(np.asarray(values).astype(dtype).reshape(n, count or 1))
+    typed = np.asarray(values).astype(dtype).reshape(n, 1 if count is None else count)
+    typed = np.ascontiguousarray(typed)
     block[:, offset : offset + typed.shape[1] * typed.itemsize] = typed.view(np.uint8)
 
 

@@ -1,11 +1,16 @@
 """``fdd import``: a recorded bag (rosbag2 in SQLite3 or MCAP, or ROS 1) as a run file.
 
-Rows are a 10 Hz grid from the first scan to the last (the simulator's scan rate); every
-topic is read as of each row's time (its latest message stamped at or before it, as a causal
-diagnoser sees it), so a bag at other rates lines up the same way. Scans of any beam count
-and field of view are resampled by angle to the logged beams (the nearest beam; r_inf where no
-beam lies within half a beam step, where the reading is non-finite or outside the scan's own
-[range_min, range_max]). Yaws read from quaternions are unwrapped where the schema's are.
+Rows are a 10 Hz grid from the first scan to the last (the simulator's scan rate), each
+with the latest scan stamped up to half a period after its grid time; every other topic is
+read as of that scan's stamp (its latest message stamped at or before it), so a bag at other
+rates lines up the same way. Header stamps say when the data was taken, not when it was
+published (AMCL's pose carries its scan's stamp but comes later), so on a robot's bag this
+is what the data was, a little ahead of what a live diagnoser would have had.
+
+Scans of any beam count and field of view are resampled by angle to the logged beams (the
+nearest beam; r_inf where no beam lies within half a beam step, where the reading is
+non-finite or outside the scan's own [range_min, range_max]). Yaws read from quaternions are
+unwrapped where the schema's are.
 
 A bag that ``fdd export`` wrote (it carries ``/fdd/run``) comes back as the same run, with its
 map and laser mount taken from the bag's ``/map`` and ``/tf_static``. A bag from a robot has
@@ -102,7 +107,10 @@ class _Stream:
     def _block(self) -> tuple[np.ndarray, cdr.Layout] | None:
         if self._raws is None:
             return None
-        first = cdr.layout(self._store, self.msgtype, self.first)
+        try:
+            first = cdr.layout(self._store, self.msgtype, self.first)
+        except KeyError:  # a field type the layout does not model (wstring): one by one
+            return None
         block = cdr.stack(self._raws, first)
         if block is None:
             return None
@@ -141,7 +149,10 @@ class _Stream:
         if not hasattr(self.first, "header"):
             return self.bag_stamps
         v = self.values(("header.stamp.sec", "header.stamp.nanosec")).astype(np.int64)
-        return v[:, 0] * 1_000_000_000 + v[:, 1]
+        stamps = v[:, 0] * 1_000_000_000 + v[:, 1]
+        if len(stamps) > 1 and not stamps.any():  # an unstamped header (teleop TwistStamped)
+            return self.bag_stamps
+        return stamps
 
 
 def bag_paths(path: Path) -> list[Path]:
@@ -304,7 +315,8 @@ def _read_streams(paths: list[Path], cfg: TopicConfig) -> tuple[dict[str, _Strea
                             f"{paths[0]}: topic {conn.topic} is {conn.msgtype}; fdd reads it as "
                             f"{' or '.join(_ACCEPTED[key])}"
                         )
-                    wanted.append(conn)
+                    if conn not in wanted:  # one topic may serve two keys
+                        wanted.append(conn)
                     chosen.setdefault(key, conn.topic)
             raw: dict[str, list] = {topic: [] for topic in chosen.values()}
             types = {conn.topic: conn.msgtype for conn in wanted}
@@ -327,9 +339,8 @@ def _read_streams(paths: list[Path], cfg: TopicConfig) -> tuple[dict[str, _Strea
             streams[key] = _Stream(topic, types[topic], bag_stamps, raws=items, store=store)
         else:
             streams[key] = _Stream(topic, msgtype, bag_stamps, msgs=items)
-    for key in ("scan", "odom", "amcl_pose", "imu", "filter_state"):
-        s = streams.get(key)
-        if s is not None and (bad := np.flatnonzero(np.diff(s.stamps) <= 0)).size:
+    for s in streams.values():
+        if (bad := np.flatnonzero(np.diff(s.stamps) <= 0)).size:
             k = int(bad[0]) + 1
             raise BagError(
                 f"{paths[0]}: stamps of {s.topic} are not increasing (message {k} at "
@@ -350,14 +361,19 @@ def _stamp(header) -> int:
 
 
 class _Rows:
-    """The 10 Hz row grid from the first scan to the last, and each stream's message at it."""
+    """The 10 Hz row grid from the first scan to the last. Each row takes the latest scan
+    stamped up to half a period after its grid time (a driver's scans jitter about the
+    grid), and every other topic as of that scan's stamp."""
 
     def __init__(self, scan_stamps: np.ndarray, hz: float):
         self.t0 = int(scan_stamps[0])
         span = (int(scan_stamps[-1]) - self.t0) / 1e9
-        self.n = int(np.floor(span * hz + 1e-6)) + 1
+        self.n = int(np.floor(span * hz + 0.5)) + 1
         self.t = np.arange(self.n) / hz
-        self.stamps = self.t0 + np.rint(self.t * 1e9).astype(np.int64)
+        grid = self.t0 + np.rint(self.t * 1e9).astype(np.int64)
+        half = round(0.5e9 / hz)
+        scan = np.searchsorted(scan_stamps, grid + half, side="right") - 1
+        self.stamps = scan_stamps[scan]  # each row's scan, the time the row is read at
         self.scan_rate = float((len(scan_stamps) - 1) / span) if span > 0 else 0.0
 
     def latest(self, stamps: np.ndarray) -> np.ndarray:
