@@ -440,30 +440,11 @@ _GROUPS = {
         "amcl_cov_yaw",
         "amcl_cov_trace",
     ],
-    "filter": [
-        "particle_count",
-        "particle_mean_x",
-        "particle_mean_y",
-        "particle_mean_yaw",
-        "particle_std_x",
-        "particle_std_y",
-        "particle_std_yaw",
-        "n_eff",
-        "n_clusters",
-        "amcl_updated",
-    ],
+    "filter": [*FILTER_COLUMNS.values(), "amcl_updated"],
     "imu": ["imu_acc_x", "imu_acc_y", "imu_acc_z", "imu_gyro_z"],
     "cmd": ["cmd_v", "cmd_w"],
     "wheels": ["wheel_rate_left", "wheel_rate_right"],
-    "nav": [
-        "nav_state",
-        "goal_index",
-        "goals_reached",
-        "goal_x",
-        "goal_y",
-        "cmd_wheel_left",
-        "cmd_wheel_right",
-    ],
+    "nav": ["nav_state", *NAV_COLUMNS.values()],
     "gt": ["gt_x", "gt_y", "gt_yaw"],
     "odom": ["odom_x", "odom_y", "odom_yaw"],
     "collision": ["collision"],
@@ -633,15 +614,7 @@ def _amcl(streams, rows, cols) -> bool | None:
         s, rows, _pose_paths("pose.pose") + tuple(f"pose.covariance.{i}" for i in (0, 1, 7, 35))
     )
     pose = _poses(v[:, :6])
-    names = (
-        "amcl_x",
-        "amcl_y",
-        "amcl_yaw",
-        "amcl_cov_xx",
-        "amcl_cov_xy",
-        "amcl_cov_yy",
-        "amcl_cov_yaw",
-    )
+    names = _GROUPS["amcl"][:-1]  # the trace is their sum, below
     for k, name in enumerate(names):
         cols[name] = pose[:, k] if k < 3 else v[:, 6 + k - 3]
     cols["amcl_cov_trace"] = cols["amcl_cov_xx"] + cols["amcl_cov_yy"] + cols["amcl_cov_yaw"]
