@@ -26,3 +26,6 @@ frames:
   laser: laser
   imu: imu_mobile_base
 wheels: [joint_left_wheel, joint_right_wheel]   # Stretch's URDF joint names, in JointState.name
+# A bag fdd did not write (`fdd import`, `fdd diagnose`; `--profile` overrides):
+profile: stretch          # its scans are resampled to this profile's beam layout and scan rate
+occupied_threshold: 65    # /map cells at or above are walls: map_server's occupied_thresh 0.65

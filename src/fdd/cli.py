@@ -560,11 +560,11 @@ TopicsOption = Annotated[
     ),
 ]  # fmt: skip
 BagProfileOption = Annotated[
-    str,
+    str | None,
     typer.Option(
         "--profile",
         help="For a bag fdd did not write: the profile whose beam layout and scan rate its "
-        "scans are resampled to (ideal or stretch).",
+        "scans are resampled to (ideal or stretch; default: configs/ros/topics.yaml's).",
     ),
 ]
 
@@ -606,18 +606,12 @@ def export_(
 
 
 def _run_files(source: Path) -> list[Path]:
-    from fdd.dataset.store import INDEX_NAME
+    from fdd.dataset.store import run_files
     from fdd.errors import DataContractError
 
     if not source.exists():
         raise DataContractError(f"{source}: no such run file or dataset folder")
-    if source.is_file():
-        return [source]
-    runs = sorted(p for p in source.glob("scenario=*/*.parquet") if not p.name.startswith("."))
-    runs = [p for p in runs if p.name != INDEX_NAME]
-    if not runs:
-        raise DataContractError(f"{source}: no run files (scenario=*/<run>.parquet) in it")
-    return runs
+    return [source] if source.is_file() else run_files(source)
 
 
 @app.command("import")
@@ -625,7 +619,7 @@ def import_(
     bags: Annotated[list[Path], typer.Argument(help="Bags: rosbag2 folders or ROS 1 .bag files.")],
     out: Annotated[Path, typer.Option(help="Dataset folder to write the runs into.")],
     topics: TopicsOption = None,
-    profile: BagProfileOption = "stretch",
+    profile: BagProfileOption = None,
 ) -> None:
     """Read recorded bags into run files (scans resampled to the logged beams, every topic at
     10 Hz); what a bag cannot give is null and named in the run's metadata."""
@@ -652,7 +646,7 @@ def diagnose(
     ] = None,
     artifacts: ArtifactsOption = ARTIFACTS,
     topics: TopicsOption = None,
-    profile: BagProfileOption = "stretch",
+    profile: BagProfileOption = None,
 ) -> None:
     """Stream runs through a trained diagnoser window by window: one line per fault episode
     found, and per run the verdicts (Parquet, CSV), a timeline figure and an HTML page."""

@@ -479,3 +479,21 @@ def test_export_refuses_bad_input_in_one_line(tmp_path, demo_raw):
     assert result.exit_code == 2 and "not a readable Parquet run file" in result.output
     with pytest.raises(BagError):
         read_bag(tmp_path)
+
+
+def test_a_bad_topics_file_names_the_field_in_one_line(tmp_path):
+    from fdd.paths import CONFIG_DIR
+
+    good = (CONFIG_DIR / "ros" / "topics.yaml").read_text()
+    for text, needle in (
+        (good.replace("profile: stretch", "profile: moon"), "profile"),
+        (good.replace("scan: /scan", "scan: scan"), "topics.scan"),
+        (good.replace("occupied_threshold: 65", "occupied_threshold: 0"), "occupied_threshold"),
+    ):
+        path = tmp_path / "topics.yaml"
+        path.write_text(text)
+        result = CliRunner().invoke(
+            app, ["import", str(tmp_path), "--out", str(tmp_path / "o"), "--topics", str(path)]
+        )
+        assert result.exit_code == 2 and needle in result.output, result.output
+        assert len(result.output.strip().splitlines()) == 1

@@ -4,7 +4,7 @@ import so that what ``fdd export`` writes ``fdd import`` reads by default."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import Field, StringConstraints
 
@@ -47,6 +47,8 @@ class TopicConfig(Strict):
     topics: Topics
     frames: Frames
     wheels: Annotated[list[str], Field(min_length=2, max_length=2)]  # left, right joint names
+    profile: Literal["ideal", "stretch"]  # a recorded bag's beam layout and scan rate
+    occupied_threshold: Annotated[int, Field(ge=1, le=100)]  # /map cells at or above: walls
 
 
 def load_topics(path: Path | None = None) -> TopicConfig:

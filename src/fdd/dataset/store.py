@@ -73,6 +73,15 @@ def parquet_bytes(table: pa.Table) -> bytes:
     return sink.getvalue()
 
 
+def run_files(out: Path) -> list[Path]:
+    """A dataset's run files in name order (no hidden partial file); a DataContractError
+    when it has none."""
+    files = sorted(p for p in Path(out).glob("scenario=*/*.parquet") if not p.name.startswith("."))
+    if not files:
+        raise DataContractError(f"{out}: no run files (scenario=*/*.parquet); run fdd simulate")
+    return files
+
+
 def write_bytes(path: Path, data: bytes) -> None:
     with atomic_path(path) as tmp:
         tmp.write_bytes(data)

@@ -22,7 +22,7 @@ from fdd.cluster import map_unordered
 from fdd.config.features import WindowConfig
 from fdd.config.sim import SimConfig
 from fdd.dataset.schema import SIGNALS, RunMetadata
-from fdd.dataset.store import read_metadata, read_run
+from fdd.dataset.store import read_metadata, read_run, run_files
 from fdd.errors import ConfigError, DataContractError
 from fdd.features.base import Batch
 from fdd.features.pool import compute, pool
@@ -139,9 +139,7 @@ def extract_features(
     ``scheduler`` (tcp://HOST:PORT) the runs go to a dask cluster's workers."""
     if Path(out).is_dir():
         raise ConfigError(f"{out}: is a directory; give the features table a file name")
-    files = sorted(Path(data).glob("scenario=*/*.parquet"))
-    if not files:
-        raise DataContractError(f"{data}: no run files (scenario=*/*.parquet); run fdd simulate")
+    files = run_files(data)
     code = provenance()  # as extraction starts: the code that computes the features
     workers = max(1, min(workers or os.cpu_count() or 1, len(files)))
     executor = None

@@ -43,7 +43,7 @@ def sources(path: Path) -> list[Path]:
 
 
 def load_run(
-    path: Path, *, topics: TopicConfig | None = None, profile: str = "stretch"
+    path: Path, *, topics: TopicConfig | None = None, profile: str | None = None
 ) -> tuple[dict[str, np.ndarray], RunMetadata]:
     """A run's columns and metadata, from a run file or a bag (``fdd.ros.from_bag``)."""
     if path.suffix == ".parquet":

@@ -45,7 +45,6 @@ from fdd.sim.occupancy import FREE, OCCUPIED, OccupancyGrid, grid_record
 
 RECORDED_SCENARIO = "recorded"
 UNKNOWN_CLASS = "unknown"
-OCCUPIED_THRESHOLD = 65  # map_server's occupied_thresh 0.65: cells at or above are walls
 _ACCEPTED = {  # topic key -> message types read from it
     "scan": ("sensor_msgs/msg/LaserScan",),
     "odom": ("nav_msgs/msg/Odometry",),
@@ -178,11 +177,11 @@ def is_bag(path: Path) -> bool:
 
 
 def read_bag(
-    path: Path, *, topics: TopicConfig | None = None, profile: str = "stretch"
+    path: Path, *, topics: TopicConfig | None = None, profile: str | None = None
 ) -> tuple[dict[str, np.ndarray], RunMetadata]:
-    """The run columns (by schema name) and metadata of a bag. ``profile`` gives a recorded
-    bag's beam layout, range limits and scan rate (``configs/profiles``); a bag fdd wrote
-    keeps its own."""
+    """The run columns (by schema name) and metadata of a bag. ``profile`` (default: the
+    topic config's) gives a recorded bag's beam layout, range limits and scan rate
+    (``configs/profiles``); a bag fdd wrote keeps its own."""
     cfg = topics or load_topics()
     paths = bag_paths(path)
     streams, storage = _read_streams(paths, cfg)
@@ -196,7 +195,7 @@ def read_bag(
     sim = (
         SimConfig.model_validate(original.sim_config)
         if original
-        else load_sim_config(profile=profile)
+        else load_sim_config(profile=profile or cfg.profile)
     )
     rows = _Rows(streams["scan"].stamps, sim.rates.lidar_hz)
     cols: dict[str, np.ndarray] = {"t": rows.t}
@@ -232,7 +231,7 @@ def read_bag(
             _put_pose(cols, group, got)
         elif got is None:
             missing += _GROUPS[group]
-    grid = _occupancy(streams)
+    grid = _occupancy(streams, cfg.occupied_threshold)
     start = _start_pose(map_odom)
     recorded = {
         "bag": Path(path).name,
@@ -262,7 +261,7 @@ def read_bag(
 
 
 def import_bag(
-    path: Path, out: Path, *, topics: TopicConfig | None = None, profile: str = "stretch"
+    path: Path, out: Path, *, topics: TopicConfig | None = None, profile: str | None = None
 ) -> Path:
     """Write the bag at ``path`` as a run file of the dataset ``out`` (and its index); return
     the file. Written atomically; an existing run of that id is refused."""
@@ -578,7 +577,7 @@ def _laser_mount(streams: dict, cfg: TopicConfig) -> tuple[float, float, float] 
     return None
 
 
-def _occupancy(streams: dict) -> OccupancyGrid | None:
+def _occupancy(streams: dict, threshold: int) -> OccupancyGrid | None:
     s = streams.get("map")
     if s is None:
         return None
@@ -590,7 +589,7 @@ def _occupancy(streams: dict) -> OccupancyGrid | None:
             f"{s.topic}: a rotated map (origin yaw {_pose_of(o)[2]:.3f} rad) is not supported"
         )
     cells = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
-    data = np.where(cells >= OCCUPIED_THRESHOLD, OCCUPIED, FREE).astype(np.uint8)
+    data = np.where(cells >= threshold, OCCUPIED, FREE).astype(np.uint8)
     return OccupancyGrid(data, (float(o.position.x), float(o.position.y)), float(info.resolution))
 
 
