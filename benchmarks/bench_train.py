@@ -1,8 +1,10 @@
-"""`fdd train` at paper scale (grouped, 5 folds x 40 trials, XGBoost) and the Diagnoser's
-latency per window."""
+"""`make paper`'s two trainings at paper scale (grouped and the paper's leaky protocol, all
+four models, 5 outer folds x 40 trials, the default workers: one per core) and the
+Diagnoser's latency per window."""
 
 from __future__ import annotations
 
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -20,7 +22,7 @@ from fdd.learn.models import load_train_config
 from fdd.learn.train import train
 from fdd.paths import CONFIG_DIR
 
-MODELS = ["xgboost"]
+PROTOCOLS = ("grouped", "paper")
 PAPER_F1 = {  # the paper's Table III (XGBoost, a random window split: leaky)
     "Normal": 0.74,
     "Dropout": 1.00,
@@ -31,18 +33,40 @@ PAPER_F1 = {  # the paper's Table III (XGBoost, a random window split: leaky)
 }
 
 
+def trial_seconds(journal: Path) -> dict[str, tuple[int, float]]:
+    """Per model: complete trials and the seconds they ran, summed over its studies."""
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    storage = JournalStorage(JournalFileBackend(str(journal)))
+    out: dict[str, tuple[int, float]] = {}
+    for summary in optuna.get_all_study_summaries(storage):
+        model = summary.study_name.rsplit(".", 1)[-1].split("-")[0]
+        study = optuna.load_study(study_name=summary.study_name, storage=storage)
+        done = [t for t in study.trials if t.datetime_complete is not None]
+        seconds = sum((t.datetime_complete - t.datetime_start).total_seconds() for t in done)
+        n, s = out.get(model, (0, 0.0))
+        out[model] = (n + len(done), s + seconds)
+    return out
+
+
 def run(machine: str) -> str:
-    cfg = load_train_config(overrides={"models": MODELS})
     specs = plan_campaign(load_campaign(CONFIG_DIR / "campaigns" / "paper.yaml"), load_sim_config())
+    walls, exps, cpu = {}, {}, {}
     with tempfile.TemporaryDirectory() as tmp:
         raw = Path(tmp) / "raw"
         assert run_campaign(specs, raw, workers=2).ok
         extract_features(raw, Path(tmp) / "w.parquet", load_features_config().window, workers=2)
         table = read_table(Path(tmp) / "w.parquet")
-        start = time.perf_counter()
-        exp = train(table, cfg, Path(tmp) / "exp")
-        seconds = time.perf_counter() - start
-        m = exp.metrics
+        for protocol in PROTOCOLS:
+            cfg = load_train_config(overrides={"protocol": protocol})
+            start, cpu0 = time.perf_counter(), _cpu_seconds()
+            exps[protocol] = train(table, cfg, Path(tmp) / f"paper-{protocol}")
+            walls[protocol] = time.perf_counter() - start
+            cpu[protocol] = _cpu_seconds() - cpu0
+        trials = {p: trial_seconds(exps[p].path / "optuna.journal") for p in PROTOCOLS}
+        exp = exps["grouped"]
         diag = Diagnoser.load(exp.path, start_pose=(0.0, 0.0, 0.0), range_max=12.0)
         rows = pq.read_table(next(raw.glob("scenario=imu_drift/*.parquet"))).to_pylist()
         latencies = []
@@ -50,29 +74,56 @@ def run(machine: str) -> str:
             t0 = time.perf_counter()
             if diag.push(r) is not None:
                 latencies.append(time.perf_counter() - t0)
+    m = exp.metrics
     f, t = m["folds"]["xgboost"], m["test"]["xgboost"]
     latency_ms = 1e3 * sum(latencies) / len(latencies)
+    budget = (cfg.folds + 1) * cfg.trials
+    models = "\n".join(
+        f"| {p} | {name} | {exps[p].metrics['folds'][name]['macro_f1_mean']:.3f} | "
+        f"{exps[p].metrics['test'][name]['macro_f1']:.3f} | {trials[p][name][0]} of {budget} | "
+        f"{trials[p][name][1] / 60:.1f} | {trials[p][name][1] / max(trials[p][name][0], 1):.2f} |"
+        for p in PROTOCOLS
+        for name in cfg.models
+    )
     per_class = "\n".join(
         f"| {c} | {t['per_class'][c]['f1']:.2f} | {PAPER_F1[c]:.2f} |" for c in m["classes"]
     )
+    total = sum(walls.values())
     return f"""## Training at paper scale (`python benchmarks/run.py train`)
 
-`train` (grouped protocol, {cfg.folds} outer folds + the final model, {cfg.trials} Optuna
-trials each, XGBoost) on the paper campaign's {m["n_windows"]} windows of {m["n_runs"]} runs
-(test: {m["n_test_runs"]} held-out runs); the campaign and its features are made first and
-not timed; {machine}.
+`make paper`'s two trainings, one after the other: `train` with the grouped and the paper's
+(leaky) protocol, {", ".join(cfg.models)}, {cfg.folds} outer folds + the final model,
+{cfg.trials} Optuna trials per study, {os.cpu_count()} worker processes (the default), on the
+paper campaign's {m["n_windows"]} windows of {m["n_runs"]} runs (grouped test: {m["n_test_runs"]}
+held-out runs); the campaign and its features are made first and not timed; {machine}.
 
-| what | measured | target (DESIGN section 7) |
+| what | measured | target |
 |---|---|---|
-| `fdd train` wall time, {", ".join(MODELS)} | **{seconds / 60:.1f} min** | <= 10 min |
-| outer-fold macro-F1 | {f["macro_f1_mean"]:.3f} +- {f["macro_f1_std"]:.3f} | |
-| test macro-F1 (held-out runs) | {t["macro_f1"]:.3f} | >= 0.95 at 20 cm |
+| both trainings, wall | **{total / 60:.1f} min** | `make paper` <= 20 min (issue 16) |
+| grouped / paper protocol, wall | {walls["grouped"] / 60:.1f} / {walls["paper"] / 60:.1f} min | |
+| CPU of both (this process and its workers) | {sum(cpu.values()) / 60:.1f} CPU-min | |
+| XGBoost outer-fold macro-F1 (grouped) | {f["macro_f1_mean"]:.3f} +- {f["macro_f1_std"]:.3f} | |
+| XGBoost test macro-F1 (held-out runs) | {t["macro_f1"]:.3f} | >= 0.95 at 20 cm |
 | Diagnoser latency per window (features + prediction) | {latency_ms:.1f} ms | |
 
-Test-set F1 per class, ours (grouped: held-out runs) beside the paper's Table III (leaky):
+Per model: the trials its six studies ran (a study ends at a perfect validation macro-F1,
+which no later trial can beat) and their seconds.
+
+| protocol | model | CV macro-F1 | test macro-F1 | trials run | trial CPU-min | s per trial |
+|---|---|---|---|---|---|---|
+{models}
+
+XGBoost's test-set F1 per class, ours (grouped: held-out runs) beside the paper's Table III
+(leaky):
 
 | class | ours | paper |
 |---|---|---|
 {per_class}
 | **macro** | **{t["macro_f1"]:.2f}** | **0.89** |
 """
+
+
+def _cpu_seconds() -> float:
+    """CPU seconds of this process and its finished children (the training's workers)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system

@@ -7,7 +7,7 @@ families: [lidar, pose, residual, temporal, map]  # feature families selection c
 seed: 0
 test_fraction: 0.2          # share of runs (grouped; stratified by scenario) or windows (paper) held out as the test set
 validation_fraction: 0.2    # inner split of each training part, for Optuna
-early_stopping_fraction: 0.1  # grouped share of the fitting data that drives XGBoost early stopping
+early_stopping_fraction: 0.1  # grouped share of the fitting data that drives XGBoost's and the MLP's early stopping
 early_stopping_rounds: 30   # on mlogloss
 normal_weight: 2.0          # multiplier of the balanced class weight of Normal
 selection:
@@ -49,4 +49,5 @@ spaces:                     # [low, high] ints or floats; a third entry "log" sa
     learning_rate_init: [0.0001, 0.01, log]
 fixed:                      # parameters that are not tuned, per model
   mlp:
-    max_iter: 300           # Adam epochs: fdd's value since its first trainings (scikit-learn's default is 200); an assumption, not tuned
+    max_iter: 300           # Adam epochs at most: fdd's value since its first trainings (scikit-learn's default is 200); an assumption, not tuned
+    n_iter_no_change: 10    # epochs without a better held-out log loss (by scikit-learn's tol, 1e-4) before it stops: scikit-learn's default

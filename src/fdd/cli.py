@@ -314,6 +314,7 @@ def train(
         Path | None,
         typer.Option(exists=True, dir_okay=False, help="Train config (configs/train.yaml)."),
     ] = None,
+    workers: WorkersOption = None,
 ) -> None:
     """Nested cross-validation of Optuna-tuned classifiers, then one score on held-out runs.
 
@@ -354,6 +355,7 @@ def train(
                 config=config,
                 overrides=overrides,
                 storage_url=storage,
+                workers=workers,
                 on_features=lambda k, n: progress.update(feats, completed=k, total=n),
                 on_step=lambda s: progress.update(task, advance=1, description=s),
             )

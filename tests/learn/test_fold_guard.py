@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from fdd.features.table import read_table
-from fdd.learn import split
+from fdd.learn import split, studies
 from fdd.learn import train as train_module
 from fdd.learn.models import load_train_config
 
@@ -60,11 +60,7 @@ def test_selection_and_tuning_never_see_held_out_or_test_runs(table, tmp_path, m
     frame[PLANTED] = np.where(on, frame["label"].map(classes.index) + 1.0, 0.0)
 
     events: list[tuple[str, set, list]] = []  # (stage, runs, selected features or [])
-    real_selector, real_tune, real_fit = (
-        train_module.FeatureSelector,
-        train_module.tune,
-        train_module.fit_model,
-    )
+    real_selector, real_tune, real_fit = studies.FeatureSelector, studies.tune, studies.fit_model
 
     class Recording(real_selector):
         def fit(self, X, y):
@@ -84,10 +80,11 @@ def test_selection_and_tuning_never_see_held_out_or_test_runs(table, tmp_path, m
         events.append(("fit", set(part.groups), []))
         return real_fit(name, params, part, *args)
 
-    monkeypatch.setattr(train_module, "FeatureSelector", Recording)
-    monkeypatch.setattr(train_module, "tune", tune)
-    monkeypatch.setattr(train_module, "fit_model", fit_model)
-    exp = train_module.train(replace(table, frame=frame), cfg, tmp_path / "exp")
+    monkeypatch.setattr(studies, "FeatureSelector", Recording)
+    monkeypatch.setattr(studies, "tune", tune)
+    monkeypatch.setattr(studies, "fit_model", fit_model)
+    # One worker, so every stage runs in this process, where the recorders are.
+    exp = train_module.train(replace(table, frame=frame), cfg, tmp_path / "exp", workers=1)
 
     # The folds train() used are the ones computed here (its predictions say which).
     cv = exp.predictions[exp.predictions["split"] == "cv"]

@@ -84,6 +84,8 @@ def test_two_train_processes_share_one_study(postgres, demo_experiment, tmp_path
             postgres,
             "--artifacts",
             str(tmp_path / f"a{k}"),
+            "--workers",  # each process runs its trials itself, so its pid names them
+            "1",
         ]
         cmd = [sys.executable, "-m", "fdd.cli", *train_args(campaign, *extra)]
         procs.append(subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT))
@@ -97,10 +99,12 @@ def test_two_train_processes_share_one_study(postgres, demo_experiment, tmp_path
     for name in names:
         trials = optuna.load_study(study_name=name, storage=storage).get_trials(deepcopy=False)
         complete = [t for t in trials if t.state == TrialState.COMPLETE]
-        assert len(complete) == TRIALS, name  # none lost, none beyond the budget
+        perfect = [t for t in complete if t.value == 1.0]  # no later trial could beat it
+        # None lost, none beyond the budget (which a perfect score ends early).
+        assert len(complete) == TRIALS or (perfect and len(complete) < TRIALS), name
         assert not [t for t in trials if t.state in (TrialState.RUNNING, TrialState.FAIL)]
         params = [json.dumps(t.params, sort_keys=True) for t in complete]
-        assert len(set(params)) == TRIALS, name  # no trial run twice
+        assert len(set(params)) == len(complete), name  # no trial run twice
         workers |= {t.user_attrs["worker"] for t in complete}
     assert len(workers) == 2  # both processes ran trials
     a, b = (

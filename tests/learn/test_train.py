@@ -93,12 +93,16 @@ def test_grouped_splits_keep_runs_whole():
     assert not set(groups[fit]) & set(groups[held])
 
 
-def test_same_seed_same_experiment(campaign, experiment):
-    result = run_train(campaign, "--exp", "e2", "--models", "xgboost,svm")
+def test_same_seed_same_experiment_on_any_number_of_workers(campaign, experiment):
+    # The fixture ran its studies in a pool of two processes; this run runs them in order here.
+    result = run_train(campaign, "--exp", "e2", "--models", "xgboost,svm", "--workers", "1")
     assert result.exit_code == 0
     a = json.loads((experiment / "metrics.json").read_text())
     b = json.loads((campaign / "artifacts" / "e2" / "metrics.json").read_text())
     assert a == b
+    pa = pd.read_parquet(experiment / "predictions.parquet")
+    pb = pd.read_parquet(campaign / "artifacts" / "e2" / "predictions.parquet")
+    pd.testing.assert_frame_equal(pa, pb)
 
 
 def diag_window(experiment) -> dict:
@@ -248,8 +252,8 @@ def test_paper_split_of_a_class_with_one_window_does_not_fail():
     assert sorted(np.concatenate([fit, held]).tolist()) == list(range(len(y)))
 
 
-def test_tuning_selection_never_sees_the_validation_runs():
-    from fdd.learn.train import inner_parts
+def test_tuning_selection_never_sees_the_validation_runs(monkeypatch):
+    from fdd.learn import studies
     from fdd.learn.tune import Part
 
     groups = np.repeat([f"r{i}" for i in range(20)], 5)
@@ -257,13 +261,16 @@ def test_tuning_selection_never_sees_the_validation_runs():
     X = np.random.default_rng(0).normal(size=(100, 4))
     seen = []
 
-    def select(part):
+    def select(part, plan):
         seen.append(set(part.groups))
         return np.array([True, False, True, True])
 
-    fit, val = inner_parts(Part(X, y, y.astype(str), groups), select, "grouped", 0.2, 0)
-    assert seen == [set(fit.groups)] and not set(fit.groups) & set(val.groups)
-    assert fit.X.shape[1] == val.X.shape[1] == 3
+    monkeypatch.setattr(studies, "select", select)
+    plan = studies.Plan(["a", "b", "c", "d"], ["x", "y"], load_train_config(), None, None)
+    chosen = studies.selections(Part(X, y, y.astype(str), groups), plan)
+    fit, val = set(groups[chosen.fit_idx]), set(groups[chosen.val_idx])
+    assert seen == [fit, set(groups)] and not fit & val and fit | val == set(groups)
+    assert chosen.inner.sum() == 3
 
 
 def test_unknown_models_and_spaces_name_the_file(tmp_path):
@@ -320,7 +327,9 @@ def test_a_model_missing_its_fixed_parameters_is_named(tmp_path):
     data = yaml.safe_load((CONFIG_DIR / "train.yaml").read_text()) | {"fixed": {}}
     path = tmp_path / "train.yaml"
     path.write_text(yaml.safe_dump(data))
-    with pytest.raises(ConfigError, match=r"fixed\.mlp: mlp needs \['max_iter'\]"):
+    with pytest.raises(
+        ConfigError, match=r"fixed\.mlp: mlp needs \['max_iter', 'n_iter_no_change'\]"
+    ):
         load_train_config(path, {"models": ["mlp"]})
 
 

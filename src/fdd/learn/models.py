@@ -4,7 +4,8 @@ tables all read this registry, so a new model is one entry here plus its space i
 ``configs/train.yaml``.
 
 XGBoost (hist, early stopping on mlogloss), AdaBoost on shallow trees, an SVM with a cubic
-polynomial kernel on standardised features, and an MLP on standardised features. All take the
+polynomial kernel on standardised features, and an MLP on standardised features (early
+stopping on the log loss of held-out runs, as XGBoost's). All take the
 same sample weights (balanced, Normal x ``normal_weight``). Heavy libraries are imported when
 a model is built, so reading the registry stays instant.
 """
@@ -92,6 +93,7 @@ def _mlp(p: dict, seed: int, _):
         alpha=p["alpha"],
         learning_rate_init=p["learning_rate_init"],
         max_iter=p["max_iter"],
+        n_iter_no_change=p["n_iter_no_change"],
         random_state=seed,
     )
     return make_pipeline(StandardScaler(), mlp)
@@ -116,14 +118,47 @@ def _fit_pipeline(model, X, y, w, eval_set):
     return model.fit(X, y, **{f"{model.steps[-1][0]}__sample_weight": w})
 
 
+def _fit_mlp(model, X, y, w, eval_set):
+    """Adam epochs until the log loss of ``eval_set`` (held-out runs the fit does not see)
+    has not improved by ``tol`` for ``n_iter_no_change`` epochs, at most ``max_iter``; the
+    best epoch's weights are kept, as XGBoost keeps its best iteration. The epochs draw from
+    one random stream, as one ``fit`` would. Without a held-out share: scikit-learn's
+    ``fit``, which stops on the training loss."""
+    if eval_set is None:
+        return _fit_pipeline(model, X, y, w, eval_set)
+    from sklearn.metrics import log_loss
+
+    scaler, mlp = model.steps[0][1], model.steps[-1][1]
+    Xs, Xe = scaler.fit_transform(X), scaler.transform(eval_set[0])
+    seed, classes = mlp.random_state, np.unique(y)
+    mlp.set_params(random_state=np.random.RandomState(seed))
+    best, kept, stale, epochs = np.inf, None, 0, 0
+    while epochs < mlp.max_iter:
+        mlp.partial_fit(Xs, y, sample_weight=w, classes=classes)
+        epochs += 1
+        loss = log_loss(eval_set[1], mlp.predict_proba(Xe), labels=classes)
+        stale = 0 if loss < best - mlp.tol else stale + 1
+        if loss < best:
+            best, kept = loss, ([c.copy() for c in mlp.coefs_], [b.copy() for b in mlp.intercepts_])
+        if stale >= mlp.n_iter_no_change:
+            break
+    mlp.coefs_, mlp.intercepts_ = kept
+    mlp.n_iter_ = epochs  # each partial_fit counts one
+    mlp.set_params(random_state=seed)
+    return model
+
+
 def _probabilities(model, X) -> np.ndarray:
     return model.predict_proba(X)
 
 
 def _softmax_decision(model, X) -> np.ndarray:
     """A softmax of the decision function: an SVM gives no calibrated probabilities without
-    an extra cross-validation."""
+    an extra cross-validation. With two classes the decision is one signed distance (the
+    second class's side), whose softmax with 0 is its logistic."""
     d = model.decision_function(X)
+    if d.ndim == 1:
+        d = np.column_stack([np.zeros_like(d), d])
     e = np.exp(d - d.max(axis=1, keepdims=True))
     return e / e.sum(axis=1, keepdims=True)
 
@@ -161,7 +196,8 @@ MODELS: dict[str, ModelKind] = {
                   early_stopping=True, save_native=_save_booster),
         ModelKind("adaboost", "Ensemble (AdaBoost)", _adaboost, "adaboost", False),
         ModelKind("svm", "SVM (cubic)", _svm, "svm", False, _fit_pipeline, _softmax_decision),
-        ModelKind("mlp", "ANN (MLP)", _mlp, "mlp", False, _fit_pipeline, fixed=("max_iter",)),
+        ModelKind("mlp", "ANN (MLP)", _mlp, "mlp", False, _fit_mlp, early_stopping=True,
+                  fixed=("max_iter", "n_iter_no_change")),
     )
 }  # fmt: skip
 

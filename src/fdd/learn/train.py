@@ -10,6 +10,7 @@ scores leak, and every output says ``leaky: true``.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from pathlib import Path
 
@@ -21,7 +22,6 @@ from fdd.config.train import TrainConfig
 from fdd.errors import DataContractError
 from fdd.faults.catalog import CLASSES
 from fdd.features.pool import pool
-from fdd.features.select import FeatureSelector
 from fdd.features.table import FeatureTable
 from fdd.learn import explain, magnitude, split
 from fdd.learn.artifacts import Experiment, study_storage, write_experiment
@@ -32,7 +32,8 @@ from fdd.learn.evaluate import (
     stride_seconds,
 )
 from fdd.learn.models import MODELS, check_models, load_train_config
-from fdd.learn.tune import Part, fit_model, tune
+from fdd.learn.studies import Plan, fit_all
+from fdd.learn.tune import Part
 
 
 def check_windows(df: pd.DataFrame, cfg: TrainConfig) -> list[str]:
@@ -49,18 +50,6 @@ def check_windows(df: pd.DataFrame, cfg: TrainConfig) -> list[str]:
             "lower --folds or simulate more runs"
         )
     return classes
-
-
-def inner_parts(
-    part: Part, select: Callable[[Part], np.ndarray], protocol: str, fraction: float, seed: int
-) -> tuple[Part, Part]:
-    """The inner split of a training part for tuning: (fit, validation), both holding only
-    the features ``select`` chose on the fitting runs, so the validation runs inform neither
-    the selection nor the fit that a trial is scored on."""
-    fit_idx, val_idx = split.holdout(protocol, part.y, part.groups, fraction, seed)
-    fit, val = part.take(fit_idx), part.take(val_idx)
-    keep = select(fit)
-    return fit.columns(keep), val.columns(keep)
 
 
 def experiment_config(cfg: TrainConfig, table: FeatureTable) -> dict:
@@ -81,7 +70,8 @@ def train(
     cfg: TrainConfig,
     exp_dir: Path,
     *,
-    storage=None,
+    storage_url: str | None = None,
+    workers: int | None = None,
     data_dir: Path | None = None,
     run_ids: list[str] | None = None,
     on_step: Callable[[str], None] | None = None,
@@ -91,7 +81,8 @@ def train(
 
     ``run_ids`` (default: every run of the table) are the runs the experiment uses,
     including any that gave no window; ``data_dir`` is recorded as where they came from;
-    ``storage`` is Optuna's (``study_storage``; default: a journal in the experiment).
+    ``storage_url`` is Optuna's RDB (default: a journal in the experiment); ``workers``
+    processes run the studies (default: one per core; the models do not depend on it).
     """
     import optuna
 
@@ -124,7 +115,7 @@ def train(
     y = np.array([classes.index(c) for c in labels])
     groups = df["run_id"].to_numpy(dtype=object)
     protocol, seed = cfg.protocol, cfg.seed
-    storage = storage or study_storage(Path(exp_dir), None)
+    study_storage(Path(exp_dir), storage_url)  # a bad URL fails before any work
     step = on_step or (lambda _: None)
 
     train_idx, test_idx = split.test_split(
@@ -136,51 +127,24 @@ def train(
     train_part = whole.take(train_idx)
     predictions = []
     fold_metrics: dict[str, list[dict]] = {m: [] for m in cfg.models}
-
-    def select(part: Part) -> np.ndarray:
-        if len(np.unique(part.y)) < 2:
-            raise DataContractError(
-                f"a training part of {len(np.unique(part.groups))} runs holds only "
-                f"{classes[part.y[0]]}: too few runs per class for selection and tuning inside "
-                "each fold; simulate more runs per scenario or lower --folds"
-            )
-        s = cfg.selection
-        selector = FeatureSelector(s.threshold, s.k, s.ranker.model_dump(), seed)
-        return selector.fit(pd.DataFrame(part.X, columns=features), part.labels).get_support()
-
-    def fit_tuned(tr: Part, tag: str) -> dict[str, tuple]:
-        """Per model: the model tuned on an inner split of ``tr`` and refitted on ``tr`` with
-        the features selected on all of it."""
-        fit, val = inner_parts(tr, select, protocol, cfg.validation_fraction, seed)
-        keep = select(tr)
-        out = {}
-        for name in cfg.models:
-            study = f"{Path(exp_dir).name}.{name}-{tag}"  # one RDB may hold many experiments
-            result = tune(
-                name, fit, val,
-                cfg=cfg, protocol=protocol, seed=seed, storage=storage, study_name=study,
-                n_classes=len(classes), on_trial=lambda study=study: step(f"{study} trial"),
-            )  # fmt: skip
-            model = fit_model(name, result.params, tr.columns(keep), cfg, protocol, seed,
-                              len(classes))  # fmt: skip
-            out[name] = (model, keep, result)
-        return out
-
     outer = split.folds(protocol, train_part.y, train_part.groups, cfg.folds, seed)
-    for k, (tr, va) in enumerate(outer):
-        fitted = fit_tuned(train_part.take(tr), f"fold{k}")
+    parts = {f"fold{k}": train_part.take(tr) for k, (tr, _) in enumerate(outer)}
+    parts["final"] = train_part
+    plan = Plan(features, classes, cfg, Path(exp_dir), storage_url)
+    fitted = fit_all(parts, plan, workers or os.cpu_count() or 1, step)
+    for k, (_, va) in enumerate(outer):
         rows = train_idx[va]
         for name in cfg.models:
-            model, keep, result = fitted[name]
+            model, keep, result = fitted[f"fold{k}"][name]
             s = model.scores(X[rows][:, keep])
             pred = s.argmax(axis=1)
             m = classification_metrics(
                 [classes[i] for i in y[rows]], [classes[i] for i in pred], s, classes
             )
             m["best_params"], m["validation_macro_f1"] = result.params, result.value
+            m["trials"] = result.n_trials
             fold_metrics[name].append(m)
             predictions.append(_prediction_frame(df, rows, name, "cv", k, pred, s, classes))
-            step(f"{name} fold {k} done")
 
     window = WindowConfig.model_validate(table.window)
     t_start, t_end = df["t_start"].to_numpy(), df["t_end"].to_numpy()
@@ -188,7 +152,7 @@ def train(
     test_runs = groups[test_idx]
     episodes = fault_episodes(table.runs, test_runs, t_end[test_idx])
     test_metrics, selected, finals = {}, {}, {}
-    for name, (model, keep, result) in fit_tuned(train_part, "final").items():
+    for name, (model, keep, result) in fitted["final"].items():
         s = model.scores(X[test_idx][:, keep])
         pred = s.argmax(axis=1)
         predicted = np.array([classes[i] for i in pred], dtype=object)
@@ -198,12 +162,11 @@ def train(
             scenario=df["scenario"].to_numpy(dtype=object)[test_idx], episodes=episodes,
             stride_s=stride_s, seed=seed,
         )  # fmt: skip
-        m["best_params"] = result.params
+        m["best_params"], m["trials"] = result.params, result.n_trials
         test_metrics[name] = m
         selected[name] = [f for f, kept in zip(features, keep, strict=True) if kept]
         finals[name] = model
         predictions.append(_prediction_frame(df, test_idx, name, "test", -1, pred, s, classes))
-        step(f"{name} final done")
 
     mags, units = magnitude.window_magnitudes(df, table.runs)
     fit_mags, fit_labels = mags[train_idx], labels[train_idx]
@@ -313,6 +276,7 @@ def train_dataset(
     config: Path | None = None,
     overrides: dict | None = None,
     storage_url: str | None = None,
+    workers: int | None = None,
     on_features: Callable[[int, int], None] | None = None,
     on_step: Callable[[str], None] | None = None,
 ) -> Experiment:
@@ -326,9 +290,10 @@ def train_dataset(
     from fdd.learn.artifacts import default_name
 
     cfg = load_train_config(config, overrides)
+    if storage_url:
+        study_storage(Path(artifacts), storage_url)  # a bad URL fails before any work
     window = load_features_config().window
     run_ids = campaign_runs(campaign, data) if campaign is not None else None
-    storage = study_storage(Path(artifacts), storage_url) if storage_url else None
     path = features or default_features_path(data)
     table = ensure_features(data, path, window, on_run=on_features)
     used = run_ids if run_ids is not None else list(table.runs)
@@ -337,7 +302,8 @@ def train_dataset(
         table,
         cfg,
         Path(artifacts) / name,
-        storage=storage,
+        storage_url=storage_url,
+        workers=workers,
         data_dir=data,
         run_ids=run_ids,
         on_step=on_step,

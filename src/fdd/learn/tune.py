@@ -29,7 +29,7 @@ if TYPE_CHECKING:
 class TuneResult:
     params: dict
     value: float  # best macro-F1 on the validation runs
-    n_trials: int
+    n_trials: int  # complete trials: fewer than asked when one scored a perfect 1.0
 
 
 @dataclass(frozen=True)
@@ -104,6 +104,9 @@ def tune(
     In a journal (one process) the study runs its remaining trials in order, seeded: the
     same config gives the same trials. In an RDB storage the study may be shared by several
     processes or machines (``shared_optimize``): together they complete exactly ``trials``.
+    Either way a study ends early at a perfect validation score: no later trial can beat it,
+    and the best trial is the first with the best value, so the chosen parameters are the
+    ones all ``trials`` would have chosen.
     """
     import optuna
     from optuna.storages import RDBStorage
@@ -124,10 +127,26 @@ def tune(
         shared_optimize(study, objective, cfg.trials, on_trial)
     else:
         done = sum(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
-        callbacks = [lambda study, trial: on_trial()] if on_trial else []
-        if done < cfg.trials:
+        callbacks = [_stop_at_perfect] + ([lambda study, trial: on_trial()] if on_trial else [])
+        if done < cfg.trials and not _perfect(study):
             study.optimize(objective, n_trials=cfg.trials - done, callbacks=callbacks)
-    return TuneResult(dict(study.best_params), float(study.best_value), len(study.trials))
+    complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    return TuneResult(dict(study.best_params), float(study.best_value), len(complete))
+
+
+PERFECT = 1.0  # the highest macro-F1
+
+
+def _perfect(study) -> bool:
+    from optuna.trial import TrialState
+
+    done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    return any(t.value >= PERFECT for t in done)
+
+
+def _stop_at_perfect(study, trial) -> None:
+    if trial.value is not None and trial.value >= PERFECT:
+        study.stop()
 
 
 POLL_S = 0.2  # s between looks at a shared study whose last trials run elsewhere
@@ -137,12 +156,12 @@ _WORKER = f"{socket.gethostname()}:{os.getpid()}"  # who ran a shared trial, kep
 
 def shared_optimize(study, objective, trials: int, on_trial=None) -> None:
     """Run trials of a study other processes may be running too, until it holds exactly
-    ``trials`` complete ones, then wait for theirs: every process returns with the same
-    study. A trial is taken only while complete and running ones number fewer than
-    ``trials``; when two processes take the last place at once, the later trial (the storage
-    numbers trials atomically) is closed as pruned, unrun. Each trial runs through
-    ``study.optimize`` so the storage's heartbeat covers it: the running trials of a process
-    that died are failed (``study_storage``) and run again here."""
+    ``trials`` complete ones (or one with a perfect score), then wait for theirs: every
+    process returns with the same study. A trial is taken only while complete and running
+    ones number fewer than ``trials``; when two processes take the last place at once, the
+    later trial (the storage numbers trials atomically) is closed as pruned, unrun. Each
+    trial runs through ``study.optimize`` so the storage's heartbeat covers it: the running
+    trials of a process that died are failed (``study_storage``) and run again here."""
     import time
 
     import optuna
@@ -164,9 +183,10 @@ def shared_optimize(study, objective, trials: int, on_trial=None) -> None:
     while True:
         fail_stale_trials(study)
         complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
-        if complete >= trials:
+        running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
+        if complete >= trials or (_perfect(study) and not running):
             return
-        if len(study.get_trials(deepcopy=False, states=live)) >= trials:
+        if _perfect(study) or len(study.get_trials(deepcopy=False, states=live)) >= trials:
             if waiting is None or waiting[1] != complete:
                 waiting = (time.monotonic(), complete)
             elif time.monotonic() - waiting[0] > MAX_WAIT_S:

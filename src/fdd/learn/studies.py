@@ -1,0 +1,204 @@
+"""The studies of one training side by side: per tag (an outer fold, or ``final``) its two
+feature selections, then per model a study and a refit, spread over processes.
+
+A study is seeded and runs its trials in order inside one process, so the models do not
+depend on the number of workers (tests/learn/test_train.py trains with one and with two and
+compares). With one worker everything runs here, in the order a reader expects: the tag's
+selections, then per model its study and refit. Every process keeps BLAS and OpenMP to one
+thread: two processes each running a multithreaded BLAS on two cores made an MLP trial ten
+times slower than alone (docs/benchmarks.md, "Training").
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import warnings
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+from queue import Empty
+
+import numpy as np
+import pandas as pd
+
+from fdd.config.train import TrainConfig
+from fdd.errors import DataContractError, FddError
+from fdd.features.select import FeatureSelector
+from fdd.learn import split
+from fdd.learn.artifacts import study_storage
+from fdd.learn.tune import Part, TuneResult, fit_model, tune
+
+POLL_S = 0.2  # s between looks at the workers' trial messages, for the progress bar
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What every selection and study of a training shares."""
+
+    features: list[str]
+    classes: list[str]
+    cfg: TrainConfig
+    exp_dir: Path
+    storage_url: str | None  # an RDB URL, else the experiment's journal file
+
+
+@dataclass(frozen=True)
+class Selected:
+    """A tag's selections: the inner split of its part for tuning, with the features chosen
+    on the inner fitting runs, and the features chosen on the whole part for the refit."""
+
+    fit_idx: np.ndarray
+    val_idx: np.ndarray
+    inner: np.ndarray
+    whole: np.ndarray
+
+
+Fitted = tuple[object, np.ndarray, TuneResult]  # (model, features kept, its study's result)
+
+
+def select(part: Part, plan: Plan) -> np.ndarray:
+    """The feature mask the selector fits on ``part``."""
+    if len(np.unique(part.y)) < 2:
+        raise DataContractError(
+            f"a training part of {len(np.unique(part.groups))} runs holds only "
+            f"{plan.classes[part.y[0]]}: too few runs per class for selection and tuning "
+            "inside each fold; simulate more runs per scenario or lower --folds"
+        )
+    s = plan.cfg.selection
+    selector = FeatureSelector(s.threshold, s.k, s.ranker.model_dump(), plan.cfg.seed)
+    return selector.fit(pd.DataFrame(part.X, columns=plan.features), part.labels).get_support()
+
+
+def selections(part: Part, plan: Plan) -> Selected:
+    """Both selections of a tag's training part: the validation runs of its studies inform
+    neither the selection nor the fit that a trial is scored on."""
+    cfg = plan.cfg
+    fit_idx, val_idx = split.holdout(
+        cfg.protocol, part.y, part.groups, cfg.validation_fraction, cfg.seed
+    )
+    return Selected(fit_idx, val_idx, select(part.take(fit_idx), plan), select(part, plan))
+
+
+def study(
+    name: str, tag: str, part: Part, chosen: Selected, plan: Plan, on_trial: Callable[[str], None]
+) -> Fitted:
+    """The model ``name`` tuned on the inner split of ``part`` and refitted on all of it.
+
+    An MLP stopping at ``max_iter`` epochs is the budget the config sets, not a failure, so
+    scikit-learn's ConvergenceWarning is silenced here (it would break the progress bar)."""
+    from sklearn.exceptions import ConvergenceWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        return _study(name, tag, part, chosen, plan, on_trial)
+
+
+def _study(name, tag, part, chosen, plan, on_trial) -> Fitted:
+    cfg = plan.cfg
+    fit = part.take(chosen.fit_idx).columns(chosen.inner)
+    val = part.take(chosen.val_idx).columns(chosen.inner)
+    study_name = f"{Path(plan.exp_dir).name}.{name}-{tag}"  # one RDB may hold many experiments
+    result = tune(
+        name, fit, val,
+        cfg=cfg, protocol=cfg.protocol, seed=cfg.seed,
+        storage=study_storage(Path(plan.exp_dir), plan.storage_url), study_name=study_name,
+        n_classes=len(plan.classes), on_trial=lambda: on_trial(f"{study_name} trial"),
+    )  # fmt: skip
+    for _ in range(cfg.trials - result.n_trials):  # a perfect score ended the study early
+        on_trial(f"{study_name} perfect, trial skipped")
+    model = fit_model(
+        name, result.params, part.columns(chosen.whole), cfg, cfg.protocol, cfg.seed,
+        len(plan.classes),
+    )  # fmt: skip
+    return model, chosen.whole, result
+
+
+def fit_all(
+    parts: dict[str, Part], plan: Plan, workers: int, on_step: Callable[[str], None]
+) -> dict[str, dict[str, Fitted]]:
+    """Per tag and model: the tuned, refitted model, its features and its study's result."""
+    from threadpoolctl import threadpool_limits
+
+    models = plan.cfg.models
+    workers = max(1, min(workers, len(parts) * len(models)))
+    if workers == 1:
+        out: dict[str, dict[str, Fitted]] = {}
+        with threadpool_limits(1):
+            for tag, part in parts.items():
+                chosen = selections(part, plan)
+                out[tag] = {}
+                for name in models:
+                    out[tag][name] = study(name, tag, part, chosen, plan, on_step)
+                    on_step(f"{name} {tag} fitted")
+        return out
+    return _pool(parts, plan, workers, on_step)
+
+
+def _pool(parts, plan, workers, on_step) -> dict[str, dict[str, Fitted]]:
+    """The selections of every tag first, then each tag's studies as its selections come
+    back; trial messages flow back on a queue for the progress bar."""
+    ctx = mp.get_context("spawn")
+    messages = ctx.Queue()
+    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=(messages,))
+    out: dict[str, dict[str, Fitted]] = {tag: {} for tag in parts}
+    try:
+        pending = {pool.submit(selections, p, plan): ("select", tag) for tag, p in parts.items()}
+        while pending:
+            done, _ = wait(pending, timeout=POLL_S, return_when=FIRST_COMPLETED)
+            _drain(messages, on_step)
+            for future in done:
+                kind, tag = pending.pop(future)
+                result = future.result()
+                if kind == "select":
+                    for name in plan.cfg.models:
+                        f = pool.submit(_study_task, name, tag, parts[tag], result, plan)
+                        pending[f] = (name, tag)
+                else:
+                    out[tag][kind] = result
+                    on_step(f"{kind} {tag} fitted")
+        _drain(messages, on_step)
+    except BrokenProcessPool:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise FddError(
+            "a training worker died (killed, or out of memory?); train with --workers 1 to see "
+            "its error"
+        ) from None
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()  # every task is done: this joins the idle workers
+    return {tag: {name: out[tag][name] for name in plan.cfg.models} for tag in parts}
+
+
+def _drain(messages, on_step) -> None:
+    while True:
+        try:
+            on_step(messages.get_nowait())
+        except Empty:
+            return
+
+
+_MESSAGES = None  # a worker's queue back to the parent
+
+
+def _init(messages) -> None:
+    """A worker: one BLAS/OpenMP thread (its libraries are loaded first, so the limit holds
+    for all of them), and the queue its trials report on."""
+    global _MESSAGES
+    import optuna
+    import scipy.linalg  # noqa: F401  (loads SciPy's BLAS before the limit)
+    import sklearn.neural_network  # noqa: F401
+    import xgboost  # noqa: F401
+    from threadpoolctl import threadpool_limits
+
+    os.environ["OMP_NUM_THREADS"] = "1"
+    threadpool_limits(1)
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    _MESSAGES = messages
+
+
+def _study_task(name, tag, part, chosen, plan) -> Fitted:
+    return study(name, tag, part, chosen, plan, _MESSAGES.put)
