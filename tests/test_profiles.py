@@ -17,15 +17,18 @@ from fdd.episode import run_episode
 from fdd.errors import ConfigError
 from fdd.paths import CONFIG_DIR, PROFILE_DIR
 
-# Digests of 30 s runs (seed 7) made by fdd before profiles existed (commit 757be90), with
-# the versions they were made under: `ideal` must give the same samples, bit for bit.
+# Digests of 30 s runs (seed 7), with the versions they were made under: `ideal` must give
+# the same samples, bit for bit. Recorded when the simulation stopped calling BLAS (issue 16;
+# fdd.portable): the digests of commit 757be90, made by fdd before profiles existed, held on
+# the machines of their time (Intel, AVX-512) and not on an AMD EPYC with AVX2, whose OpenBLAS
+# kernel rounds ray directions and particle means in other last bits.
 IDEAL_DIGESTS = {
-    "normal": "3c0ade36c57b97b5",
-    "dropout_high": "e03f4dd77a207589",
-    "beam_loss_medium": "6db3341ff6083783",
-    "imu_drift": "714f8640d492cefa",
-    "radial_offset_20cm": "aec738f8a627f18d",
-    "gaussian_noise": "425b7d16bc432f8c",
+    "normal": "d0a80439d91a4a4d",
+    "dropout_high": "b8dd7875d9fd2e88",
+    "beam_loss_medium": "0c7a16c73059e800",
+    "imu_drift": "6e909afb3d4d89c5",
+    "radial_offset_20cm": "3dee56f7d3d9d32a",
+    "gaussian_noise": "d7a447c1183035c4",
 }
 DIGEST_VERSIONS = {"mujoco": "4.1.0", "numpy": "2.4.6"}
 
@@ -85,6 +88,46 @@ def test_every_stretch_parameter_names_its_source_or_assumption():
         body = line.split("#")[0]
         if re.match(r"\s*[\w]+:\s*\S", body):  # a key with a value on its line
             assert "#" in line, f"stretch.yaml line {n} has no source: {line.strip()}"
+
+
+def digests_here() -> dict[str, str]:
+    """Digests of 30 s runs of every ideal scenario and of one stretch scenario, computed in
+    this process (``python -c`` runs it under another BLAS kernel and SIMD level)."""
+    from fdd.sim.world import make_world
+
+    out = {}
+    for profile in ("ideal", "stretch"):
+        world = make_world(load_sim_config(profile=profile))
+        for name in sorted(IDEAL_DIGESTS) if profile == "ideal" else ["dropout_high"]:
+            columns = run_episode(world, 30.0, 7, load_scenario(name)).columns
+            out[f"{profile}:{name}"] = digest(columns)
+    return out
+
+
+def test_a_run_does_not_depend_on_the_machines_blas_kernel_or_simd_level():
+    # OpenBLAS's kernel and numpy's SIMD loops follow the CPU; forcing the oldest kernel
+    # (Nehalem: no AVX) and numpy's baseline loops (no AVX2) must change no byte of a run.
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from fdd.paths import REPO_ROOT
+
+    env = os.environ | {
+        "OPENBLAS_CORETYPE": "Nehalem",
+        "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR",
+    }
+    code = "import json; from tests.test_profiles import digests_here as d; print(json.dumps(d()))"
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, env=env, check=True,
+                         capture_output=True, text=True).stdout  # fmt: skip
+    assert json.loads(out.strip().splitlines()[-1]) == digests_here()
+
+
+def test_numpy_runs_no_avx512_loops_here():
+    from numpy._core._multiarray_umath import __cpu_features__
+
+    assert not __cpu_features__.get("X86_V4", False)  # fdd's cap (fdd/__init__.py) held
 
 
 @pytest.mark.skipif(

@@ -55,8 +55,40 @@ def test_every_feature_equals_the_recorded_reference(tmp_path):
     assert set(got.columns) == set(want.columns), "the pool changed: write the reference again"
     assert list(got["run_id"]) == list(want["run_id"]) and len(got) == len(want)
     assert set(pool()) <= set(want.columns)
-    off = [f for f in pool() if not np.allclose(got[f], want[f], rtol=1e-9, atol=1e-12)]
+    off = moved(got, want)
     assert not off, f"{len(off)} features moved from the reference: {off[:8]}"
+
+
+def moved(got: pd.DataFrame, want: pd.DataFrame) -> list[str]:
+    """The features of ``got`` off ``want`` by more than rtol 1e-9."""
+    return [f for f in pool() if not np.allclose(got[f], want[f], rtol=1e-9, atol=1e-12)]
+
+
+@pytest.mark.skipif(
+    {k: importlib.metadata.version(k) for k in DIGEST_VERSIONS} != DIGEST_VERSIONS,
+    reason=f"reference recorded under {DIGEST_VERSIONS}; other versions may round differently",
+)
+def test_the_features_do_not_depend_on_the_machines_blas_kernel():
+    # The oldest OpenBLAS kernel (Nehalem: no AVX) in a fresh process: the same reference.
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from fdd.paths import REPO_ROOT
+
+    code = (
+        "import json, tempfile, pathlib, pandas as pd\n"
+        "from tests.features.test_reference import REFERENCE, moved, reference_frame\n"
+        "if __name__ == '__main__':\n"
+        "    with tempfile.TemporaryDirectory() as tmp:\n"
+        "        got = reference_frame(pathlib.Path(tmp))\n"
+        "    print(json.dumps(moved(got, pd.read_parquet(REFERENCE))))\n"
+    )
+    env = os.environ | {"OPENBLAS_CORETYPE": "Nehalem"}
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, env=env, check=True,
+                         capture_output=True, text=True).stdout  # fmt: skip
+    assert json.loads(out.strip().splitlines()[-1]) == []
 
 
 if __name__ == "__main__":

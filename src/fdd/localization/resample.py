@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from fdd.portable import weighted_sum
+
 
 def kld_limit(k, pf_err: float, pf_z: float, n_min: int, n_max: int) -> np.ndarray:
     """Particles needed for ``k`` occupied histogram bins (Fox 2003), clipped to [n_min, n_max].
@@ -111,17 +113,18 @@ def set_stats(poses: np.ndarray, weights: np.ndarray, bins) -> SetStats:
         wm = w[mask]
         return np.array(
             [
-                wm @ poses[mask, 0] / wm.sum(),
-                wm @ poses[mask, 1] / wm.sum(),
-                np.arctan2(wm @ sin[mask], wm @ cos[mask]),
+                weighted_sum(wm, poses[mask, 0]) / wm.sum(),
+                weighted_sum(wm, poses[mask, 1]) / wm.sum(),
+                np.arctan2(weighted_sum(wm, sin[mask]), weighted_sum(wm, cos[mask])),
             ]
         )
 
     everything = np.ones(len(w), dtype=bool)
     mean = mean_pose(everything)
     dx, dy = poses[:, 0] - mean[0], poses[:, 1] - mean[1]
-    cov_xx, cov_xy, cov_yy = float(w @ (dx * dx)), float(w @ (dx * dy)), float(w @ (dy * dy))
-    resultant = min(float(np.hypot(w @ cos, w @ sin)), 1.0)
+    cov_xx, cov_xy = weighted_sum(w, dx * dx), weighted_sum(w, dx * dy)
+    cov_yy = weighted_sum(w, dy * dy)
+    resultant = min(float(np.hypot(weighted_sum(w, cos), weighted_sum(w, sin))), 1.0)
     cov_yaw = -2.0 * np.log(max(resultant, 1e-300))
     return SetStats(
         best_pose=mean_pose(best),

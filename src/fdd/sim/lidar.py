@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 
 from fdd.config.sim import LidarConfig
+from fdd.portable import dot_rows, rotate_rows
 from fdd.sim import lidar_model as lm
 from fdd.sim.robot import RobotHandles
 from fdd.sim.world import World
@@ -104,7 +105,7 @@ class Lidar:
         read = self.read
         k = len(read)
         dirs = self._dirs.reshape(-1, 3)
-        np.matmul(self._local[read], rot.T, out=dirs[:k])
+        rotate_rows(self._local[read], rot, out=dirs[:k])
         self._cast(pos, k)
         r = np.full(self.cfg.n_beams, -1.0)  # the beams nobody reads: no return, unseen
         r[read] = self._dist[:k]
@@ -146,7 +147,7 @@ class Lidar:
             local[read, 0] -= d[:, 0] * self._local[read, 1]
             local[read, 1] += d[:, 0] * self._local[read, 0]
         dirs = self._dirs.reshape(-1, 3)
-        np.matmul(local, rot.T, out=dirs)
+        rotate_rows(local, rot, out=dirs)
         self._cast(pos)
         r = np.where(self._geomid >= 0, self._dist, np.nan)
         geom = self._geomid
@@ -157,7 +158,7 @@ class Lidar:
                 pos + dirs[hit] * r[hit, None], geom[hit], self._rays.geom_type,
                 rd.geom_xpos, rd.geom_xmat.reshape(-1, 3, 3), self._rays.geom_size,
             )  # fmt: skip
-            cos_inc = np.abs(np.einsum("ni,ni->n", normals, dirs[hit, :2]))
+            cos_inc = np.abs(dot_rows(normals, dirs[hit, :2]))
             p = lm.return_probability(r[hit], cos_inc, self._surfaces[geom[hit]],
                                       c.returns.white_range, c.returns.softness)  # fmt: skip
             r[hit[rng.random(len(hit)) >= p]] = np.nan

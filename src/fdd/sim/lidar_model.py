@@ -12,6 +12,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from fdd.portable import dot_rows
+
 BOX = int(mujoco.mjtGeom.mjGEOM_BOX)
 CYLINDER = int(mujoco.mjtGeom.mjGEOM_CYLINDER)
 
@@ -51,8 +53,8 @@ def surface_normals(
     box = np.flatnonzero(k == BOX)
     g = geom[box]
     ux, uy = rot[g, :2, 0], rot[g, :2, 1]  # the box's x and y axes in the world
-    lx = np.einsum("ni,ni->n", rel[box], ux)
-    ly = np.einsum("ni,ni->n", rel[box], uy)
+    lx = dot_rows(rel[box], ux)
+    ly = dot_rows(rel[box], uy)
     on_x = np.abs(lx) / size[g, 0] >= np.abs(ly) / size[g, 1]
     normals[box] = np.where(on_x[:, None], np.sign(lx)[:, None] * ux, np.sign(ly)[:, None] * uy)
     return normals

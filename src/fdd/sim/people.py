@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 
 from fdd.config.sim import PeopleConfig
+from fdd.portable import dot_rows
 from fdd.sim.occupancy import OccupancyGrid, distance_field
 from fdd.sim.world import PARKED
 
@@ -49,7 +50,7 @@ class Walkers:
         in a direction with no component along ``away`` when given."""
         for _ in range(_TRIES):
             goal = self._free[self._rng.integers(len(self._free))]
-            if away is not None and np.dot(goal - start, away) > 0:
+            if away is not None and dot_rows((goal - start)[None], away[None])[0] > 0:
                 continue
             line = start + np.linspace(0.0, 1.0, 50)[:, None] * (goal - start)
             rc = self._grid.world_to_cell(line)
@@ -63,7 +64,7 @@ class Walkers:
         dist = np.hypot(*to_goal.T)
         heading = to_goal / np.maximum(dist, 1e-9)[:, None]
         rel = robot_xy - self.pos
-        ahead = (np.hypot(*rel.T) < self.cfg.keep_away) & (np.einsum("ij,ij->i", rel, heading) > 0)
+        ahead = (np.hypot(*rel.T) < self.cfg.keep_away) & (dot_rows(rel, heading) > 0)
         moving = (self.wait <= 0) & ~ahead
         stride = np.minimum(self.speed * dt, dist)
         self.pos = self.pos + np.where(moving[:, None], heading * stride[:, None], 0.0)
