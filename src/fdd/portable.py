@@ -3,9 +3,10 @@
 A matrix product or a dot product in numpy goes to BLAS, whose kernel OpenBLAS picks for the
 CPU at run time (Haswell, SkylakeX, Zen, ...): each sums in its own order and may fuse a
 multiply and an add, so the last bit of a ray direction or a particle mean differs between
-machines, and a closed loop turns that bit into another trajectory (the same seed gave
-167,821 samples of the paper campaign on one machine and 167,106 on another). These do the
-same with numpy's elementwise operations and pairwise sums, which round the same everywhere.
+machines, and a closed loop turns that bit into another trajectory (the same code and seeds
+gave 167,821 samples of the paper campaign on an Intel Xeon and 167,106 on an AMD EPYC).
+These do the same with numpy's elementwise operations and pairwise sums, which round the
+same everywhere.
 """
 
 from __future__ import annotations

@@ -252,6 +252,33 @@ def test_paper_split_of_a_class_with_one_window_does_not_fail():
     assert sorted(np.concatenate([fit, held]).tolist()) == list(range(len(y)))
 
 
+def blas_threads() -> list[int]:
+    from threadpoolctl import threadpool_info
+
+    return [lib["num_threads"] for lib in threadpool_info()]
+
+
+def test_training_workers_run_one_blas_thread():
+    # Two BLAS threads per process on a core each made an MLP trial 10x slower (fdd.threads).
+    import multiprocessing as mp
+
+    from fdd.learn import studies
+
+    pool = studies.worker_pool(1, mp.get_context("spawn").Queue())
+    try:
+        threads = pool.submit(_threads_after_a_fit).result()
+    finally:
+        pool.shutdown()
+    assert threads and set(threads) == {1}
+
+
+def _threads_after_a_fit() -> list[int]:
+    from sklearn.neural_network import MLPClassifier
+
+    MLPClassifier((4,), max_iter=2).fit(np.eye(4), [0, 1, 0, 1])
+    return blas_threads()
+
+
 def test_tuning_selection_never_sees_the_validation_runs(monkeypatch):
     from fdd.learn import studies
     from fdd.learn.tune import Part

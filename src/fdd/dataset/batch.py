@@ -41,6 +41,7 @@ from fdd.dataset.store import (
 )
 from fdd.errors import ConfigError, DataContractError
 from fdd.provenance import provenance
+from fdd.threads import one_thread_per_child
 
 BACKENDS = ("pool", "dask")
 
@@ -364,7 +365,7 @@ def run_campaign(
             index.record(_index_row(spec, out, _stored_outcome(spec, out)))
     by_id = {s.run_id: s for s in todo}
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
-    os.environ["OMP_NUM_THREADS"] = "1"  # inherited by the workers: one core each
+    one_thread_per_child()  # the workers: one core each
     if on_progress:
         on_progress(None, report)
     start = time.perf_counter()

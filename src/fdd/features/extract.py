@@ -41,6 +41,7 @@ from fdd.sim.layout import make_layout
 from fdd.sim.lidar import beam_angles, logged_indices
 from fdd.sim.occupancy import OccupancyGrid, grid_from_record, rasterize
 from fdd.sim.robot import mounted_laser
+from fdd.threads import one_thread_per_child
 
 RECOVERY_MODES = ("spin", "backup")  # navigator modes that count as a recovery
 
@@ -113,6 +114,14 @@ def _one(args) -> tuple[dict, RunMetadata]:
     return run_windows(*args)
 
 
+def _single_threaded(path: Path, window: WindowConfig) -> tuple[dict, RunMetadata]:
+    """``run_windows`` here with one BLAS thread, as a worker runs it."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1):
+        return run_windows(path, window)
+
+
 def _remote(args) -> tuple[int, dict, RunMetadata]:
     """A run shipped as its file's bytes (workers need no shared file system), read from a
     private temporary copy."""
@@ -142,12 +151,13 @@ def extract_features(
     files = run_files(data)
     code = provenance()  # as extraction starts: the code that computes the features
     workers = max(1, min(workers or os.cpu_count() or 1, len(files)))
+    one_thread_per_child()  # each worker one core, its Gram and eigh included
     executor = None
     if scheduler:
         jobs = ((k, p.read_bytes(), window) for k, p in enumerate(files))
         results = map_unordered(_remote, jobs, scheduler, workers)
     elif workers == 1:
-        results = ((k, *_one((p, window))) for k, p in enumerate(files))
+        results = ((k, *_single_threaded(p, window)) for k, p in enumerate(files))
     else:
         import multiprocessing as mp
 

@@ -5,14 +5,12 @@ A study is seeded and runs its trials in order inside one process, so the models
 depend on the number of workers (tests/learn/test_train.py trains with one and with two and
 compares). With one worker everything runs here, in the order a reader expects: the tag's
 selections, then per model its study and refit. Every process keeps BLAS and OpenMP to one
-thread: two processes each running a multithreaded BLAS on two cores made an MLP trial ten
-times slower than alone (docs/benchmarks.md, "Training").
+thread (``fdd.threads``).
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
-import os
 import warnings
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -30,6 +28,7 @@ from fdd.features.select import FeatureSelector
 from fdd.learn import split
 from fdd.learn.artifacts import study_storage
 from fdd.learn.tune import Part, TuneResult, fit_model, tune
+from fdd.threads import one_thread_per_child
 
 POLL_S = 0.2  # s between looks at the workers' trial messages, for the progress bar
 
@@ -140,9 +139,8 @@ def fit_all(
 def _pool(parts, plan, workers, on_step) -> dict[str, dict[str, Fitted]]:
     """The selections of every tag first, then each tag's studies as its selections come
     back; trial messages flow back on a queue for the progress bar."""
-    ctx = mp.get_context("spawn")
-    messages = ctx.Queue()
-    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=(messages,))
+    messages = mp.get_context("spawn").Queue()
+    pool = worker_pool(workers, messages)
     out: dict[str, dict[str, Fitted]] = {tag: {} for tag in parts}
     try:
         pending = {pool.submit(selections, p, plan): ("select", tag) for tag, p in parts.items()}
@@ -173,6 +171,14 @@ def _pool(parts, plan, workers, on_step) -> dict[str, dict[str, Fitted]]:
     return {tag: {name: out[tag][name] for name in plan.cfg.models} for tag in parts}
 
 
+def worker_pool(workers: int, messages) -> ProcessPoolExecutor:
+    """Spawned processes, each with one BLAS/OpenMP thread, whose trials report on
+    ``messages``."""
+    one_thread_per_child()
+    ctx = mp.get_context("spawn")
+    return ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=(messages,))
+
+
 def _drain(messages, on_step) -> None:
     while True:
         try:
@@ -185,17 +191,10 @@ _MESSAGES = None  # a worker's queue back to the parent
 
 
 def _init(messages) -> None:
-    """A worker: one BLAS/OpenMP thread (its libraries are loaded first, so the limit holds
-    for all of them), and the queue its trials report on."""
+    """A worker: the queue its trials report on, and Optuna's per-trial log lines off."""
     global _MESSAGES
     import optuna
-    import scipy.linalg  # noqa: F401  (loads SciPy's BLAS before the limit)
-    import sklearn.neural_network  # noqa: F401
-    import xgboost  # noqa: F401
-    from threadpoolctl import threadpool_limits
 
-    os.environ["OMP_NUM_THREADS"] = "1"
-    threadpool_limits(1)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     _MESSAGES = messages
 

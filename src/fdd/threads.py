@@ -1,0 +1,19 @@
+"""One BLAS and OpenMP thread per worker process.
+
+fdd runs its parallel work (simulation, features, training) as processes, one per core; a
+BLAS that also starts a thread per core inside each of them puts two threads on every core,
+and on small matrices that is ruinous: on 2 cores an MLP fit took 2.7 s alone and 29.7 s
+beside a second such process (issue 16's note has the commands).
+"""
+
+from __future__ import annotations
+
+import os
+
+VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def one_thread_per_child() -> None:
+    """Processes started from now on load their BLAS and OpenMP with one thread each."""
+    for name in VARIABLES:
+        os.environ[name] = "1"
