@@ -15,7 +15,8 @@ from fdd.config.campaign import load_campaign
 from fdd.config.features import load_features_config
 from fdd.config.sim import load_sim_config
 from fdd.dataset.batch import plan_campaign, run_campaign
-from fdd.features.extract import extract_features
+from fdd.dataset.store import read_metadata
+from fdd.features.extract import extract_features, scan_map_of
 from fdd.features.table import read_table
 from fdd.learn.diagnose import Diagnoser
 from fdd.learn.models import load_train_config
@@ -66,15 +67,14 @@ def run(machine: str) -> str:
             walls[protocol] = time.perf_counter() - start
             cpu[protocol] = _cpu_seconds() - cpu0
         trials = {p: trial_seconds(exps[p].path / "optuna.journal") for p in PROTOCOLS}
-        exp = exps["grouped"]
-        diag = Diagnoser.load(exp.path, start_pose=(0.0, 0.0, 0.0), range_max=12.0)
-        rows = pq.read_table(next(raw.glob("scenario=imu_drift/*.parquet"))).to_pylist()
-        latencies = []
-        for r in rows:
-            t0 = time.perf_counter()
-            if diag.push(r) is not None:
-                latencies.append(time.perf_counter() - t0)
-    m = exp.metrics
+        drift = next(raw.glob("scenario=imu_drift/*.parquet"))
+        latencies = diagnoser_latencies(exps["grouped"].path, drift)
+    return summary(exps, walls, cpu, trials, latencies, cfg, machine)
+
+
+def summary(exps, walls, cpu, trials, latencies, cfg, machine: str) -> str:
+    """The section's Markdown."""
+    m = exps["grouped"].metrics
     f, t = m["folds"]["xgboost"], m["test"]["xgboost"]
     latency_ms = 1e3 * sum(latencies) / len(latencies)
     budget = (cfg.folds + 1) * cfg.trials
@@ -121,6 +121,20 @@ XGBoost's test-set F1 per class, ours (grouped: held-out runs) beside the paper'
 {per_class}
 | **macro** | **{t["macro_f1"]:.2f}** | **0.89** |
 """
+
+
+def diagnoser_latencies(exp_dir: Path, run: Path) -> list[float]:
+    """Seconds of each ``Diagnoser.push`` that completed a window, over one run's samples."""
+    meta = read_metadata(run)
+    diag = Diagnoser.load(
+        exp_dir, start_pose=meta.start_pose, range_max=meta.range_max, scan_map=scan_map_of(meta)
+    )
+    latencies = []
+    for r in pq.read_table(run).to_pylist():
+        t0 = time.perf_counter()
+        if diag.push(r) is not None:
+            latencies.append(time.perf_counter() - t0)
+    return latencies
 
 
 def _cpu_seconds() -> float:

@@ -40,7 +40,6 @@ def main() -> None:
     try:
         grouped = load(args.artifacts / "paper-grouped")
         leaky = load(args.artifacts / "paper-paper")
-        offsets = {o: load(args.artifacts / name) for o, name in OFFSETS.items()}
     except FddError as exc:
         sys.exit(f"error: {exc}")
     g, p = grouped.metrics["test"]["xgboost"], leaky.metrics["test"]["xgboost"]
@@ -74,6 +73,10 @@ def main() -> None:
               f"{f['macro_f1_std']:.2f} | {_f(t['macro_f1'])} | - | - | - |")  # fmt: skip
     print(_source(grouped, leaky))
     print()
+    try:
+        offsets = {o: load(args.artifacts / name) for o, name in OFFSETS.items()}
+    except FddError as exc:
+        sys.exit(f"no offsets table: {exc} (`make sensitivity` trains them)")
     print(
         "| offset | grouped: CV macro-F1 | grouped: test macro-F1 | grouped: test Lidar_Offset F1 "
         "| paper (leaky): macro-F1 | paper: Lidar_Offset F1 |"
