@@ -35,7 +35,7 @@ PAPER_F1 = {  # the paper's Table III (XGBoost, a random window split: leaky)
 
 
 def trial_seconds(journal: Path) -> dict[str, tuple[int, float]]:
-    """Per model: complete trials and the seconds they ran, summed over its studies."""
+    """Per model: complete trials and the wall seconds they ran, summed over its studies."""
     import optuna
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
@@ -45,7 +45,7 @@ def trial_seconds(journal: Path) -> dict[str, tuple[int, float]]:
     for summary in optuna.get_all_study_summaries(storage):
         model = summary.study_name.rsplit(".", 1)[-1].split("-")[0]
         study = optuna.load_study(study_name=summary.study_name, storage=storage)
-        done = [t for t in study.trials if t.datetime_complete is not None]
+        done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
         seconds = sum((t.datetime_complete - t.datetime_start).total_seconds() for t in done)
         n, s = out.get(model, (0, 0.0))
         out[model] = (n + len(done), s + seconds)
@@ -107,9 +107,9 @@ held-out runs); the campaign and its features are made first and not timed; {mac
 | Diagnoser latency per window (features + prediction) | {latency_ms:.1f} ms | |
 
 Per model: the trials its six studies ran (a study ends at a perfect validation macro-F1,
-which no later trial can beat) and their seconds.
+which no later trial can beat) and their minutes, start to finish (one core each).
 
-| protocol | model | CV macro-F1 | test macro-F1 | trials run | trial CPU-min | s per trial |
+| protocol | model | CV macro-F1 | test macro-F1 | trials run | trial min | s per trial |
 |---|---|---|---|---|---|---|
 {models}
 

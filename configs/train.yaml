@@ -50,4 +50,4 @@ spaces:                     # [low, high] ints or floats; a third entry "log" sa
 fixed:                      # parameters that are not tuned, per model
   mlp:
     max_iter: 300           # Adam epochs at most: fdd's value since its first trainings (scikit-learn's default is 200); an assumption, not tuned
-    n_iter_no_change: 10    # epochs without a better held-out log loss (by scikit-learn's tol, 1e-4) before it stops: scikit-learn's default
+    n_iter_no_change: 10    # epochs without a better held-out log loss (by scikit-learn's tol, 1e-4) before it stops: scikit-learn's default value (its own stop waits one epoch more)

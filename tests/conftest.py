@@ -44,6 +44,7 @@ def demo_experiment(demo_raw):
     """XGBoost and SVM trained on the demo runs (grouped, 3 folds x 2 trials)."""
     from tests.helpers import run_train
 
-    result = run_train(demo_raw.parent, "--exp", "e1", "--models", "xgboost,svm")
+    # Two workers (test_train.py compares with one).
+    result = run_train(demo_raw.parent, "--exp", "e1", "--models", "xgboost,svm", "--workers", "2")
     assert result.exit_code == 0, result.output
     return demo_raw.parent / "artifacts" / "e1"

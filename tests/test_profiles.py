@@ -125,9 +125,15 @@ def test_a_run_does_not_depend_on_the_machines_blas_kernel_or_simd_level():
 
 
 def test_numpy_runs_no_avx512_loops_here():
-    from numpy._core._multiarray_umath import __cpu_features__
+    import os
 
-    assert not __cpu_features__.get("X86_V4", False)  # fdd's cap (fdd/__init__.py) held
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    import fdd
+
+    assert os.environ["NPY_DISABLE_CPU_FEATURES"] == fdd.AVX512  # set before numpy loaded
+    assert set(fdd.AVX512.split()) & set(__cpu_dispatch__)  # names this numpy dispatches
+    assert not __cpu_features__.get("X86_V4", False)  # the cap held (on an AVX-512 CPU)
 
 
 @pytest.mark.skipif(

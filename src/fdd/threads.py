@@ -14,6 +14,7 @@ VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def one_thread_per_child() -> None:
-    """Processes started from now on load their BLAS and OpenMP with one thread each."""
+    """Processes started from now on load their BLAS and OpenMP with one thread each, unless
+    the user set a count."""
     for name in VARIABLES:
-        os.environ[name] = "1"
+        os.environ.setdefault(name, "1")

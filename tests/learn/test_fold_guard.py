@@ -90,7 +90,7 @@ def test_selection_and_tuning_never_see_held_out_or_test_runs(table, tmp_path, m
     cv = exp.predictions[exp.predictions["split"] == "cv"]
     for k, (_, out) in enumerate(folds):
         assert set(cv.loc[cv["fold"] == k, "run_id"]) == out
-    # Each fit_tuned call: two selections (inner fitting runs, whole part), a study, a fit.
+    # Each tag (fold or final): two selections (inner fitting runs, whole part), a study, a fit.
     stages = [e[0].split()[0] for e in events]
     assert stages == ["select", "select", "tune", "fit"] * (len(folds) + 1), stages
     segments = [events[i : i + 4] for i in range(0, len(events), 4)]

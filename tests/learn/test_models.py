@@ -36,6 +36,7 @@ def test_mlp_stops_on_the_held_out_loss_and_keeps_its_best_epoch(monkeypatch):
     assert 10 < mlp.n_iter_ == len(losses) < 300  # stopped early
     best = int(np.argmin(losses))
     assert len(losses) - 1 - best >= 10  # ten epochs without a better loss before stopping
+    assert mlp.best_epoch_ == best + 1
     kept = log_loss(ye, model.scores(Xe))
     assert np.isclose(kept, losses[best], rtol=1e-12)  # the best epoch's weights
     assert kept < losses[-1]
@@ -45,3 +46,11 @@ def test_mlp_stops_on_the_held_out_loss_and_keeps_its_best_epoch(monkeypatch):
     again = AllClasses(kind.build(params | {"max_iter": 300, "n_iter_no_change": 10}, 0, None),
                        "mlp", 3).fit(X, y, np.ones(len(y)), (Xe, ye))  # fmt: skip
     np.testing.assert_array_equal(again.scores(Xe), model.scores(Xe))
+    # A stream restarted at every epoch (what an integer seed gives partial_fit) shuffles
+    # every epoch alike: other weights, so the fit above continued one stream.
+    from sklearn.neural_network import _multilayer_perceptron as mlp_module
+
+    monkeypatch.setattr(mlp_module, "check_random_state", lambda _: np.random.RandomState(0))
+    reseeded = AllClasses(kind.build(params | {"max_iter": 300, "n_iter_no_change": 10}, 0, None),
+                          "mlp", 3).fit(X, y, np.ones(len(y)), (Xe, ye))  # fmt: skip
+    assert not np.array_equal(reseeded.scores(Xe), model.scores(Xe))

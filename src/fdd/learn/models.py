@@ -120,10 +120,12 @@ def _fit_pipeline(model, X, y, w, eval_set):
 
 def _fit_mlp(model, X, y, w, eval_set):
     """Adam epochs until the log loss of ``eval_set`` (held-out runs the fit does not see)
-    has not improved by ``tol`` for ``n_iter_no_change`` epochs, at most ``max_iter``; the
-    best epoch's weights are kept, as XGBoost keeps its best iteration. The epochs draw from
-    one random stream, as one ``fit`` would. Without a held-out share: scikit-learn's
-    ``fit``, which stops on the training loss."""
+    has not improved by ``tol`` for ``n_iter_no_change`` epochs (scikit-learn's own stop
+    waits one more), at most ``max_iter``; the best epoch's weights are kept (``best_epoch_``),
+    as XGBoost keeps its best iteration. The epochs' shuffles come from one continued random
+    stream (not the orders of one ``fit``, which reshuffles its last permutation). A diverged
+    epoch (non-finite probabilities) counts as no improvement. Without a held-out share:
+    scikit-learn's ``fit``, which stops on the training loss."""
     if eval_set is None:
         return _fit_pipeline(model, X, y, w, eval_set)
     from sklearn.metrics import log_loss
@@ -133,17 +135,20 @@ def _fit_mlp(model, X, y, w, eval_set):
     seed, classes = mlp.random_state, np.unique(y)
     mlp.set_params(random_state=np.random.RandomState(seed))
     best, kept, stale, epochs = np.inf, None, 0, 0
-    while epochs < mlp.max_iter:
+    while epochs < max(mlp.max_iter, 1):
         mlp.partial_fit(Xs, y, sample_weight=w, classes=classes)
         epochs += 1
-        loss = log_loss(eval_set[1], mlp.predict_proba(Xe), labels=classes)
+        p = mlp.predict_proba(Xe)
+        loss = log_loss(eval_set[1], p, labels=classes) if np.isfinite(p).all() else np.inf
         stale = 0 if loss < best - mlp.tol else stale + 1
         if loss < best:
-            best, kept = loss, ([c.copy() for c in mlp.coefs_], [b.copy() for b in mlp.intercepts_])
+            best, mlp.best_epoch_ = loss, epochs
+            kept = ([c.copy() for c in mlp.coefs_], [b.copy() for b in mlp.intercepts_])
         if stale >= mlp.n_iter_no_change:
             break
-    mlp.coefs_, mlp.intercepts_ = kept
-    mlp.n_iter_ = epochs  # each partial_fit counts one
+    if kept is not None:  # else no epoch gave a finite loss: the last weights stand
+        mlp.coefs_, mlp.intercepts_ = kept
+    mlp.n_iter_ = epochs  # epochs run, each partial_fit one
     mlp.set_params(random_state=seed)
     return model
 

@@ -86,8 +86,9 @@ def study(
 ) -> Fitted:
     """The model ``name`` tuned on the inner split of ``part`` and refitted on all of it.
 
-    An MLP stopping at ``max_iter`` epochs is the budget the config sets, not a failure, so
-    scikit-learn's ConvergenceWarning is silenced here (it would break the progress bar)."""
+    An MLP fitted without a held-out share (``models._fit_mlp``) that stops at ``max_iter``
+    epochs reaches the budget the config sets, not a failure, so scikit-learn's
+    ConvergenceWarning is silenced here (it would break the progress bar)."""
     from sklearn.exceptions import ConvergenceWarning
 
     with warnings.catch_warnings():
@@ -103,7 +104,7 @@ def _study(name, tag, part, chosen, plan, on_trial) -> Fitted:
     result = tune(
         name, fit, val,
         cfg=cfg, protocol=cfg.protocol, seed=cfg.seed,
-        storage=study_storage(Path(plan.exp_dir), plan.storage_url), study_name=study_name,
+        storage=_storage(plan), study_name=study_name,
         n_classes=len(plan.classes), on_trial=lambda: on_trial(f"{study_name} trial"),
     )  # fmt: skip
     for _ in range(cfg.trials - result.n_trials):  # a perfect score ended the study early
@@ -157,17 +158,17 @@ def _pool(parts, plan, workers, on_step) -> dict[str, dict[str, Fitted]]:
                 else:
                     out[tag][kind] = result
                     on_step(f"{kind} {tag} fitted")
-        _drain(messages, on_step)
-    except BrokenProcessPool:
-        pool.shutdown(wait=False, cancel_futures=True)
+    except BrokenProcessPool as exc:
+        _stop(pool)
         raise FddError(
-            "a training worker died (killed, or out of memory?); train with --workers 1 to see "
-            "its error"
-        ) from None
+            f"a training worker died ({exc}: killed, out of memory, or a result that could not "
+            "be sent back); train with --workers 1 to see its error"
+        ) from exc
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
+        _stop(pool)
         raise
     pool.shutdown()  # every task is done: this joins the idle workers
+    _drain(messages, on_step)  # a worker's last messages may arrive after its result
     return {tag: {name: out[tag][name] for name in plan.cfg.models} for tag in parts}
 
 
@@ -177,6 +178,15 @@ def worker_pool(workers: int, messages) -> ProcessPoolExecutor:
     one_thread_per_child()
     ctx = mp.get_context("spawn")
     return ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=(messages,))
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """End the pool at once: its running studies would otherwise hold the process (and the
+    error it reports) until they finish. The executor keeps no public handle on its
+    processes; ``_processes`` has been its dict of them since Python 3.2."""
+    for process in list(getattr(pool, "_processes", {}).values()):
+        process.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
 
 
 def _drain(messages, on_step) -> None:
@@ -196,7 +206,22 @@ def _init(messages) -> None:
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    messages.cancel_join_thread()  # a worker ended while its messages are unread must exit
     _MESSAGES = messages
+
+
+_RDB: dict = {}  # per process: one storage per RDB URL
+
+
+def _storage(plan: Plan):
+    """The study storage of ``plan``: an RDB opened once per process (an engine per study
+    would pile up connections), the experiment's journal afresh (a folder trained again
+    may have a new journal file)."""
+    if plan.storage_url is None:
+        return study_storage(Path(plan.exp_dir), None)
+    if plan.storage_url not in _RDB:
+        _RDB[plan.storage_url] = study_storage(Path(plan.exp_dir), plan.storage_url)
+    return _RDB[plan.storage_url]
 
 
 def _study_task(name, tag, part, chosen, plan) -> Fitted:

@@ -105,8 +105,9 @@ def tune(
     same config gives the same trials. In an RDB storage the study may be shared by several
     processes or machines (``shared_optimize``): together they complete exactly ``trials``.
     Either way a study ends early at a perfect validation score: no later trial can beat it,
-    and the best trial is the first with the best value, so the chosen parameters are the
-    ones all ``trials`` would have chosen.
+    and the best trial is the first (lowest-numbered) with the best value, so the chosen
+    parameters are the ones all ``trials`` would have chosen. (Optuna's RDB storage breaks
+    ties as the database returns rows, so the tie is broken here, for both storages.)
     """
     import optuna
     from optuna.storages import RDBStorage
@@ -131,7 +132,8 @@ def tune(
         if done < cfg.trials and not _perfect(study):
             study.optimize(objective, n_trials=cfg.trials - done, callbacks=callbacks)
     complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
-    return TuneResult(dict(study.best_params), float(study.best_value), len(complete))
+    best = max(complete, key=lambda t: (t.value, -t.number))
+    return TuneResult(dict(best.params), float(best.value), len(complete))
 
 
 PERFECT = 1.0  # the highest macro-F1
