@@ -184,7 +184,7 @@ def _stop(pool: ProcessPoolExecutor) -> None:
     """End the pool at once: its running studies would otherwise hold the process (and the
     error it reports) until they finish. The executor keeps no public handle on its
     processes; ``_processes`` has been its dict of them since Python 3.2."""
-    for process in list(getattr(pool, "_processes", {}).values()):
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
         process.terminate()
     pool.shutdown(wait=False, cancel_futures=True)
 
