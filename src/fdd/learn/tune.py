@@ -139,11 +139,13 @@ def tune(
 PERFECT = 1.0  # the highest macro-F1
 
 
-def _perfect(study) -> bool:
+def _perfect(study, complete=None) -> bool:
+    """Whether a complete trial (of ``complete``, default the study's) scored PERFECT."""
     from optuna.trial import TrialState
 
-    done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
-    return any(t.value >= PERFECT for t in done)
+    if complete is None:
+        complete = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    return any(t.value >= PERFECT for t in complete)
 
 
 def _stop_at_perfect(study, trial) -> None:
@@ -184,11 +186,12 @@ def shared_optimize(study, objective, trials: int, on_trial=None) -> None:
     waiting = None  # (since, complete count) while the last places run elsewhere
     while True:
         fail_stale_trials(study)
-        complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+        done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
         running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
-        if complete >= trials or (_perfect(study) and not running):
+        complete, perfect = len(done), _perfect(study, done)
+        if complete >= trials or (perfect and not running):
             return
-        if _perfect(study) or len(study.get_trials(deepcopy=False, states=live)) >= trials:
+        if perfect or complete + len(running) >= trials:
             if waiting is None or waiting[1] != complete:
                 waiting = (time.monotonic(), complete)
             elif time.monotonic() - waiting[0] > MAX_WAIT_S:
