@@ -141,6 +141,21 @@ def test_roughness_of_a_ramp():
     )
 
 
+def test_invalid_runs_of_hand_made_scans():
+    ranges = np.full((T + 60, B), 3.0)
+    ranges[:, 10:20] = 13.0  # beyond range_max 12: a block of 10 in every scan
+    ranges[::2, 100:130] = 13.0  # and one of 30 in every second scan
+    ranges[:, -3:] = 13.0  # a block at the end of the scan counts too
+    b, _, _ = synthetic(ranges=ranges)
+    got = compute(
+        b, ["lidar_invalid_run_max", "lidar_invalid_run_mean", "lidar_invalid_adjacent_frac"]
+    )
+    np.testing.assert_allclose(got["lidar_invalid_run_max"], 30 / B)
+    np.testing.assert_allclose(got["lidar_invalid_run_mean"], (30 + 10) / 2 / B)
+    # adjacent invalid pairs / invalid beams but the last: (29 + 9 + 2) / 42 and (9 + 2) / 12
+    np.testing.assert_allclose(got["lidar_invalid_adjacent_frac"], (40 + 11) / (42 + 12))
+
+
 def test_linear_motion_has_known_speed_and_slope():
     """Driving at 0.2 m/s towards what the scan sees: every range shrinks by 2 cm a sample, so
     the per-scan mean range has a slope of -0.02 m per sample index."""

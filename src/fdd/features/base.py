@@ -16,6 +16,7 @@ from functools import cached_property
 import numpy as np
 
 from fdd.errors import DataContractError
+from fdd.features import order
 from fdd.features.scan_map import Residuals, ScanMap, residuals
 from fdd.se2 import wrap_angle
 
@@ -154,9 +155,13 @@ class Batch:
         return self.R.astype(np.float64)
 
     def _window_sums(self, per_row: np.ndarray) -> np.ndarray:
-        """Sums over each window's rows of a per-row array (n, ...), by cumulative sums."""
-        c = np.concatenate([np.zeros((1, *per_row.shape[1:])), np.cumsum(per_row, axis=0)])
-        return c[self.rows[:, -1] + 1] - c[self.rows[:, 0]]
+        """Sums (W, k) over each window's rows of a per-row array (n, k), by cumulative sums
+        along contiguous memory (numpy's cumsum down the columns of a row-major array is
+        slower; the additions, and so the sums, are the same)."""
+        cols = np.ascontiguousarray(per_row.T)
+        c = np.zeros((cols.shape[0], cols.shape[1] + 1))
+        np.cumsum(cols, axis=1, out=c[:, 1:])
+        return (c[:, self.rows[:, -1] + 1] - c[:, self.rows[:, 0]]).T
 
     @cached_property
     def moments(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -183,11 +188,41 @@ class Batch:
         return s1, np.sqrt(np.maximum(s2 - s1 * s1, 0.0))
 
     @cached_property
+    def halves(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """Each window's two half-blocks of ranges, sorted (``order.sorted_blocks``), when the
+        windows are made of half-blocks (stride T / 2, as the paper's) and hold no NaN."""
+        blocks = order.half_blocks(self.rows)
+        if blocks is None:
+            return None
+        s = order.sorted_blocks(self._ranges, self.T // 2, int(blocks.max()) + 1)
+        if np.isnan(s[:, -2]).any():
+            return None
+        return s[blocks[:, 0]], s[blocks[:, 1]]
+
+    @cached_property
     def quantiles(self) -> dict[int, np.ndarray]:
         """Percentiles 5, 25, 50, 75, 95 of all T x B ranges of each window."""
         qs = (5, 25, 50, 75, 95)
-        values = np.percentile(self.R.reshape(self.n, -1), qs, axis=1)
+        if self.halves is None:
+            values = np.percentile(self.R.reshape(self.n, -1), qs, axis=1)
+        else:
+            values = order.percentiles(*self.halves, qs)
         return {q: v.astype(np.float64) for q, v in zip(qs, values, strict=True)}
+
+    @cached_property
+    def invalid(self) -> np.ndarray:
+        """(n, B) bool: beams at or beyond range_max (no return, or dropped)."""
+        return self.run_ranges >= self.range_max
+
+    @cached_property
+    def second_diff(self) -> np.ndarray:
+        """(n, B - 2) float32 |r[b+1] - 2 r[b] + r[b-1]| along each scan, 0 where one of the
+        three beams is invalid (a noise estimate must not see the step to r_inf)."""
+        r = self.run_ranges
+        d2 = np.abs(r[:, 2:] - 2 * r[:, 1:-1] + r[:, :-2])
+        valid = r < self.range_max  # NaN is not valid either
+        ok = valid[:, 2:] & valid[:, 1:-1] & valid[:, :-2]
+        return np.where(ok, d2, 0.0).astype(np.float32)
 
     @cached_property
     def scan_mean(self) -> np.ndarray:

@@ -10,6 +10,8 @@ navigator's goals or the labels.
 
 from __future__ import annotations
 
+import functools
+import json
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -59,18 +61,35 @@ def run_grid(meta: RunMetadata) -> OccupancyGrid:
     its room's walls and obstacles rasterised as the simulator did."""
     if meta.recorded and "map" in meta.recorded:
         return grid_from_record(meta.recorded["map"])
-    cfg = SimConfig.model_validate(meta.sim_config)
-    return rasterize(make_layout(cfg.room, meta.layout_seed), cfg.map.resolution)
+    return _simulated_grid(SimConfig.model_validate(meta.sim_config), meta.layout_seed)
+
+
+def _simulated_grid(cfg: SimConfig, layout_seed: int | None) -> OccupancyGrid:
+    return rasterize(make_layout(cfg.room, layout_seed), cfg.map.resolution)
 
 
 def scan_map_of(meta: RunMetadata) -> ScanMap:
     """The run's map (``run_grid``) with its laser's mount (a recorded run's from its bag's
-    ``/tf_static``, else the robot description's) and logged beam angles."""
-    cfg = SimConfig.model_validate(meta.sim_config)
+    ``/tf_static``, else the robot description's) and logged beam angles.
+
+    A simulated run's is a function of its config and layout seed alone, so the runs of one
+    room (all of the paper's) share one, built once per process."""
+    if meta.recorded:
+        cfg = SimConfig.model_validate(meta.sim_config)
+        return _scan_map(cfg, run_grid(meta), meta.recorded.get("laser"))
+    return _simulated_scan_map(json.dumps(meta.sim_config, sort_keys=True), meta.layout_seed)
+
+
+@functools.lru_cache(maxsize=4)
+def _simulated_scan_map(sim_config: str, layout_seed: int | None) -> ScanMap:
+    cfg = SimConfig.model_validate(json.loads(sim_config))
+    return _scan_map(cfg, _simulated_grid(cfg, layout_seed), None)
+
+
+def _scan_map(cfg: SimConfig, grid: OccupancyGrid, laser) -> ScanMap:
     n, logged = cfg.lidar.n_beams, cfg.lidar.n_logged
     angles = beam_angles(n)[logged_indices(n, logged)]
-    laser = (meta.recorded or {}).get("laser") or mounted_laser(cfg.robot.mjcf)
-    return ScanMap.from_grid(run_grid(meta), laser, angles)
+    return ScanMap.from_grid(grid, laser or mounted_laser(cfg.robot.mjcf), angles)
 
 
 def run_windows(path: Path, window: WindowConfig) -> tuple[dict, RunMetadata]:
@@ -83,7 +102,7 @@ def run_windows(path: Path, window: WindowConfig) -> tuple[dict, RunMetadata]:
         )
     table = read_run(path)
     cols = signals_of(table)
-    labels = np.asarray(table.column("label").to_pylist(), dtype=object)
+    labels = table.column("label").to_numpy()  # str objects
     size = window.size
     ws = make_windows(
         cols["t"],

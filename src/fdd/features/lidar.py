@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fdd.features import order
 from fdd.features.base import EPS, TINY_STD, Batch, kurtosis, skew, slope_i, slope_t
 from fdd.features.registry import feature, register
 
@@ -18,12 +19,25 @@ N_BINS = 20
 def normalized_entropy(b: Batch) -> np.ndarray:
     """20 equal bins over [min, max] of all T*B ranges; p = counts / (T*B); q = (p + 1e-10)
     renormalised; -sum q ln q"""
-    r = b.R.reshape(b.n, -1)
-    lo, hi = r.min(axis=1, keepdims=True), r.max(axis=1, keepdims=True)
+    if b.halves is None:
+        r = b.R.reshape(b.n, -1)
+        lo, hi = r.min(axis=1, keepdims=True), r.max(axis=1, keepdims=True)
+    else:
+        first, second = b.halves
+        lo = np.minimum(first[:, 1], second[:, 1])[:, None]
+        hi = np.maximum(first[:, -2], second[:, -2])[:, None]
     scale = (N_BINS / np.maximum(hi - lo, EPS)).astype(np.float32)
-    idx = np.minimum(((r - lo) * scale).astype(np.int32), N_BINS - 1)
-    counts = np.bincount((idx + N_BINS * np.arange(b.n)[:, None]).ravel(), minlength=b.n * N_BINS)
-    p = counts.reshape(b.n, N_BINS) / r.shape[1]
+
+    def bin_of(values):
+        return np.minimum(((values - lo) * scale).astype(np.int32), N_BINS - 1)
+
+    if b.halves is None:
+        rows = N_BINS * np.arange(b.n)[:, None]
+        counts = np.bincount((bin_of(r) + rows).ravel(), minlength=b.n * N_BINS)
+        counts = counts.reshape(b.n, N_BINS)
+    else:
+        counts = order.bin_counts(*b.halves, bin_of, N_BINS)
+    p = counts / (b.T * b.B)
     q = (p + 1e-10) / (p + 1e-10).sum(axis=1, keepdims=True)
     return -(q * np.log(q)).sum(axis=1)
 
@@ -182,70 +196,80 @@ for _k in range(4):
 
 
 def _scan_stat(name: str, formula: str, fn) -> None:
-    """A statistic of single scans, ``fn(scans (n, B), range_max) -> (n,)``, summarised over
+    """A statistic of single scans, ``fn(batch) -> (n,)`` over the run's rows, summarised over
     the window."""
 
     def per(b):
-        return b.per_scan(name, lambda r: fn(r, b.range_max))
+        return b.per_scan(name, lambda _: fn(b))
 
     register(f"{name}_mean", F, f"mean over scans of {formula}", lambda b: per(b).mean(axis=1))
     register(f"{name}_std", F, f"std over scans of {formula}", lambda b: per(b).std(axis=1))
     register(f"{name}_slope", F, f"Slope_t of {formula}", lambda b: slope_t(per(b), b.t))
 
 
-def _noise_sigma(r: np.ndarray, rmax: float) -> np.ndarray:
-    """Per scan: 1.4826 MAD of the second difference along beams / sqrt(6), a robust range-noise
-    estimate; neighbourhoods with an invalid beam count as zero difference."""
-    d2 = np.abs(r[:, 2:] - 2 * r[:, 1:-1] + r[:, :-2])
-    ok = (r[:, 2:] < rmax) & (r[:, 1:-1] < rmax) & (r[:, :-2] < rmax)
-    d2 = np.where(ok, d2, 0.0).astype(np.float32)
-    return np.median(d2, axis=1).astype(np.float64) * 1.4826 / np.sqrt(6.0)
+def _noise_sigma(d2: np.ndarray) -> np.ndarray:
+    """Per scan: 1.4826 median |second difference along beams| / sqrt(6) (``d2``, rows of
+    ``Batch.second_diff``), a robust range-noise estimate."""
+    return order.row_median(d2).astype(np.float64) * 1.4826 / np.sqrt(6.0)
 
 
-def _invalid_run(r: np.ndarray, rmax: float) -> np.ndarray:
-    """Per scan: the longest run of consecutive invalid beams, as a fraction of the beams."""
-    inv = r >= rmax
-    count = np.cumsum(inv, axis=1)
-    last_valid = np.maximum.accumulate(np.where(inv, 0, count), axis=1)
-    return (count - last_valid).max(axis=1) / r.shape[1]
+def _invalid_run(invalid: np.ndarray) -> np.ndarray:
+    """Per scan: the longest run of consecutive invalid beams (``invalid`` (n, B) bool), as a
+    fraction of the beams; from where runs start and end, which are few."""
+    pad = np.zeros((len(invalid), 1), np.int8)
+    step = np.diff(np.concatenate([pad, invalid.view(np.int8), pad], axis=1), axis=1)
+    rows, start = np.nonzero(step == 1)
+    end = np.nonzero(step == -1)[1]  # each row's ends in the order of its starts
+    longest = np.zeros(len(invalid), np.int64)
+    np.maximum.at(longest, rows, end - start)
+    return longest / invalid.shape[1]
 
 
-def invalid_frac(r: np.ndarray, rmax: float) -> np.ndarray:
-    """Per scan: the fraction of beams at or beyond range_max (no return or dropped)."""
-    return (r >= rmax).mean(axis=1)
+def invalid_frac(b: Batch) -> np.ndarray:
+    """Per run row: the fraction of beams at or beyond range_max (no return or dropped)."""
+    return b.invalid.mean(axis=1)
 
 
-_scan_stat("lidar_scan_mean", "the scan's mean range", lambda r, _: r.mean(axis=1))
-_scan_stat("lidar_scan_std", "the scan's across-beam std", lambda r, _: r.std(axis=1))
+def _ranges(fn):
+    """A per-scan statistic of the run's ranges alone, ``fn(ranges (n, B)) -> (n,)``."""
+    return lambda b: fn(b.run_ranges)
+
+
+_scan_stat("lidar_scan_mean", "the scan's mean range", _ranges(lambda r: r.mean(axis=1)))
+_scan_stat("lidar_scan_std", "the scan's across-beam std", _ranges(lambda r: r.std(axis=1)))
 _scan_stat(
     "lidar_invalid_frac",
     "the fraction of beams >= range_max (no return or dropped)",
     invalid_frac,
 )
-_scan_stat("lidar_far_frac", "the fraction of ranges >= 10 m", lambda r, _: (r >= FAR).mean(axis=1))
 _scan_stat(
-    "lidar_close_frac", "the fraction of ranges < 2 m", lambda r, _: (r < CLOSE).mean(axis=1)
+    "lidar_far_frac", "the fraction of ranges >= 10 m", _ranges(lambda r: (r >= FAR).mean(axis=1))
 )
-_scan_stat("lidar_min", "the scan's minimum range", lambda r, _: r.min(axis=1))
+_scan_stat(
+    "lidar_close_frac",
+    "the fraction of ranges < 2 m",
+    _ranges(lambda r: (r < CLOSE).mean(axis=1)),
+)
+_scan_stat("lidar_min", "the scan's minimum range", _ranges(lambda r: r.min(axis=1)))
 _scan_stat(
     "lidar_valid_max",
     "the scan's largest valid range",
-    lambda r, rmax: np.where(r < rmax, r, 0.0).max(axis=1),
+    lambda b: np.where(b.run_ranges < b.range_max, b.run_ranges, 0.0).max(axis=1),
 )
 _scan_stat(
     "lidar_diff_abs",
     "mean |r[b] - r[b-1]| across beams",
-    lambda r, _: np.abs(np.diff(r, axis=1)).mean(axis=1),
+    _ranges(lambda r: np.abs(np.diff(r, axis=1)).mean(axis=1)),
 )
 _scan_stat(
     "lidar_noise_sigma",
     "1.4826 median |second difference along beams| / sqrt 6 (a range-noise estimate)",
-    _noise_sigma,
+    lambda b: _noise_sigma(b.second_diff),
 )
 _scan_stat(
     "lidar_invalid_run",
     "the longest run of consecutive invalid beams / B (beam loss: the block size)",
-    _invalid_run,
+    lambda b: _invalid_run(b.invalid),
 )
 
 
@@ -307,23 +331,20 @@ def invalid_adjacent(b: Batch) -> np.ndarray:
     """share of invalid beams whose next beam is invalid too (clustered loss: beam loss near 1,
     independent dropout near p); 0 without invalid beams"""
 
-    def counts(r):
-        inv = r >= b.range_max
-        return np.stack([(inv[:, 1:] & inv[:, :-1]).sum(axis=1), inv[:, :-1].sum(axis=1)])
-
-    pairs = b.per_scan("inv_pairs", lambda r: counts(r)[0]).sum(axis=1)
-    alone = b.per_scan("inv_count", lambda r: counts(r)[1]).sum(axis=1)
+    inv = b.invalid
+    pairs = b.per_scan("inv_pairs", lambda _: (inv[:, 1:] & inv[:, :-1]).sum(axis=1)).sum(axis=1)
+    alone = b.per_scan("inv_count", lambda _: inv[:, :-1].sum(axis=1)).sum(axis=1)
     return pairs / np.maximum(alone, 1)
 
 
 @feature("lidar_invalid_run_max", F, "max over scans of the longest invalid run / B")
 def invalid_run_max(b: Batch) -> np.ndarray:
-    return b.per_scan("lidar_invalid_run", lambda r: _invalid_run(r, b.range_max)).max(axis=1)
+    return b.per_scan("lidar_invalid_run", lambda _: _invalid_run(b.invalid)).max(axis=1)
 
 
 @feature("lidar_invalid_frac_max", F, "max over scans of the fraction of invalid beams")
 def invalid_frac_max(b: Batch) -> np.ndarray:
-    per = b.per_scan("lidar_invalid_frac", lambda r: invalid_frac(r, b.range_max))
+    per = b.per_scan("lidar_invalid_frac", lambda _: invalid_frac(b))
     return per.max(axis=1)
 
 
@@ -396,14 +417,15 @@ def profile_corr(b: Batch) -> np.ndarray:
 
 
 def _sector_extra(k: int) -> None:
-    def noise(b):
-        return b.per_scan(
-            f"sector{k}:noise", lambda r: _noise_sigma(r[:, b.sectors[k]], b.range_max)
-        ).mean(axis=1)
+    def noise(b):  # second differences inside the sector: those of the whole scan's beams
+        sector = b.sectors[k]
+        inside = slice(sector.start, sector.stop - 2)
+        per = b.per_scan(f"sector{k}:noise", lambda _: _noise_sigma(b.second_diff[:, inside]))
+        return per.mean(axis=1)
 
     def invalid(b):
         return b.per_scan(
-            f"sector{k}:invalid", lambda r: invalid_frac(r[:, b.sectors[k]], b.range_max)
+            f"sector{k}:invalid", lambda _: b.invalid[:, b.sectors[k]].mean(axis=1)
         ).mean(axis=1)
 
     register(
@@ -418,7 +440,7 @@ for _k in range(4):
 
 @feature("lidar_noise_sigma_max", F, "max over scans of the range-noise estimate")
 def noise_sigma_max(b: Batch) -> np.ndarray:
-    return b.per_scan("lidar_noise_sigma", lambda r: _noise_sigma(r, b.range_max)).max(axis=1)
+    return b.per_scan("lidar_noise_sigma", lambda _: _noise_sigma(b.second_diff)).max(axis=1)
 
 
 @feature("lidar_scan_mean_range", F, "max - min over scans of the per-scan mean range")

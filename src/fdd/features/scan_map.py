@@ -22,7 +22,7 @@ features benchmark measures its share).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 from scipy import ndimage
@@ -37,6 +37,7 @@ MIN_COS = 0.3  # cos of incidence below which a beam grazes its surface: no reli
 MIN_BEAMS = 30  # inliers a scan needs for the fit; fewer give zeros
 CONVERGED = 0.01  # m; a beam whose last Newton step is longer has not found its surface
 FIT_TERMS = ("cos", "sin", "bias", "dx", "dy", "yaw")
+CHUNK = 256  # scans per pass, so that a pass's (CHUNK, B / BEAM_STEP) temporaries stay in cache
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,7 +78,7 @@ class ScanMap:
         tx, ty = fx - j, fy - i
         k = i * w + j
         f = self.sdf.ravel()
-        f00, f01, f10, f11 = f[k], f[k + 1], f[k + w], f[k + w + 1]
+        f00, f01, f10, f11 = f.take(k), f[1:].take(k), f[w:].take(k), f[w + 1 :].take(k)
         bottom = f00 + (f01 - f00) * tx
         top = f10 + (f11 - f10) * tx
         d = bottom + (top - bottom) * ty
@@ -99,9 +100,20 @@ class Residuals:
 
 def residuals(sm: ScanMap, poses: np.ndarray, ranges: np.ndarray, range_max: float) -> Residuals:
     """Residuals and fits of scans ``ranges`` (n, B) taken at base_link poses (n, 3), map frame;
-    every BEAM_STEP-th beam is used."""
+    every BEAM_STEP-th beam is used. Scans are independent, so they go CHUNK at a time."""
+    poses, ranges = np.asarray(poses), np.asarray(ranges)
+    parts = [
+        _residuals(sm, poses[k : k + CHUNK], ranges[k : k + CHUNK], range_max)
+        for k in range(0, max(len(ranges), 1), CHUNK)
+    ]
+    return Residuals(
+        *(np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(Residuals))
+    )
+
+
+def _residuals(sm: ScanMap, poses: np.ndarray, ranges: np.ndarray, range_max: float) -> Residuals:
     f32 = np.float32
-    x, y, yaw = (np.asarray(v, dtype=np.float64)[:, None] for v in np.asarray(poses).T)
+    x, y, yaw = (np.asarray(v, dtype=np.float64)[:, None] for v in poses.T)
     lx, ly, lyaw = sm.laser
     ox = (x + np.cos(yaw) * lx - np.sin(yaw) * ly).astype(f32)
     oy = (y + np.sin(yaw) * lx + np.cos(yaw) * ly).astype(f32)
@@ -109,22 +121,22 @@ def residuals(sm: ScanMap, poses: np.ndarray, ranges: np.ndarray, range_max: flo
     ct, st = np.cos(theta).astype(f32), np.sin(theta).astype(f32)
     c, s = np.cos(yaw + lyaw).astype(f32), np.sin(yaw + lyaw).astype(f32)
     ux, uy = c * ct - s * st, s * ct + c * st  # the beams' map-frame directions
-    r = np.asarray(ranges)[:, ::BEAM_STEP].astype(f32)
+    r = ranges[:, ::BEAM_STEP].astype(f32)
     valid = (r > 0.0) & (r < range_max)
     r = np.where(valid, r, f32(0.0))
     e = np.zeros_like(r)
     for _ in range(NEWTON_STEPS):
         along = r - e
         d, gx, gy = sm.sample(ox + along * ux, oy + along * uy)
-        norm = np.maximum(np.hypot(gx, gy), f32(1e-6))
+        norm = _at_least(np.hypot(gx, gy), f32(1e-6))
         nx, ny = gx / norm, gy / norm  # towards free space
         cos_inc = -(ux * nx + uy * ny)
-        step = d / np.maximum(cos_inc, f32(MIN_COS))
+        step = d / _at_least(cos_inc, f32(MIN_COS))
         e -= step
     inlier = valid & (np.abs(e) < GATE) & (cos_inc > MIN_COS) & (np.abs(step) < CONVERGED)
     e = np.where(inlier, e, f32(0.0))
     # Basis in the laser frame: the normals rotated by -(yaw + laser yaw).
-    inv_cos = 1.0 / np.maximum(cos_inc, f32(MIN_COS))
+    inv_cos = 1.0 / _at_least(cos_inc, f32(MIN_COS))
     cols = [
         np.broadcast_to(ct, r.shape),
         np.broadcast_to(st, r.shape),
@@ -135,6 +147,12 @@ def residuals(sm: ScanMap, poses: np.ndarray, ranges: np.ndarray, range_max: flo
     ]
     fit, rms, offset_only = _fit(np.stack(cols, axis=1), e, inlier.astype(f32))
     return Residuals(e, inlier, fit, rms, offset_only)
+
+
+def _at_least(x: np.ndarray, floor) -> np.ndarray:
+    """``np.maximum(x, floor)`` for a scalar floor, through ``np.clip``'s loop (numpy 2.4's
+    maximum against a scalar is about three times slower; the values are the same)."""
+    return np.clip(x, floor, np.inf)
 
 
 def _fit(basis: np.ndarray, e: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...]:

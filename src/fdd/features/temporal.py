@@ -139,7 +139,7 @@ for _name, _what, _sig in (
     (
         "lidar_invalid_frac_autocorr",
         "the per-scan invalid fraction",
-        lambda b: b.per_scan("lidar_invalid_frac", lambda r: invalid_frac(r, b.range_max)),
+        lambda b: b.per_scan("lidar_invalid_frac", lambda _: invalid_frac(b)),
     ),
 ):
     register(_name, F, f"lag-1 autocorrelation of {_what}", lambda b, s=_sig: autocorr1(s(b)))
