@@ -21,6 +21,7 @@ SCENARIOS = (
     "beam_loss_high",
     "imu_drift",
 )
+REPEATS = 3  # passes over the runs; the best counts (this machine's speed varies)
 
 
 def run(machine: str) -> str:
@@ -31,22 +32,88 @@ def run(machine: str) -> str:
         files = sorted(Path(tmp).glob("scenario=*/*.parquet"))
         window = load_features_config().window
         run_windows(files[0], window)  # warm up imports and caches
-        start = time.perf_counter()
-        windows = sum(len(run_windows(p, window)[0]["run_id"]) for p in files)
-        seconds = time.perf_counter() - start
+        passes = []
+        for _ in range(REPEATS):
+            start = time.perf_counter()
+            windows = sum(len(run_windows(p, window)[0]["run_id"]) for p in files)
+            passes.append(time.perf_counter() - start)
+        seconds = min(passes)
         cast = sum(_map_fit_seconds(p) for p in files)
+        parts = [_parts(p, window) for p in files]
+    per_run_ms = seconds / len(files) * 1e3
     share = f"{cast / len(files) * 1e3:.0f} ms ({100 * cast / seconds:.0f} %)"
+    per_run = {k: sum(p[k] for p in parts) / len(files) for k in parts[0]}
+    total = sum(per_run.values())
+    budget = windows / len(files) / 2000
+    breakdown = "\n".join(
+        f"| {k} | {v * 1e3:.0f} ms | {v / total:.0%} |" for k, v in per_run.items()
+    )
     return f"""## Feature extraction (`python benchmarks/run.py features`)
 
 The full pool ({len(pool())} features) on {windows} windows of {len(files)} 250 s runs
-({", ".join(SCENARIOS)}, 2 runs each), one process, reading included; {machine}.
+({", ".join(SCENARIOS)}, 2 runs each), one process, reading included, best of
+{REPEATS} passes; {machine}.
 
 | what | measured | target (DESIGN section 7) |
 |---|---|---|
 | windows per second, one core | **{windows / seconds:,.0f}** | >= 2,000 |
-| time per run (about 82 windows) | {seconds / len(files) * 1e3:.0f} ms | |
+| time per run ({windows / len(files):.0f} windows on average) | {per_run_ms:.0f} ms | |
 | of which the scan against the map (residuals, fits) | {share} | must not dominate |
+
+Where a run's time goes (the same runs, each part timed alone, in the order extraction
+meets them; {total * 1e3:.0f} ms per run in all). At 2,000 windows per second a run of
+{windows / len(files):.0f} windows has {budget * 1e3:.0f} ms for all of it:
+
+| part | per run | share |
+|---|---|---|
+{breakdown}
 """
+
+
+def _parts(path: Path, window) -> dict[str, float]:
+    """Seconds per part of one run's extraction: reading, the costly shared derivations of
+    ``Batch`` (each computed once and then read by many features), and everything else."""
+    import numpy as np
+
+    from fdd.dataset.store import read_metadata, read_run
+    from fdd.features.base import Batch
+    from fdd.features.extract import scan_map_of, signals_of
+    from fdd.features.pool import compute
+    from fdd.features.windows import make_windows
+
+    clock = time.perf_counter
+    start = clock()
+    meta, table = read_metadata(path), read_run(path)
+    cols = signals_of(table)
+    scans = table.column("ranges").combine_chunks().values.to_numpy().reshape(len(table), -1)
+    labels = table.column("label").to_numpy()
+    ws = make_windows(cols["t"], labels, table.column("fault_active").to_numpy(),
+                      size=window.size, stride=window.stride, policy=window.policy)  # fmt: skip
+    batch = Batch(cols, scans, ws.rows(window.size), meta.start_pose, meta.range_max,
+                  scan_map_of(meta))  # fmt: skip
+    out = {"reading the run file, windows, map (cached per room)": clock() - start}
+    for label, part in (
+        ("PCA of the scans: float64 T x T Gram per window", "gram"),
+        ("PCA of the scans: eigh of the 60 x 60 Grams", "eigh"),
+        ("scan against the map: residuals and fits per scan", "map_fit"),
+        ("sorted half-blocks (percentiles, histogram)", "halves"),
+        ("per-beam window sums (beam mean and std)", "beam_stats"),
+        ("second differences (noise estimates)", "second_diff"),
+    ):
+        start = clock()
+        if part == "gram":
+            x = batch.R64 - batch.R64.mean(axis=1, keepdims=True)
+            gram = x @ x.transpose(0, 2, 1)
+        elif part == "eigh":
+            np.linalg.eigh(gram)
+        else:
+            getattr(batch, part)
+        out[label] = clock() - start
+    _ = batch.pca  # timed above, in its two parts; computed here so the rest does not time it
+    start = clock()
+    compute(batch)
+    out["every other feature (one numpy pass or a few each)"] = clock() - start
+    return out
 
 
 def _map_fit_seconds(path: Path) -> float:
