@@ -31,29 +31,29 @@ def runs(draw):
         if kind == "nan":
             r[rng.random(shape) < 0.1] = np.nan
     rows = np.arange(windows)[:, None] * h + np.arange(2 * h)
-    return r, rows, h
-
-
-def halves(r, rows, h):
-    blocks = order.half_blocks(rows)
-    s = order.sorted_blocks(r, h, int(blocks.max()) + 1)
-    return s[blocks[:, 0]], s[blocks[:, 1]]
+    return r, rows
 
 
 @settings(max_examples=200, deadline=None)
 @given(runs())
 def test_percentiles_equal_numpys_on_the_whole_window(run):
-    r, rows, h = run
+    r, rows = run
+    hv = order.halves(r, rows)
+    if np.isnan(r[: rows.max() + 1]).any():
+        assert hv is None  # numpy's NaN rules are left to numpy
+        return
     want = np.percentile(r[rows].reshape(len(rows), -1), QS, axis=1)
-    got = order.percentiles(*halves(r, rows, h), QS)
+    got = order.percentiles(hv, QS)
     assert got.dtype == want.dtype
     np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(hv.lowest, r[rows].reshape(len(rows), -1).min(axis=1))
+    np.testing.assert_array_equal(hv.highest, r[rows].reshape(len(rows), -1).max(axis=1))
 
 
 @settings(max_examples=200, deadline=None)
 @given(runs())
 def test_bin_counts_equal_binning_every_value(run):
-    r, rows, h = run
+    r, rows = run
     r = np.nan_to_num(r)
     values = r[rows].reshape(len(rows), -1)
     lo, hi = values.min(axis=1, keepdims=True), values.max(axis=1, keepdims=True)
@@ -63,7 +63,7 @@ def test_bin_counts_equal_binning_every_value(run):
         return np.minimum(((v - lo) * scale).astype(np.int32), N_BINS - 1)
 
     want = np.stack([np.bincount(b, minlength=N_BINS) for b in bin_of(values)])
-    np.testing.assert_array_equal(order.bin_counts(*halves(r, rows, h), bin_of, N_BINS), want)
+    np.testing.assert_array_equal(order.bin_counts(order.halves(r, rows), bin_of, N_BINS), want)
 
 
 @settings(max_examples=200, deadline=None)

@@ -188,16 +188,10 @@ class Batch:
         return s1, np.sqrt(np.maximum(s2 - s1 * s1, 0.0))
 
     @cached_property
-    def halves(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """Each window's two half-blocks of ranges, sorted (``order.sorted_blocks``), when the
-        windows are made of half-blocks (stride T / 2, as the paper's) and hold no NaN."""
-        blocks = order.half_blocks(self.rows)
-        if blocks is None:
-            return None
-        s = order.sorted_blocks(self._ranges, self.T // 2, int(blocks.max()) + 1)
-        if np.isnan(s[:, -2]).any():
-            return None
-        return s[blocks[:, 0]], s[blocks[:, 1]]
+    def halves(self) -> order.Halves | None:
+        """Each half-block of the run's ranges sorted once (``order.halves``), when the windows
+        are two half-blocks (stride T / 2, as the paper's) and no range is NaN; else None."""
+        return order.halves(self._ranges, self.rows)
 
     @cached_property
     def quantiles(self) -> dict[int, np.ndarray]:
@@ -206,7 +200,7 @@ class Batch:
         if self.halves is None:
             values = np.percentile(self.R.reshape(self.n, -1), qs, axis=1)
         else:
-            values = order.percentiles(*self.halves, qs)
+            values = order.percentiles(self.halves, qs)
         return {q: v.astype(np.float64) for q, v in zip(qs, values, strict=True)}
 
     @cached_property

@@ -23,9 +23,7 @@ def normalized_entropy(b: Batch) -> np.ndarray:
         r = b.R.reshape(b.n, -1)
         lo, hi = r.min(axis=1, keepdims=True), r.max(axis=1, keepdims=True)
     else:
-        first, second = b.halves
-        lo = np.minimum(first[:, 1], second[:, 1])[:, None]
-        hi = np.maximum(first[:, -2], second[:, -2])[:, None]
+        lo, hi = b.halves.lowest[:, None], b.halves.highest[:, None]
     scale = (N_BINS / np.maximum(hi - lo, EPS)).astype(np.float32)
 
     def bin_of(values):
@@ -36,7 +34,7 @@ def normalized_entropy(b: Batch) -> np.ndarray:
         counts = np.bincount((bin_of(r) + rows).ravel(), minlength=b.n * N_BINS)
         counts = counts.reshape(b.n, N_BINS)
     else:
-        counts = order.bin_counts(*b.halves, bin_of, N_BINS)
+        counts = order.bin_counts(b.halves, bin_of, N_BINS)
     p = counts / (b.T * b.B)
     q = (p + 1e-10) / (p + 1e-10).sum(axis=1, keepdims=True)
     return -(q * np.log(q)).sum(axis=1)

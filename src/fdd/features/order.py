@@ -5,11 +5,42 @@ half-block belongs to two windows. Sorting each half-block once and selecting th
 of two sorted arrays by binary search gives a window's percentiles and histogram counts
 without partitioning its T x B values again: the same numbers as ``np.percentile`` (method
 ``linear``) and the same counts as binning every value, at a fraction of the cost.
+
+``Halves`` are the sorted half-blocks (each framed by -inf and +inf, so that no selection
+needs a bound check) and the two blocks of each window; nothing is copied per window.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
+
+
+class Halves(NamedTuple):
+    sorted: np.ndarray  # (n_blocks, m + 2): -inf, a half-block's m values ascending, +inf
+    blocks: np.ndarray  # (W, 2) int: each window's first and second half-block
+
+    @property
+    def m(self) -> int:
+        """Values per half-block."""
+        return self.sorted.shape[1] - 2
+
+    def at(self, half: int, k: np.ndarray) -> np.ndarray:
+        """Value k (W, ...) of each window's first (0) or second (1) half, framed: k = 0 is
+        -inf, k = m + 1 is +inf."""
+        rows = self.blocks[:, half].reshape(-1, *(1,) * (k.ndim - 1))
+        return self.sorted[rows, k]
+
+    @property
+    def lowest(self) -> np.ndarray:
+        """(W,) each window's smallest value."""
+        return np.minimum(*(self.sorted[self.blocks[:, h], 1] for h in (0, 1)))
+
+    @property
+    def highest(self) -> np.ndarray:
+        """(W,) each window's largest value."""
+        return np.maximum(*(self.sorted[self.blocks[:, h], self.m] for h in (0, 1)))
 
 
 def row_median(x: np.ndarray) -> np.ndarray:
@@ -35,66 +66,68 @@ def half_blocks(rows: np.ndarray) -> np.ndarray | None:
     return np.stack([b, b + 1], axis=1)
 
 
-def sorted_blocks(values: np.ndarray, h: int, n_blocks: int) -> np.ndarray:
-    """(n_blocks, h * B) each half-block of the run's rows ``values`` (n, B), sorted, framed
-    by -inf and +inf so that selections need no bound checks: (n_blocks, h * B + 2)."""
-    blocks = np.sort(values[: n_blocks * h].reshape(n_blocks, -1), axis=1)
-    lo = np.full((n_blocks, 1), -np.inf, dtype=blocks.dtype)
-    return np.concatenate([lo, blocks, -lo], axis=1)
+def halves(values: np.ndarray, rows: np.ndarray) -> Halves | None:
+    """The sorted half-blocks of the run's rows ``values`` (n, B) under the windows ``rows``
+    (W, T); None when the windows are not two half-blocks or a value is NaN."""
+    blocks = half_blocks(rows)
+    if blocks is None:
+        return None
+    h, n_blocks = rows.shape[1] // 2, int(blocks.max()) + 1
+    s = np.sort(values[: n_blocks * h].reshape(n_blocks, -1), axis=1)
+    if np.isnan(s[:, -1]).any():  # NaN sorts last
+        return None
+    frame = np.full((n_blocks, 1), -np.inf, dtype=s.dtype)
+    return Halves(np.concatenate([frame, s, -frame], axis=1), blocks)
 
 
-def kth(a: np.ndarray, b: np.ndarray, k: np.ndarray) -> np.ndarray:
-    """The k-th smallest (0-based) of the union of two sorted rows, per row and k.
+def kth(hv: Halves, k: np.ndarray) -> np.ndarray:
+    """The k-th smallest (0-based) value of each window, for k (W, Q) int.
 
-    ``a``, ``b``: (W, m + 2) framed sorted rows (``sorted_blocks``); ``k``: (W, Q) int.
-    Binary search for i, the values taken from ``a``: the smallest i with a_i >= b_(k-i);
-    the answer is max(a_(i-1), b_(k-i)).
+    Binary search for i, the values taken from the first half: the smallest i with
+    a_i >= b_(k-i) (a, b the two halves, 0-based); the answer is max(a_(i-1), b_(k-i)).
     """
-    m = a.shape[1] - 2
+    m = hv.m
     lo = np.maximum(0, k + 1 - m)
     hi = np.minimum(k + 1, m)
     while np.any(active := lo < hi):
         mid = (lo + hi) // 2
-        later = np.take_along_axis(a, mid + 1, axis=1) >= np.take_along_axis(b, k - mid + 1, 1)
+        later = hv.at(0, mid + 1) >= hv.at(1, k - mid + 1)
         hi = np.where(active & later, mid, hi)
         lo = np.where(active & ~later, mid + 1, lo)
-    return np.maximum(np.take_along_axis(a, lo, axis=1), np.take_along_axis(b, k - lo + 1, 1))
+    return np.maximum(hv.at(0, lo), hv.at(1, k - lo + 1))
 
 
-def percentiles(a: np.ndarray, b: np.ndarray, qs: tuple[float, ...]) -> np.ndarray:
-    """(Q, W) ``np.percentile`` (linear) of each window of the sorted halves ``a``, ``b``
-    (W, m + 2), with numpy's index arithmetic and interpolation, so the values are equal."""
-    n = 2 * (a.shape[1] - 2)
+def percentiles(hv: Halves, qs: tuple[float, ...]) -> np.ndarray:
+    """(Q, W) ``np.percentile`` (linear) of each window, with numpy's index arithmetic and
+    interpolation, so the values are equal."""
+    n = 2 * hv.m
     virtual = (n - 1) * (np.asarray(qs, dtype=np.float64) / 100)
-    prev = np.floor(virtual)
-    nxt = prev + 1
     top = virtual >= n - 1
-    prev, nxt = np.where(top, n - 1, prev).astype(np.intp), np.where(top, n - 1, nxt)
+    below = np.where(top, n - 1, np.floor(virtual)).astype(np.intp)
+    above = np.where(top, n - 1, np.floor(virtual) + 1).astype(np.intp)
     gamma = (virtual - np.floor(virtual))[:, None]
-    k = np.broadcast_to(np.concatenate([prev, nxt.astype(np.intp)]), (len(a), 2 * len(qs)))
-    v = kth(a, b, k).T
-    below, above = v[: len(qs)], v[len(qs) :]
-    diff = above - below
-    out = below + diff * gamma
-    np.subtract(above, diff * (1 - gamma), out=out, where=np.broadcast_to(gamma >= 0.5, out.shape))
-    nan = np.isnan(a[:, -2]) | np.isnan(b[:, -2])
-    return np.where(nan, np.nan, out)
+    k = np.broadcast_to(np.concatenate([below, above]), (len(hv.blocks), 2 * len(qs)))
+    v = kth(hv, k).T
+    low, high = v[: len(qs)], v[len(qs) :]
+    diff = high - low
+    out = low + diff * gamma
+    np.subtract(high, diff * (1 - gamma), out=out, where=np.broadcast_to(gamma >= 0.5, out.shape))
+    return out
 
 
-def bin_counts(a: np.ndarray, b: np.ndarray, bin_of, n_bins: int) -> np.ndarray:
+def bin_counts(hv: Halves, bin_of, n_bins: int) -> np.ndarray:
     """(W, n_bins) how many values of each window fall in each bin, where ``bin_of(values)``
     maps values (W, E) of the windows to bins and never decreases with the value: the count
     below each bin edge is found by binary search in both sorted halves."""
-    m = a.shape[1] - 2
-    w = len(a)
+    m, w = hv.m, len(hv.blocks)
     edges = np.broadcast_to(np.arange(1, n_bins), (w, n_bins - 1))
     below = np.zeros((w, n_bins - 1), dtype=np.int64)
-    for half in (a, b):
+    for half in (0, 1):
         lo = np.zeros_like(edges)
         hi = np.full_like(edges, m)
         while np.any(active := lo < hi):  # the first position whose bin reaches the edge
             mid = (lo + hi) // 2
-            beyond = bin_of(np.take_along_axis(half, np.minimum(mid, m - 1) + 1, 1)) >= edges
+            beyond = bin_of(hv.at(half, np.minimum(mid, m - 1) + 1)) >= edges
             hi = np.where(active & beyond, mid, hi)
             lo = np.where(active & ~beyond, mid + 1, lo)
         below += lo
