@@ -19,7 +19,9 @@ from fdd.features.extract import extract_features
 from fdd.paths import CONFIG_DIR
 
 
-def _campaign(factor: int):
+def multiplied(factor: int):
+    """The paper campaign's runs with every scenario's count multiplied by ``factor`` (the
+    first runs of each scenario are the campaign's own: run seeds follow the run index)."""
     camp = load_campaign(CONFIG_DIR / "campaigns" / "paper.yaml")
     entries = [
         e.model_copy(update={"runs": factor * (e.runs or load_scenario(e.scenario).runs)})
@@ -38,7 +40,7 @@ def run(machine: str) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         for factor in (1, 3):
-            specs = _campaign(factor)
+            specs = multiplied(factor)
             for workers in (1, 2):
                 out = tmp / f"x{factor}-w{workers}"
                 report = run_campaign(specs, out, workers=workers)
@@ -50,7 +52,7 @@ def run(machine: str) -> str:
                     f"| {workers} | {report.wall_time:.0f} s | {per_worker:,.0f} samples/s "
                     f"| {report.peak_worker_rss_mb:.0f} MB |"
                 )
-        one = _campaign(1)
+        one = multiplied(1)
         dask_report = run_campaign(one, tmp / "dask", workers=2, backend="dask")
         assert dask_report.ok
         overhead = (dask_report.wall_time - sims[(1, 2)].wall_time) / len(one)
@@ -117,6 +119,6 @@ run index rewritten at most once a second (9 ms at 7,000 runs), and room for
 |---|---|---|---|---|
 {proj}
 
-Not measured here: training at 10x the paper's windows (a grouped XGBoost at 1x takes about
-5.7 min, docs/benchmarks.md "Training"; its folds and trials scale with the windows).
+Features and training at 10x the paper's windows: the next section
+(`python benchmarks/run.py scale10`).
 """

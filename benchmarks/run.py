@@ -31,6 +31,7 @@ BENCHMARKS = {
     "train": "bench_train",
     "ros": "bench_ros",
     "scale": "bench_scale",
+    "scale10": "bench_scale10",
 }
 DOC = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 HEADER = """# Benchmarks
