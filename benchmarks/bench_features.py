@@ -21,6 +21,7 @@ SCENARIOS = (
     "beam_loss_high",
     "imu_drift",
 )
+MAP_PART = "scan against the map: residuals and fits per scan"
 REPEATS = 3  # passes over the runs; the best counts (this machine's speed varies)
 
 
@@ -38,12 +39,12 @@ def run(machine: str) -> str:
             windows = sum(len(run_windows(p, window)[0]["run_id"]) for p in files)
             passes.append(time.perf_counter() - start)
         seconds = min(passes)
-        cast = sum(_map_fit_seconds(p) for p in files)
         parts = [_parts(p, window) for p in files]
     per_run_ms = seconds / len(files) * 1e3
-    share = f"{cast / len(files) * 1e3:.0f} ms ({100 * cast / seconds:.0f} %)"
     per_run = {k: sum(p[k] for p in parts) / len(files) for k in parts[0]}
     total = sum(per_run.values())
+    cast = per_run[MAP_PART]
+    share = f"{cast * 1e3:.0f} ms ({cast / total:.0%} of the parts below)"
     budget = windows / len(files) / 2000
     breakdown = "\n".join(
         f"| {k} | {v * 1e3:.0f} ms | {v / total:.0%} |" for k, v in per_run.items()
@@ -75,27 +76,17 @@ def _parts(path: Path, window) -> dict[str, float]:
     ``Batch`` (each computed once and then read by many features), and everything else."""
     import numpy as np
 
-    from fdd.dataset.store import read_metadata, read_run
-    from fdd.features.base import Batch
-    from fdd.features.extract import scan_map_of, signals_of
+    from fdd.features.extract import run_batch
     from fdd.features.pool import compute
-    from fdd.features.windows import make_windows
 
     clock = time.perf_counter
     start = clock()
-    meta, table = read_metadata(path), read_run(path)
-    cols = signals_of(table)
-    scans = table.column("ranges").combine_chunks().values.to_numpy().reshape(len(table), -1)
-    labels = table.column("label").to_numpy()
-    ws = make_windows(cols["t"], labels, table.column("fault_active").to_numpy(),
-                      size=window.size, stride=window.stride, policy=window.policy)  # fmt: skip
-    batch = Batch(cols, scans, ws.rows(window.size), meta.start_pose, meta.range_max,
-                  scan_map_of(meta))  # fmt: skip
+    _, batch, _ = run_batch(path, window)
     out = {"reading the run file, windows, map (cached per room)": clock() - start}
     for label, part in (
         ("PCA of the scans: float64 T x T Gram per window", "gram"),
         ("PCA of the scans: eigh of the 60 x 60 Grams", "eigh"),
-        ("scan against the map: residuals and fits per scan", "map_fit"),
+        (MAP_PART, "map_fit"),
         ("sorted half-blocks (percentiles, histogram)", "halves"),
         ("per-beam window sums (beam mean and std)", "beam_stats"),
         ("second differences (noise estimates)", "second_diff"),
@@ -114,19 +105,3 @@ def _parts(path: Path, window) -> dict[str, float]:
     compute(batch)
     out["every other feature (one numpy pass or a few each)"] = clock() - start
     return out
-
-
-def _map_fit_seconds(path: Path) -> float:
-    """Seconds of the map family's per-scan work on one run (map built, residuals, fits)."""
-    import numpy as np
-
-    from fdd.dataset.store import read_metadata, read_run
-    from fdd.features.extract import scan_map_of
-    from fdd.features.scan_map import residuals
-
-    table, meta = read_run(path), read_metadata(path)
-    scans = table.column("ranges").combine_chunks().values.to_numpy().reshape(len(table), -1)
-    poses = np.stack([table.column(c).to_numpy() for c in ("map_x", "map_y", "map_yaw")], 1)
-    start = time.perf_counter()
-    residuals(scan_map_of(meta), poses, scans, meta.range_max)
-    return time.perf_counter() - start

@@ -284,3 +284,16 @@ def test_selection_learns_only_from_its_fit_data():
     assert sel.transform(other).shape == (200, 3)
     assert list(sel.get_feature_names_out()) == kept
     assert list(FeatureSelector(0.95, 3, RANKER).fit(X, y).get_feature_names_out()) == kept
+
+
+def test_sectors_too_narrow_for_a_second_difference_have_no_noise_estimate():
+    ranges = np.full((T + 60, 6), 3.0)  # sectors of 1, 1, 1 and 3 beams
+    b = Batch(synthetic()[0]._signals, ranges, synthetic()[0].rows, (0.0, 0.0, 0.0), 12.0)
+    got = compute(b, [f"sector_{k}_noise_sigma" for k in range(4)], strict=False)
+    assert [bool(np.isnan(got[f"sector_{k}_noise_sigma"]).all()) for k in range(4)] == [
+        True,
+        True,
+        True,
+        False,
+    ]
+    np.testing.assert_array_equal(got["sector_3_noise_sigma"], 0.0)

@@ -95,3 +95,11 @@ def test_the_pool_is_the_same_without_the_half_blocks():
     slow.halves = None  # as for windows at another stride
     a, b = compute(fast), compute(slow)
     assert [f for f in pool() if not np.array_equal(a[f], b[f])] == []
+
+
+def test_infinite_ranges_leave_the_windows_to_numpy():
+    ranges = np.full((60 + 2 * 30, 350), 3.0, dtype=np.float32)
+    ranges[5, 7] = np.inf
+    b, _, _ = synthetic(ranges=ranges)
+    assert b.halves is None
+    np.testing.assert_array_equal(b.quantiles[95], 3.0)  # one +inf among 21,000 values

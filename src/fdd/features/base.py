@@ -133,7 +133,8 @@ class Batch:
         return self["t"]
 
     def per_scan(self, key: str, fn) -> np.ndarray:
-        """``fn(scans (n, B) float64) -> (n,)``, computed once per run row, as (W, T)."""
+        """``fn(scans (n, B) float64) -> (n,)``, computed once per run row, as (W, T); statistics
+        of the batch's other per-row arrays (``invalid``, ``second_diff``) ignore the scans."""
         key = "scan:" + key
         if key not in self._cache:
             self._cache[key] = np.asarray(fn(self.run_ranges))[self.rows]
@@ -189,8 +190,9 @@ class Batch:
 
     @cached_property
     def halves(self) -> order.Halves | None:
-        """Each half-block of the run's ranges sorted once (``order.halves``), when the windows
-        are two half-blocks (stride T / 2, as the paper's) and no range is NaN; else None."""
+        """Each half-block of the run's ranges sorted once (``order.halves``), when every window
+        is two half-blocks (starts at multiples of T / 2: the paper's stride) and every range
+        is finite; else None, and numpy works on the windows."""
         return order.halves(self._ranges, self.rows)
 
     @cached_property

@@ -23,7 +23,7 @@ import pyarrow as pa
 from fdd.cluster import map_unordered
 from fdd.config.features import WindowConfig
 from fdd.config.sim import SimConfig
-from fdd.dataset.schema import SIGNALS, RunMetadata
+from fdd.dataset.schema import SIGNALS, RunMetadata, canonical_json
 from fdd.dataset.store import read_metadata, read_run, run_files
 from fdd.errors import ConfigError, DataContractError
 from fdd.features.base import Batch
@@ -77,7 +77,7 @@ def scan_map_of(meta: RunMetadata) -> ScanMap:
     if meta.recorded:
         cfg = SimConfig.model_validate(meta.sim_config)
         return _scan_map(cfg, run_grid(meta), meta.recorded.get("laser"))
-    return _simulated_scan_map(json.dumps(meta.sim_config, sort_keys=True), meta.layout_seed)
+    return _simulated_scan_map(canonical_json(meta.sim_config), meta.layout_seed)
 
 
 @functools.lru_cache(maxsize=4)
@@ -94,6 +94,15 @@ def _scan_map(cfg: SimConfig, grid: OccupancyGrid, laser) -> ScanMap:
 
 def run_windows(path: Path, window: WindowConfig) -> tuple[dict, RunMetadata]:
     """Feature columns (and window metadata) of one run file, and the run's metadata."""
+    out, batch, meta = run_batch(path, window)
+    if batch is None:
+        return out | {name: np.zeros(0) for name in pool()}, meta
+    return out | compute(batch), meta
+
+
+def run_batch(path: Path, window: WindowConfig) -> tuple[dict, Batch | None, RunMetadata]:
+    """One run file read into its windows: their metadata columns, the ``Batch`` the features
+    are computed on (None without windows) and the run's metadata."""
     meta = read_metadata(path)
     if "label" in meta.missing:
         raise DataContractError(
@@ -122,11 +131,11 @@ def run_windows(path: Path, window: WindowConfig) -> tuple[dict, RunMetadata]:
         "window_start": ws.start,
     }
     if len(ws.start) == 0:
-        return out | {name: np.zeros(0) for name in pool()}, meta
+        return out, None, meta
     ranges = table.column("ranges").combine_chunks()
     scans = ranges.values.to_numpy().reshape(len(table), -1)
     batch = Batch(cols, scans, ws.rows(size), meta.start_pose, meta.range_max, scan_map_of(meta))
-    return out | compute(batch), meta
+    return out, batch, meta
 
 
 def _one(args) -> tuple[dict, RunMetadata]:

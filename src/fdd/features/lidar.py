@@ -417,7 +417,7 @@ def profile_corr(b: Batch) -> np.ndarray:
 def _sector_extra(k: int) -> None:
     def noise(b):  # second differences inside the sector: those of the whole scan's beams
         sector = b.sectors[k]
-        inside = slice(sector.start, sector.stop - 2)
+        inside = slice(sector.start, max(sector.start, sector.stop - 2))  # none under 3 beams
         per = b.per_scan(f"sector{k}:noise", lambda _: _noise_sigma(b.second_diff[:, inside]))
         return per.mean(axis=1)
 

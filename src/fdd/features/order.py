@@ -4,7 +4,8 @@ Windows of T scans with stride T / 2 are two consecutive half-blocks of rows, an
 half-block belongs to two windows. Sorting each half-block once and selecting the k-th value
 of two sorted arrays by binary search gives a window's percentiles and histogram counts
 without partitioning its T x B values again: the same numbers as ``np.percentile`` (method
-``linear``) and the same counts as binning every value, at a fraction of the cost.
+``linear``) and the same counts as binning every value, at a fraction of the cost. Windows
+made otherwise (another stride, an offset start) or values that are not finite go to numpy.
 
 ``Halves`` are the sorted half-blocks (each framed by -inf and +inf, so that no selection
 needs a bound check) and the two blocks of each window; nothing is copied per window.
@@ -48,6 +49,8 @@ def row_median(x: np.ndarray) -> np.ndarray:
     slower for rows of a few hundred values); NaN for rows holding a NaN, as numpy."""
     s = np.sort(x, axis=1)
     m = s.shape[1]
+    if m == 0:  # numpy's median of nothing
+        return np.full(len(s), np.nan, dtype=s.dtype)
     mid = s[:, m // 2] if m % 2 else (s[:, m // 2 - 1] + s[:, m // 2]) / 2
     return np.where(np.isnan(s[:, -1]), np.nan, mid)
 
@@ -68,13 +71,14 @@ def half_blocks(rows: np.ndarray) -> np.ndarray | None:
 
 def halves(values: np.ndarray, rows: np.ndarray) -> Halves | None:
     """The sorted half-blocks of the run's rows ``values`` (n, B) under the windows ``rows``
-    (W, T); None when the windows are not two half-blocks or a value is NaN."""
+    (W, T); None when the windows are not two half-blocks or a value is not finite (numpy's
+    rules for NaN and infinities are left to numpy)."""
     blocks = half_blocks(rows)
     if blocks is None:
         return None
     h, n_blocks = rows.shape[1] // 2, int(blocks.max()) + 1
     s = np.sort(values[: n_blocks * h].reshape(n_blocks, -1), axis=1)
-    if np.isnan(s[:, -1]).any():  # NaN sorts last
+    if not np.isfinite(s[:, [0, -1]]).all():  # -inf sorts first, +inf and NaN last
         return None
     frame = np.full((n_blocks, 1), -np.inf, dtype=s.dtype)
     return Halves(np.concatenate([frame, s, -frame], axis=1), blocks)
@@ -99,7 +103,8 @@ def kth(hv: Halves, k: np.ndarray) -> np.ndarray:
 
 def percentiles(hv: Halves, qs: tuple[float, ...]) -> np.ndarray:
     """(Q, W) ``np.percentile`` (linear) of each window, with numpy's index arithmetic and
-    interpolation, so the values are equal."""
+    interpolation, so the values are equal (a tie of -0.0 and +0.0 may give either zero,
+    as it may in numpy's partition)."""
     n = 2 * hv.m
     virtual = (n - 1) * (np.asarray(qs, dtype=np.float64) / 100)
     top = virtual >= n - 1
@@ -127,7 +132,8 @@ def bin_counts(hv: Halves, bin_of, n_bins: int) -> np.ndarray:
         hi = np.full_like(edges, m)
         while np.any(active := lo < hi):  # the first position whose bin reaches the edge
             mid = (lo + hi) // 2
-            beyond = bin_of(hv.at(half, np.minimum(mid, m - 1) + 1)) >= edges
+            done = np.minimum(mid, m - 1)  # a finished search's mid may be m: keep off +inf
+            beyond = bin_of(hv.at(half, done + 1)) >= edges
             hi = np.where(active & beyond, mid, hi)
             lo = np.where(active & ~beyond, mid + 1, lo)
         below += lo

@@ -65,7 +65,9 @@ class ScanMap:
         sdf = np.where(occupied, -inside, outside).astype(np.float32)
         origin = (grid.origin[0] - PAD * res, grid.origin[1] - PAD * res)
         laser = tuple(float(v) for v in laser)
-        return cls(sdf, origin, res, laser, np.asarray(angles, dtype=np.float64))
+        angles = np.array(angles, dtype=np.float64)
+        sdf.flags.writeable = angles.flags.writeable = False  # one map serves many runs
+        return cls(sdf, origin, res, laser, angles)
 
     def sample(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Bilinear sdf at world points (any shape), and its gradient (the bilinear patch's
