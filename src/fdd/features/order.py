@@ -19,6 +19,8 @@ import numpy as np
 
 
 class Halves(NamedTuple):
+    """A run's half-blocks of ranges, each sorted once, and which two make up each window."""
+
     sorted: np.ndarray  # (n_blocks, m + 2): -inf, a half-block's m values ascending, +inf
     blocks: np.ndarray  # (W, 2) int: each window's first and second half-block
 
