@@ -74,8 +74,6 @@ meets them; {total * 1e3:.0f} ms per run in all). At 2,000 windows per second a 
 def _parts(path: Path, window) -> dict[str, float]:
     """Seconds per part of one run's extraction: reading, the costly shared derivations of
     ``Batch`` (each computed once and then read by many features), and everything else."""
-    import numpy as np
-
     from fdd.features.extract import run_batch
     from fdd.features.pool import compute
 
@@ -85,22 +83,15 @@ def _parts(path: Path, window) -> dict[str, float]:
     out = {"reading the run file, windows, map (cached per room)": clock() - start}
     for label, part in (
         ("PCA of the scans: float64 T x T Gram per window", "gram"),
-        ("PCA of the scans: eigh of the 60 x 60 Grams", "eigh"),
+        ("PCA of the scans: eigh of the 60 x 60 Grams", "pca"),
         (MAP_PART, "map_fit"),
         ("sorted half-blocks (percentiles, histogram)", "halves"),
         ("per-beam window sums (beam mean and std)", "beam_stats"),
         ("second differences (noise estimates)", "second_diff"),
     ):
         start = clock()
-        if part == "gram":
-            x = batch.R64 - batch.R64.mean(axis=1, keepdims=True)
-            gram = x @ x.transpose(0, 2, 1)
-        elif part == "eigh":
-            np.linalg.eigh(gram)
-        else:
-            getattr(batch, part)
+        getattr(batch, part)
         out[label] = clock() - start
-    _ = batch.pca  # timed above, in its two parts; computed here so the rest does not time it
     start = clock()
     compute(batch)
     out["every other feature (one numpy pass or a few each)"] = clock() - start

@@ -4,14 +4,13 @@ trained on its first 1x of runs (the paper campaign itself) and on all of it."""
 
 from __future__ import annotations
 
-import os
 import resource
 import tempfile
 import time
 from pathlib import Path
 
 from bench_scale import multiplied
-from bench_train import trial_seconds
+from bench_train import cpu_seconds, trial_seconds
 
 from fdd.config.features import load_features_config
 from fdd.dataset.batch import run_campaign
@@ -26,11 +25,6 @@ MODEL = "xgboost"  # the SVM's fit grows with the square of the windows: not run
 
 def _peak_mb(who: int) -> float:
     return resource.getrusage(who).ru_maxrss / 1024
-
-
-def _cpu_seconds() -> float:
-    t = os.times()
-    return t.user + t.system + t.children_user + t.children_system
 
 
 def run(machine: str) -> str:
@@ -61,9 +55,9 @@ def run(machine: str) -> str:
         budget = (cfg.folds + 1) * cfg.trials
         for size, run_ids in (("1x", paper_runs), (f"{FACTOR}x", None)):
             used = windows if run_ids is None else int(table.frame["run_id"].isin(run_ids).sum())
-            start, cpu = time.perf_counter(), _cpu_seconds()
+            start, cpu = time.perf_counter(), cpu_seconds()
             exp = train(table, cfg, tmp / f"xgb-{size}", run_ids=run_ids)
-            wall, cpu = time.perf_counter() - start, _cpu_seconds() - cpu
+            wall, cpu = time.perf_counter() - start, cpu_seconds() - cpu
             trials, trial_s = trial_seconds(exp.path / "optuna.journal")[MODEL]
             test = exp.metrics["test"][MODEL]["macro_f1"]
             rows.append(

@@ -62,10 +62,10 @@ def run(machine: str) -> str:
         table = read_table(Path(tmp) / "w.parquet")
         for protocol in PROTOCOLS:
             cfg = load_train_config(overrides={"protocol": protocol})
-            start, cpu0 = time.perf_counter(), _cpu_seconds()
+            start, cpu0 = time.perf_counter(), cpu_seconds()
             exps[protocol] = train(table, cfg, Path(tmp) / f"paper-{protocol}")
             walls[protocol] = time.perf_counter() - start
-            cpu[protocol] = _cpu_seconds() - cpu0
+            cpu[protocol] = cpu_seconds() - cpu0
         trials = {p: trial_seconds(exps[p].path / "optuna.journal") for p in PROTOCOLS}
         drift = next(raw.glob("scenario=imu_drift/*.parquet"))
         latencies = diagnoser_latencies(exps["grouped"].path, drift)
@@ -137,7 +137,7 @@ def diagnoser_latencies(exp_dir: Path, run: Path) -> list[float]:
     return latencies
 
 
-def _cpu_seconds() -> float:
+def cpu_seconds() -> float:
     """CPU seconds of this process and its finished children (the training's workers)."""
     t = os.times()
     return t.user + t.system + t.children_user + t.children_system

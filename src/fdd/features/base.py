@@ -232,15 +232,19 @@ class Batch:
         return [slice(0, q), slice(q, 2 * q), slice(2 * q, 3 * q), slice(3 * q, self.B)]
 
     @cached_property
+    def gram(self) -> np.ndarray:
+        """(W, T, T) float64 Gram matrix of each window's scans, centred per beam."""
+        x = self.R64 - self.R64.mean(axis=1, keepdims=True)
+        return x @ x.transpose(0, 2, 1)
+
+    @cached_property
     def pca(self) -> tuple[np.ndarray, np.ndarray]:
         """Per window: variances of the principal components of the scans over time (W, T),
         descending, and the PC1 score over time (W, T), via the T x T Gram matrix. In float64:
         a float32 Gram's rounding depends on the BLAS kernel the CPU gets (1e-7 relative
         between two machines' variances), a float64 one's stays below the 1e-9 the recorded
         reference allows (tests/features/test_reference.py)."""
-        x = self.R64 - self.R64.mean(axis=1, keepdims=True)
-        gram = x @ x.transpose(0, 2, 1)
-        vals, vecs = np.linalg.eigh(gram)
+        vals, vecs = np.linalg.eigh(self.gram)
         vals = np.clip(vals[:, ::-1], 0.0, None)
         scores = vecs[:, :, -1] * np.sqrt(vals[:, :1])
         return vals / max(self.T - 1, 1), scores
