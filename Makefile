@@ -3,16 +3,30 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
+LOCK := requirements-lock.txt
 
-.PHONY: install test lint format bench demo paper sensitivity realism generalisation report-png fault-figures realism-figures clean
+.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation report-png fault-figures realism-figures clean
 
 install: $(STAMP)
 
-# Reinstall only when the project's dependencies change; otherwise this is instant.
-$(STAMP): pyproject.toml
+# Every dependency at the version and hash of the lock (the versions the digests and the feature
+# reference were recorded under), then fdd itself without dependencies. Reinstall only when the
+# lock or the project changes; otherwise this is instant.
+$(STAMP): $(LOCK) pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[dev,dask]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes -r $(LOCK)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
 	touch $(STAMP)
+
+# Resolve the lock again for Python 3.11 on Linux x86_64 (whatever machine runs it), keeping every
+# pin the lock has unless `UPGRADE=1` (all packages) or `UPGRADE='numpy mujoco==4.2.0'` (those).
+# Run it after changing pyproject.toml's dependencies, or to upgrade; then `make install` and
+# `python scripts/rerecord.py`, which says what the new versions do to the data (docs/dataset.md).
+lock: install
+	$(BIN)/uv pip compile pyproject.toml --extra dev --extra dask --generate-hashes \
+	  --python-version 3.11 --python-platform x86_64-manylinux_2_28 --no-progress --quiet \
+	  --custom-compile-command 'make lock' -o $(LOCK) \
+	  $(if $(filter 1,$(UPGRADE)),--upgrade,$(foreach p,$(UPGRADE),--upgrade-package '$(p)'))
 
 # pytest exits 5 when it collected no test: a suite that runs nothing is a failure.
 test: install

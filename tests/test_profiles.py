@@ -1,45 +1,27 @@
 """Simulation profiles: chosen by name, recorded in every run, sourced line by line, and the
 ``ideal`` profile reproducing the paper's world sample for sample."""
 
-import hashlib
-import importlib.metadata
 import re
 
-import numpy as np
 import pytest
 import yaml
 
 from fdd.config.campaign import load_campaign
-from fdd.config.scenario import load_scenario
 from fdd.config.sim import load_sim_config, profile_names
 from fdd.dataset.batch import plan_request
-from fdd.episode import run_episode
 from fdd.errors import ConfigError
 from fdd.paths import CONFIG_DIR, PROFILE_DIR
-
-# Digests of 30 s runs (seed 7), with the versions they were made under: `ideal` must give
-# the same samples, bit for bit. Recorded when the simulation stopped calling BLAS (issue 16;
-# fdd.portable): the digests of commit 757be90, made by fdd before profiles existed, held on
-# the machines of their time (Intel, AVX-512) and not on an AMD EPYC with AVX2, whose OpenBLAS
-# kernel rounds ray directions and particle means in other last bits.
-IDEAL_DIGESTS = {
-    "normal": "d0a80439d91a4a4d",
-    "dropout_high": "b8dd7875d9fd2e88",
-    "beam_loss_medium": "0c7a16c73059e800",
-    "imu_drift": "6e909afb3d4d89c5",
-    "radial_offset_20cm": "3dee56f7d3d9d32a",
-    "gaussian_noise": "d7a447c1183035c4",
-}
-DIGEST_VERSIONS = {"mujoco": "4.1.0", "numpy": "2.4.6"}
-
-
-def digest(columns: dict) -> str:
-    """sha256 of every column's bytes, in name order."""
-    h = hashlib.sha256()
-    for name in sorted(columns):
-        v = np.asarray(columns[name])
-        h.update(repr(v.tolist()).encode() if v.dtype == object else v.tobytes())
-    return h.hexdigest()[:16]
+from tests.guards import (
+    GUARD_RUNS,
+    PAPER_SCENARIOS,
+    RERECORD,
+    covered,
+    digest,
+    digests_here,
+    recorded,
+    require_recorded_versions,
+    simulate,
+)
 
 
 def test_profiles_ship_ideal_and_stretch():
@@ -90,20 +72,6 @@ def test_every_stretch_parameter_names_its_source_or_assumption():
             assert "#" in line, f"stretch.yaml line {n} has no source: {line.strip()}"
 
 
-def digests_here() -> dict[str, str]:
-    """Digests of 30 s runs of every ideal scenario and of one stretch scenario, computed in
-    this process (``python -c`` runs it under another BLAS kernel and SIMD level)."""
-    from fdd.sim.world import make_world
-
-    out = {}
-    for profile in ("ideal", "stretch"):
-        world = make_world(load_sim_config(profile=profile))
-        for name in sorted(IDEAL_DIGESTS) if profile == "ideal" else ["dropout_high"]:
-            columns = run_episode(world, 30.0, 7, load_scenario(name)).columns
-            out[f"{profile}:{name}"] = digest(columns)
-    return out
-
-
 def test_a_run_does_not_depend_on_the_machines_blas_kernel_or_simd_level():
     # OpenBLAS's kernel and numpy's SIMD loops follow the CPU; forcing the oldest kernel
     # (Nehalem: no AVX) and numpy's baseline loops (no AVX2) must change no byte of a run.
@@ -118,7 +86,7 @@ def test_a_run_does_not_depend_on_the_machines_blas_kernel_or_simd_level():
         "OPENBLAS_CORETYPE": "Nehalem",
         "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR",
     }
-    code = "import json; from tests.test_profiles import digests_here as d; print(json.dumps(d()))"
+    code = "import json; from tests.guards import digests_here as d; print(json.dumps(d()))"
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, env=env, check=True,
                          capture_output=True, text=True).stdout  # fmt: skip
     assert json.loads(out.strip().splitlines()[-1]) == digests_here()
@@ -136,12 +104,22 @@ def test_numpy_runs_no_avx512_loops_here():
     assert not __cpu_features__.get("X86_V4", False)  # the cap held (on an AVX-512 CPU)
 
 
-@pytest.mark.skipif(
-    {k: importlib.metadata.version(k) for k in DIGEST_VERSIONS} != DIGEST_VERSIONS,
-    reason=f"digests recorded under {DIGEST_VERSIONS}; other versions may round differently",
-)
-@pytest.mark.parametrize("name", sorted(IDEAL_DIGESTS))
-def test_ideal_reproduces_the_papers_world_bit_for_bit(cfg, world, name):
-    assert cfg.profile == "ideal"
-    result = run_episode(world, 30.0, 7, load_scenario(name))
-    assert digest(result.columns) == IDEAL_DIGESTS[name]
+# The digests of commit 757be90, made before profiles existed, held on the Intel machines of
+# their time and not on an AMD EPYC with AVX2, whose OpenBLAS kernel rounds ray directions and
+# particle means in other last bits: the simulation calls no BLAS since (issue 16, fdd.portable).
+@pytest.mark.parametrize("run", GUARD_RUNS, ids=lambda r: r.key)
+def test_every_guarded_run_gives_its_recorded_bytes(run):
+    require_recorded_versions("simulation")
+    result = simulate(run)
+    assert covered(run, result), f"{run.key} no longer exercises {run.covers}: choose another"
+    assert digest(result.columns) == recorded()["simulation"]["digests"][run.key], (
+        f"{run.key} changed: if it was meant to, record again with `{RERECORD}`"
+    )
+
+
+def test_ideal_is_the_papers_world():
+    # The ideal guards are the paper's scenarios: the bytes README's "bit for bit" stands on.
+    assert load_sim_config().profile == "ideal"
+    ideal = {r.scenario for r in GUARD_RUNS if r.profile == "ideal"}
+    assert set(PAPER_SCENARIOS) <= ideal
+    assert {r.key for r in GUARD_RUNS} == set(recorded()["simulation"]["digests"])

@@ -1,98 +1,52 @@
-"""Every feature of the pool on the windows of six short ideal runs equals the recorded
-reference table (tests/data/feature_reference.parquet): the values a faster feature code must
-keep. When a feature is meant to change, write the table again:
-``python -m tests.features.test_reference``."""
+"""Every feature of the pool on the windows of the stored reference runs
+(tests/data/reference_runs: six short ideal runs of the paper's scenarios and a stretch run
+with people and clutter) equals the recorded table (tests/data/feature_reference.parquet): the
+values a faster feature code must keep. The runs are files, not simulated here, so only the
+feature code and the numeric libraries can move the table (tests/guards.py). When a feature is
+meant to change, record it again: ``python scripts/rerecord.py``."""
 
 from __future__ import annotations
 
-import importlib.metadata
-import tempfile
-from pathlib import Path
-
-import numpy as np
 import pandas as pd
-import pytest
 
-from fdd.config.features import load_features_config
-from fdd.config.scenario import load_scenario
-from fdd.config.sim import load_sim_config
-from fdd.dataset.batch import plan, run_campaign
-from fdd.features.extract import run_windows
 from fdd.features.pool import pool
-from tests.test_profiles import DIGEST_VERSIONS
-
-REFERENCE = Path(__file__).resolve().parents[1] / "data" / "feature_reference.parquet"
-SCENARIOS = (
-    "normal",
-    "gaussian_noise",
-    "radial_offset_20cm",
-    "dropout_high",
-    "beam_loss_medium",
-    "imu_drift",
+from tests.guards import (
+    REFERENCE,
+    REFERENCE_RUNS,
+    RERECORD,
+    moved,
+    reference_frame,
+    require_recorded_versions,
 )
-DURATION, SEED = 30.0, 7
 
 
-def reference_frame(out: Path) -> pd.DataFrame:
-    """The features of the reference runs, simulated into ``out``."""
-    specs = plan([(load_scenario(s), 1, DURATION) for s in SCENARIOS], load_sim_config(), seed=SEED)
-    assert run_campaign(specs, out, workers=1).ok
-    window = load_features_config().window
-    parts = [
-        pd.DataFrame(run_windows(p, window)[0])
-        for p in sorted(Path(out).glob("scenario=*/*.parquet"))
-    ]
-    return pd.concat(parts, ignore_index=True)
+def test_the_reference_runs_are_stored_and_small():
+    files = sorted(REFERENCE_RUNS.glob("*.parquet"))
+    assert len(files) == 7
+    assert sum(f.stat().st_size for f in files) < 4 * 2**20
 
 
-@pytest.mark.skipif(
-    {k: importlib.metadata.version(k) for k in DIGEST_VERSIONS} != DIGEST_VERSIONS,
-    reason=f"reference recorded under {DIGEST_VERSIONS}; other versions may round differently",
-)
-def test_every_feature_equals_the_recorded_reference(tmp_path):
+def test_every_feature_equals_the_recorded_reference():
+    require_recorded_versions("features")
     want = pd.read_parquet(REFERENCE)
-    got = reference_frame(tmp_path)
-    assert set(got.columns) == set(want.columns), "the pool changed: write the reference again"
+    got = reference_frame()
+    assert set(got.columns) == set(want.columns), f"the pool changed: `{RERECORD}`"
     assert list(got["run_id"]) == list(want["run_id"]) and len(got) == len(want)
     assert set(pool()) <= set(want.columns)
     off = moved(got, want)
     assert not off, f"{len(off)} features moved from the reference: {off[:8]}"
 
 
-def moved(got: pd.DataFrame, want: pd.DataFrame) -> list[str]:
-    """The features of ``got`` off ``want`` by more than rtol 1e-9."""
-    return [f for f in pool() if not np.allclose(got[f], want[f], rtol=1e-9, atol=1e-12)]
-
-
-@pytest.mark.skipif(
-    {k: importlib.metadata.version(k) for k in DIGEST_VERSIONS} != DIGEST_VERSIONS,
-    reason=f"reference recorded under {DIGEST_VERSIONS}; other versions may round differently",
-)
-def test_the_features_do_not_depend_on_the_machines_blas_kernel():
-    # The oldest OpenBLAS kernel (Nehalem: no AVX) in a fresh process: the same reference.
-    import json
+def test_the_features_do_not_depend_on_the_machines_blas_kernel(tmp_path):
+    # The oldest OpenBLAS kernel (Nehalem: no AVX) in a fresh process: the same features.
     import os
     import subprocess
     import sys
 
     from fdd.paths import REPO_ROOT
 
-    code = (
-        "import json, tempfile, pathlib, pandas as pd\n"
-        "from tests.features.test_reference import REFERENCE, moved, reference_frame\n"
-        "if __name__ == '__main__':\n"
-        "    with tempfile.TemporaryDirectory() as tmp:\n"
-        "        got = reference_frame(pathlib.Path(tmp))\n"
-        "    print(json.dumps(moved(got, pd.read_parquet(REFERENCE))))\n"
-    )
+    out = tmp_path / "frame.parquet"
+    code = f"from tests.guards import reference_frame; reference_frame().to_parquet({str(out)!r})"
     env = os.environ | {"OPENBLAS_CORETYPE": "Nehalem"}
-    out = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, env=env, check=True,
-                         capture_output=True, text=True).stdout  # fmt: skip
-    assert json.loads(out.strip().splitlines()[-1]) == []
-
-
-if __name__ == "__main__":
-    with tempfile.TemporaryDirectory() as tmp:
-        frame = reference_frame(Path(tmp))
-    frame.to_parquet(REFERENCE, index=False)
-    print(f"{len(frame)} windows x {frame.shape[1]} columns -> {REFERENCE}")
+    subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, env=env, check=True)
+    assert moved(pd.read_parquet(out), reference_frame()) == []
