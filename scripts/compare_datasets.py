@@ -5,9 +5,9 @@ optionally, two features tables, ignoring key-value metadata (provenance, config
 
 Exit code 0 when identical, 1 otherwise; one line per difference. Used to prove that a
 refactoring changed no data (the same seeds give the same rows). ``--sizes`` also says, per run
-that differs, by how much: where it first departs, the largest change of the ground-truth pose
-and of the ranges over the rows both have, and rows, contact rows and end reasons on each side
-(how `scripts/rerecord.py --before` measures an upgrade).
+that differs, by how much: where it first departs and first touches a wall, the largest change
+of the ground-truth pose and of the ranges over the rows both have, and rows, contact rows and
+end reasons on each side (how `scripts/rerecord.py --before` measures an upgrade).
 """
 
 from __future__ import annotations
@@ -66,10 +66,12 @@ def run_changes(a: Path, b: Path) -> list[dict]:
                 x, y = col(ta, name), col(tb, name)
                 differs |= (x != y) & ~(_isnan(x) & _isnan(y))
         rows = np.flatnonzero(differs)
+        touch = np.flatnonzero(col(ta, "collision") | col(tb, "collision"))
         out.append(
             {
                 "run": str(rel.stem),
                 "departs_s": float(col(ta, "t")[rows[0]]) if len(rows) else None,
+                "contact_s": float(col(ta, "t")[touch[0]]) if len(touch) else None,
                 "pose_m": float(step.max()),
                 "yaw_rad": float(yaw.max()),
                 "ranges_m": float(dr.max()),
@@ -91,14 +93,16 @@ def _isnan(x: np.ndarray) -> np.ndarray:
 
 def print_sizes(changes: list[dict]) -> None:
     print(
-        "run | departs at (s) | max pose change (m) | max yaw change (rad) "
+        "run | departs at (s) | first contact (s) | max pose change (m) | max yaw change (rad) "
         "| max range change (m) | rows | contact rows | end"
     )
     for c in changes:
-        departs = "-" if c["departs_s"] is None else f"{c['departs_s']:.1f}"
+        departs, contact = (
+            "-" if c[k] is None else f"{c[k]:.1f}" for k in ("departs_s", "contact_s")
+        )
         pair = " -> ".join
         print(
-            f"{c['run']} | {departs} | {c['pose_m']:.3g} | {c['yaw_rad']:.3g} | "
+            f"{c['run']} | {departs} | {contact} | {c['pose_m']:.3g} | {c['yaw_rad']:.3g} | "
             f"{c['ranges_m']:.3g} | {pair(map(str, c['rows']))} | "
             f"{pair(map(str, c['contact_rows']))} | {pair(c['end'])}"
         )

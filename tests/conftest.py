@@ -2,6 +2,29 @@ import pytest
 
 from fdd.config.sim import load_sim_config
 from fdd.sim.world import make_world
+from tests.guards import strict
+
+# Tests that read the demo fixtures run on one xdist worker (`--dist loadgroup`), which builds
+# them once; the others are spread over the workers.
+DEMO_FIXTURES = {"demo_raw", "demo_experiment"}
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if DEMO_FIXTURES & set(item.fixturenames):
+            item.add_marker(pytest.mark.xdist_group("demo"))
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Under FDD_STRICT=1 (CI) a skip is a failure: a guard that cannot run, a missing server
+    or a missing package is a hole in what the suite checks."""
+    outcome = yield
+    report = outcome.get_result()
+    if strict() and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else report.longrepr
+        report.outcome = "failed"
+        report.longrepr = f"FDD_STRICT=1 allows no skip: {reason}"
 
 
 @pytest.fixture(scope="session")

@@ -3,8 +3,8 @@ simulated runs and the feature reference, each with the versions of the librarie
 recorded under.
 
 A guard whose recorded versions differ from the installed ones cannot say whether the code
-changed: it skips with that reason, or fails under ``FDD_STRICT=1`` (CI, whose install is the
-lock's, sets it). ``python scripts/rerecord.py`` records them again and says what moved.
+changed: it skips with that reason, and under ``FDD_STRICT=1`` (set by CI, whose install is the
+lock's) the skip fails. ``python scripts/rerecord.py`` records them again and says what moved.
 """
 
 from __future__ import annotations
@@ -132,21 +132,19 @@ def version_changes(part: str) -> list[str]:
 
 
 def strict() -> bool:
+    """FDD_STRICT=1: every skip is a failure (tests/conftest.py), as in CI."""
     return os.environ.get("FDD_STRICT", "") not in ("", "0")
 
 
 def require_recorded_versions(part: str) -> None:
-    """Skip (fail under FDD_STRICT=1) a guard recorded under other library versions."""
+    """Skip a guard recorded under other library versions: it cannot tell a change of fdd's
+    code from another rounding of the libraries' (under FDD_STRICT=1, the skip fails)."""
     changes = version_changes(part)
-    if not changes:
-        return
-    message = (
-        f"the {part} guards were recorded under other versions ({'; '.join(changes)}): "
-        f"install the lock (make install) or record them for these versions with `{RERECORD}`"
-    )
-    if strict():
-        pytest.fail(f"FDD_STRICT: {message}", pytrace=False)
-    pytest.skip(message)
+    if changes:
+        pytest.skip(
+            f"the {part} guards were recorded under other versions ({'; '.join(changes)}): "
+            f"install the lock (make install) or record them for these versions with `{RERECORD}`"
+        )
 
 
 def reference_frame(runs: Path = REFERENCE_RUNS) -> pd.DataFrame:
