@@ -29,9 +29,9 @@ lock: install
 	  $(if $(filter 1,$(UPGRADE)),--upgrade,$(foreach p,$(UPGRADE),--upgrade-package '$(p)'))
 
 # pytest exits 5 when it collected no test: a suite that runs nothing is a failure. Two xdist
-# workers (one a core); the tests of the demo fixtures share one of them (tests/conftest.py).
-# `make test PYTEST_ARGS=-n0` runs it in one process.
-PYTEST_ARGS ?= -n 2 --dist loadgroup
+# workers, one a core (the demo fixtures are built once for both: tests/conftest.py);
+# `make test PYTEST_ARGS=-n0` runs the suite in one process.
+PYTEST_ARGS ?= -n 2
 test: install
 	@$(BIN)/python -m pytest $(PYTEST_ARGS); rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "make test: pytest ran no test" >&2; exit 1; fi; exit $$rc

@@ -1,18 +1,14 @@
+import fcntl
+import os
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
 import pytest
 
 from fdd.config.sim import load_sim_config
 from fdd.sim.world import make_world
 from tests.guards import strict
-
-# Tests that read the demo fixtures run on one xdist worker (`--dist loadgroup`), which builds
-# them once; the others are spread over the workers.
-DEMO_FIXTURES = {"demo_raw", "demo_experiment"}
-
-
-def pytest_collection_modifyitems(items):
-    for item in items:
-        if DEMO_FIXTURES & set(item.fixturenames):
-            item.add_marker(pytest.mark.xdist_group("demo"))
 
 
 @pytest.hookimpl(hookwrapper=True)
@@ -37,37 +33,62 @@ def world(cfg):
     return make_world(cfg)
 
 
-@pytest.fixture(scope="session")
-def demo_raw(tmp_path_factory):
-    """The demo campaign (six classes, three runs each) shortened to 30 s runs."""
+def built_once(tmp_path_factory, name: str, build: Callable[[Path], None]) -> Path:
+    """``build(folder)`` run once per session, by whichever xdist worker needs it first; the
+    others wait for it. The folder is shared: a test gets its own copy of it."""
+    base = tmp_path_factory.getbasetemp()
+    folder = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / name
+    with open(folder.with_name(f"{name}.lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (folder / ".built").exists():
+            shutil.rmtree(folder, ignore_errors=True)
+            folder.mkdir()
+            build(folder)
+            (folder / ".built").touch()
+    return folder
+
+
+def _simulate_demo(folder: Path) -> None:
     from typer.testing import CliRunner
 
     from fdd.cli import app
     from fdd.paths import CONFIG_DIR
 
-    raw = tmp_path_factory.mktemp("demo") / "raw"
-    result = CliRunner().invoke(
-        app,
-        [
-            "simulate",
-            "--campaign",
-            str(CONFIG_DIR / "campaigns" / "demo.yaml"),
-            "--duration",
-            "30",
-            "--out",
-            str(raw),
-        ],
-    )
+    demo = str(CONFIG_DIR / "campaigns" / "demo.yaml")
+    args = ["simulate", "--campaign", demo, "--duration", "30", "--out", str(folder / "raw")]
+    result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
-    return raw
+
+
+def _train_demo(folder: Path, raw: Path) -> None:
+    from tests.helpers import run_train
+
+    shutil.copytree(raw, folder / "raw")
+    # Two workers (test_train.py compares with one).
+    result = run_train(folder, "--exp", "e1", "--models", "xgboost,svm", "--workers", "2")
+    assert result.exit_code == 0, result.output
 
 
 @pytest.fixture(scope="session")
-def demo_experiment(demo_raw):
-    """XGBoost and SVM trained on the demo runs (grouped, 3 folds x 2 trials)."""
-    from tests.helpers import run_train
+def demo_raw(tmp_path_factory):
+    """The demo campaign (six classes, four runs each) shortened to 30 s runs: this worker's
+    copy, in a folder of its own that tests may write to."""
+    shared = built_once(tmp_path_factory, "demo-raw", _simulate_demo)
+    local = tmp_path_factory.mktemp("demo")
+    shutil.copytree(shared / "raw", local / "raw")
+    return local / "raw"
 
-    # Two workers (test_train.py compares with one).
-    result = run_train(demo_raw.parent, "--exp", "e1", "--models", "xgboost,svm", "--workers", "2")
-    assert result.exit_code == 0, result.output
+
+@pytest.fixture(scope="session")
+def demo_experiment(demo_raw, tmp_path_factory):
+    """XGBoost and SVM trained on the demo runs (grouped, 3 folds x 2 trials) into
+    ``demo_raw``'s folder, as `fdd train` writes it there (its features table ``w.parquet``
+    beside ``raw/``, the experiment in ``artifacts/e1``)."""
+    shared = built_once(
+        tmp_path_factory, "demo-experiment", lambda folder: _train_demo(folder, demo_raw)
+    )
+    for item in shared.iterdir():
+        if item.name not in ("raw", ".built"):
+            copy = shutil.copytree if item.is_dir() else shutil.copy2
+            copy(item, demo_raw.parent / item.name)
     return demo_raw.parent / "artifacts" / "e1"

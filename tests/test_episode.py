@@ -32,16 +32,18 @@ def test_amcl_tracks_a_navigated_run(world, seed):
     assert up.sum() > 40  # about one update per 0.25 m driven
 
 
-def test_navigator_reaches_goals_without_collision(cfg):
+# Twenty rooms in four parts of five, which the suite's workers share.
+@pytest.mark.parametrize("first", range(0, 20, 5), ids=lambda k: f"rooms{k}-{k + 4}")
+def test_navigator_reaches_goals_without_collision(cfg, first):
     reached = abandoned = 0
-    for seed in range(20):
+    for seed in range(first, first + 5):
         result = run_episode(make_world(cfg, layout_seed=seed), 250.0, seed)
         assert not result.columns["collision"].any(), f"seed {seed} collided"
         assert result.end_reason == "time_limit"
         reached += result.goals_reached
         abandoned += result.goals_abandoned
     assert reached / (reached + abandoned) >= 0.9
-    assert reached >= 20 * 5  # every run keeps cycling through its goals
+    assert reached >= 5 * 5  # every run keeps cycling through its goals
 
 
 def test_columns_follow_the_data_contract(world, cfg):
