@@ -35,7 +35,7 @@ def world(cfg):
 
 def built_once(tmp_path_factory, name: str, build: Callable[[Path], None]) -> Path:
     """``build(folder)`` run once per session, by whichever xdist worker needs it first; the
-    others wait for it. The folder is shared: a test gets its own copy of it."""
+    others wait for it. The folder is shared: each worker copies what it needs from it."""
     base = tmp_path_factory.getbasetemp()
     folder = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / name
     with open(folder.with_name(f"{name}.lock"), "w") as lock:
