@@ -51,38 +51,8 @@ from tests.guards import (
     installed,
     reference_frame,
     simulate,
+    simulate_reference_runs,
 )
-
-REFERENCE_SCENARIOS = {  # profile -> scenarios of the stored reference runs (30 s, seed 7)
-    "ideal": (
-        "normal",
-        "gaussian_noise",
-        "radial_offset_20cm",
-        "dropout_high",
-        "beam_loss_medium",
-        "imu_drift",
-    ),
-    "stretch": ("normal",),  # people and clutter in the scans
-}
-REFERENCE_DURATION, REFERENCE_SEED = 30.0, 7
-
-
-def simulate_reference_runs(out: Path) -> None:
-    """The reference runs, simulated into ``out`` as ``<profile>-<run_id>.parquet``."""
-    from fdd.config.scenario import load_scenario
-    from fdd.config.sim import load_sim_config
-    from fdd.dataset.batch import plan, run_campaign
-
-    out.mkdir(parents=True, exist_ok=True)
-    for profile, scenarios in REFERENCE_SCENARIOS.items():
-        entries = [(load_scenario(s), 1, REFERENCE_DURATION) for s in scenarios]
-        specs = plan(entries, load_sim_config(profile=profile), seed=REFERENCE_SEED)
-        with tempfile.TemporaryDirectory() as tmp:
-            report = run_campaign(specs, Path(tmp), workers=1)
-            if not report.ok:
-                raise SystemExit(f"a reference run failed: {report.failed}")
-            for path in sorted(Path(tmp).glob("scenario=*/*.parquet")):
-                shutil.copyfile(path, out / f"{profile}-{path.name}")
 
 
 def digest_changes(old: dict[str, str]) -> dict[str, str]:
@@ -125,7 +95,7 @@ def feature_changes(old: pd.DataFrame, new: pd.DataFrame) -> None:
             rel = np.inf
         rows.append((rel, name, f"{rel:.3g} (absolute {np.nanmax(diff, initial=0.0):.3g})"))
     moved = sorted((r for r in rows if r[0] > 0), reverse=True)
-    print(f"  {len(moved)} of {len(rows)} features moved")
+    print(f"  {len(moved)} of {len(rows)} features moved" + (", the 25 largest:" if moved else ""))
     for _, name, text in moved[:25]:
         print(f"  {name}: largest relative change {text}")
 
@@ -138,6 +108,9 @@ def main() -> int:
     parser.add_argument("--after", type=Path, help="the same campaign under these versions")
     parser.add_argument("--campaign", type=Path, default=CONFIG_DIR / "campaigns" / "paper.yaml")
     args = parser.parse_args()
+    for option, folder in (("--before", args.before), ("--after", args.after)):
+        if folder is not None and not (folder / "runs.parquet").exists():
+            parser.error(f"{option} {folder}: no simulated campaign there (no runs.parquet)")
     record = json.loads(RECORD.read_text())
     versions = installed(sorted(set().union(*PACKAGES.values())))
     print("installed:", ", ".join(f"{k} {v}" for k, v in versions.items()))

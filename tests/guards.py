@@ -14,6 +14,8 @@ import hashlib
 import importlib.metadata
 import json
 import os
+import shutil
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -145,6 +147,31 @@ def require_recorded_versions(part: str) -> None:
             f"the {part} guards were recorded under other versions ({'; '.join(changes)}): "
             f"install the lock (make install) or record them for these versions with `{RERECORD}`"
         )
+
+
+REFERENCE_SCENARIOS = {  # profile -> scenarios of the stored reference runs (30 s, seed 7)
+    "ideal": PAPER_SCENARIOS,
+    "stretch": ("normal",),  # people and clutter in the scans
+}
+REFERENCE_DURATION, REFERENCE_SEED = 30.0, 7
+
+
+def simulate_reference_runs(out: Path) -> None:
+    """The reference runs, simulated into ``out`` as ``<profile>-<run_id>.parquet``."""
+    from fdd.config.scenario import load_scenario
+    from fdd.config.sim import load_sim_config
+    from fdd.dataset.batch import plan, run_campaign
+
+    out.mkdir(parents=True, exist_ok=True)
+    for profile, scenarios in REFERENCE_SCENARIOS.items():
+        entries = [(load_scenario(s), 1, REFERENCE_DURATION) for s in scenarios]
+        specs = plan(entries, load_sim_config(profile=profile), seed=REFERENCE_SEED)
+        with tempfile.TemporaryDirectory() as tmp:
+            report = run_campaign(specs, Path(tmp), workers=1)
+            if not report.ok:
+                raise SystemExit(f"a reference run failed: {report.failed}")
+            for path in sorted(Path(tmp).glob("scenario=*/*.parquet")):
+                shutil.copyfile(path, out / f"{profile}-{path.name}")
 
 
 def reference_frame(runs: Path = REFERENCE_RUNS) -> pd.DataFrame:

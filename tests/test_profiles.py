@@ -104,9 +104,10 @@ def test_numpy_runs_no_avx512_loops_here():
     assert not __cpu_features__.get("X86_V4", False)  # the cap held (on an AVX-512 CPU)
 
 
-# The digests of commit 757be90, made before profiles existed, held on the Intel machines of
-# their time and not on an AMD EPYC with AVX2, whose OpenBLAS kernel rounds ray directions and
-# particle means in other last bits: the simulation calls no BLAS since (issue 16, fdd.portable).
+# `ideal` must give the paper's world bit for bit. The digests are recorded since the
+# simulation stopped calling BLAS (issue 16, fdd.portable): those of commit 757be90, made before
+# profiles existed, held on the Intel machines of their time and not on an AMD EPYC with AVX2,
+# whose OpenBLAS kernel rounds ray directions and particle means in other last bits.
 @pytest.mark.parametrize("run", GUARD_RUNS, ids=lambda r: r.key)
 def test_every_guarded_run_gives_its_recorded_bytes(run):
     require_recorded_versions("simulation")

@@ -13,6 +13,7 @@ from fdd.features.pool import pool
 from tests.guards import (
     REFERENCE,
     REFERENCE_RUNS,
+    REFERENCE_SCENARIOS,
     RERECORD,
     moved,
     reference_frame,
@@ -22,7 +23,8 @@ from tests.guards import (
 
 def test_the_reference_runs_are_stored_and_small():
     files = sorted(REFERENCE_RUNS.glob("*.parquet"))
-    assert len(files) == 7
+    want = {f"{p}-{s}-0000" for p, scenarios in REFERENCE_SCENARIOS.items() for s in scenarios}
+    assert {f.stem for f in files} == want
     assert sum(f.stat().st_size for f in files) < 4 * 2**20
 
 
