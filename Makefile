@@ -118,7 +118,7 @@ realism: install
 # Set: label:campaign:window policy. paper-grouped and stretch-paper-grouped are trained here
 # when `make paper` / `make realism` have not made them.
 GEN := data/gen
-SHIFTS := fresh:paper_fresh:pure layouts:unseen_layouts:pure magnitudes:unseen_magnitudes:pure onsets:mid_run_onsets:majority long:long_normal:majority
+SHIFTS := fresh:paper_fresh:pure layouts:unseen_layouts:pure magnitudes:unseen_magnitudes:pure onsets:mid_run_onsets:last long:long_normal:last
 generalisation: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper.yaml --out $(PAPER_DATA)
 	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES)

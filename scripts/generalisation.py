@@ -68,7 +68,7 @@ def table(exp: Experiment, evals: dict[str, Evaluation]) -> list[str]:
             m = evals[label].metrics["models"][MODEL]
             runs = evals[label].dataset["n_runs"]
             policy = evals[label].dataset["window"]["policy"]
-            name = f"{title} ({runs} runs{', every window' if policy == 'majority' else ''})"
+            name = f"{title} ({runs} runs{', every window' if policy != 'pure' else ''})"
             columns[name] = _column(m, m["intervals"], classes)
     rows = [*classes, "macro F1", "false alarms / h", "median delay (s)", "missed episodes"]
     out = ["| | " + " | ".join(columns) + " |", "|---" * (1 + len(columns)) + "|"]

@@ -232,7 +232,10 @@ def features(
     ),
     policy: Annotated[
         str | None,
-        typer.Option(help="pure (drop mixed-label windows) or majority; default: the config's."),
+        typer.Option(
+            help="Window labels: pure (drop mixed-label windows), last, majority or "
+            "fault_active (docs/protocol.md); default: the config's."
+        ),
     ] = None,
     workers: WorkersOption = None,
     scheduler: Annotated[
@@ -398,8 +401,8 @@ def evaluate(
     policy: Annotated[
         str | None,
         typer.Option(
-            help="Window labels: pure, or majority to score every window (labelled by "
-            "its last sample); default: the experiment's."
+            help="Window labels: pure, or last to score every window (labelled by its last "
+            "sample), majority or fault_active (docs/protocol.md); default: the experiment's."
         ),
     ] = None,
     false_alarm_target: Annotated[

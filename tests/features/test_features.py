@@ -4,12 +4,13 @@ import pyarrow.parquet as pq
 import pytest
 
 from fdd.config.features import load_features_config
+from fdd.faults.schedule import active, on_phases
 from fdd.features.base import Batch
 from fdd.features.extract import extract_features, run_windows
 from fdd.features.pool import compute, pool
 from fdd.features.scan_map import ScanMap
 from fdd.features.select import CorrelationFilter, FeatureSelector
-from fdd.features.windows import make_windows
+from fdd.features.windows import make_windows, scheduled_labels
 from fdd.learn.models import load_train_config
 from fdd.paths import REPO_ROOT
 from fdd.sim.lidar import beam_angles, logged_indices
@@ -93,11 +94,45 @@ def test_windows_are_60_by_30_inside_a_run():
     pure = make_windows(t, labels, labels != "Normal")
     np.testing.assert_array_equal(pure.start, [0, 90])  # windows 30 and 60 mix labels
     assert pure.dropped_mixed == 2 and list(pure.label) == ["Normal", "Dropout"]
+    last = make_windows(t, labels, labels != "Normal", policy="last")
+    np.testing.assert_array_equal(last.start, [0, 30, 60, 90])
+    np.testing.assert_allclose(last.fault_fraction, [0, 20 / 60, 50 / 60, 1])
+    assert list(last.label) == ["Normal", "Dropout", "Dropout", "Dropout"]
+    # Window 30 (rows 30-89) holds 40 Normal samples and 20 Dropout ones.
     majority = make_windows(t, labels, labels != "Normal", policy="majority")
-    np.testing.assert_array_equal(majority.start, [0, 30, 60, 90])
-    np.testing.assert_allclose(majority.fault_fraction, [0, 20 / 60, 50 / 60, 1])
-    assert list(majority.label) == ["Normal", "Dropout", "Dropout", "Dropout"]
+    np.testing.assert_array_equal(majority.start, last.start)
+    assert list(majority.label) == ["Normal", "Normal", "Dropout", "Dropout"]
     assert len(make_windows(t[:59], labels[:59], np.zeros(59, bool)).start) == 0
+
+
+def test_the_majority_policy_breaks_a_tie_for_the_later_label():
+    t = np.arange(60) * 0.1
+    labels = np.array(["Dropout"] * 30 + ["Normal"] * 30, dtype=object)
+    assert list(make_windows(t, labels, labels != "Normal", policy="majority").label) == ["Normal"]
+    labels = np.array(["Normal"] * 20 + ["G_Noise"] * 20 + ["Normal"] * 10 + ["G_Noise"] * 10)
+    assert list(make_windows(t, labels, labels != "Normal", policy="majority").label) == ["G_Noise"]
+
+
+def test_a_fault_counts_over_its_scheduled_span_under_fault_active():
+    # dropout_high's schedule: OFF 9 s, ON 10 s from the onset at 0, to the end of the run.
+    t = np.arange(600) * 0.1
+    on = np.array([active(x, interval=9.0, on_time=10.0) for x in t])
+    labels = np.where(on, "Dropout", "Normal").astype(object)
+    phases = on_phases(60.0, interval=9.0, on_time=10.0)
+    faults = [{"class": "Dropout", "phases": [list(p) for p in phases]}]
+    spec = {"duration": None}
+    span = scheduled_labels(t, labels, faults, [spec])
+    assert set(span[t < 9.0]) == {"Normal"} and set(span[t >= 9.0]) == {"Dropout"}
+    # A fault configured for a while only ends with its last ON phase.
+    bounded = scheduled_labels(t, labels, faults, [{"duration": 40.0}])
+    assert set(bounded[(t >= 9.0) & (t < phases[-1][1])]) == {"Dropout"}
+    assert set(bounded[t >= phases[-1][1]]) == {"Normal"}
+    # The first-listed fault wins where spans overlap, as for the samples' own labels.
+    noise = {"class": "G_Noise", "phases": [[30.0, 60.0]]}
+    both = scheduled_labels(t, labels, [noise, *faults], [spec, spec])
+    assert set(both[t >= 30.0]) == {"G_Noise"} and set(both[(t >= 9.0) & (t < 30.0)]) == {"Dropout"}
+    windows = make_windows(t, span, on, policy="fault_active")
+    assert set(windows.label[windows.start >= 90]) == {"Dropout"}  # OFF phases included
 
 
 def test_constant_scan_has_no_roughness_or_noise():
@@ -297,3 +332,21 @@ def test_sectors_too_narrow_for_a_second_difference_have_no_noise_estimate():
         False,
     ]
     np.testing.assert_array_equal(got["sector_3_noise_sigma"], 0.0)
+
+
+def test_an_intermittent_dropout_run_is_dropout_in_its_off_phases_under_fault_active():
+    from fdd.config.features import WindowConfig
+    from fdd.features.extract import run_windows
+    from tests.guards import REFERENCE_RUNS
+
+    run = REFERENCE_RUNS / "ideal-dropout_high-0000.parquet"  # ON 9-19 s and from 28 s
+    labels = {
+        policy: run_windows(run, WindowConfig(size=60, stride=30, policy=policy))[0]
+        for policy in ("last", "fault_active")
+    }
+    end = labels["last"]["t_end"]
+    np.testing.assert_array_equal(end, labels["fault_active"]["t_end"])
+    off = (end >= 19.0) & (end < 28.0)
+    assert off.any() and set(labels["last"]["label"][off]) == {"Normal"}
+    assert set(labels["fault_active"]["label"][end >= 9.0]) == {"Dropout"}
+    assert set(labels["fault_active"]["label"][end < 9.0]) == {"Normal"}

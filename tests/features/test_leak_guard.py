@@ -36,7 +36,7 @@ def _perturbed(column: pa.ChunkedArray, rng: np.random.Generator) -> pa.Array:
 
 
 def test_columns_outside_the_inputs_change_no_feature(demo_raw, tmp_path):
-    window = load_features_config().window.model_copy(update={"policy": "majority"})
+    window = load_features_config().window.model_copy(update={"policy": "last"})
     rng = np.random.default_rng(0)
     for path in sorted(demo_raw.glob("scenario=*/*.parquet"))[::4]:
         table = pq.read_table(path)
@@ -75,7 +75,7 @@ def test_the_guard_sees_a_feature_that_reads_ground_truth(demo_raw, tmp_path, mo
     )
     out = tmp_path / path.name
     pq.write_table(changed, out)
-    window = load_features_config().window.model_copy(update={"policy": "majority"})
+    window = load_features_config().window.model_copy(update={"policy": "last"})
     a, _ = run_windows(path, window)
     b, _ = run_windows(out, window)
     assert any(not np.array_equal(a[n], b[n]) for n in pool())

@@ -48,7 +48,7 @@ def test_stale_tables_are_extracted_again(demo_raw, tmp_path):
     stamp = path.stat().st_mtime_ns
     assert ensure_features(demo_raw, path, WINDOW).frame.equals(first.frame)
     assert path.stat().st_mtime_ns == stamp  # fresh: read, not rewritten
-    majority = WINDOW.model_copy(update={"policy": "majority"})
-    again = ensure_features(demo_raw, path, majority)
-    assert again.window["policy"] == "majority" and len(again.frame) > len(first.frame)
+    last = WINDOW.model_copy(update={"policy": "last"})
+    again = ensure_features(demo_raw, path, last)
+    assert again.window["policy"] == "last" and len(again.frame) > len(first.frame)
     assert set(again.runs) == {p.stem for p in demo_raw.glob("scenario=*/*.parquet")}

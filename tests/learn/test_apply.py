@@ -103,15 +103,15 @@ def test_per_scenario_counts_what_each_scenario_is_mistaken_for():
     ]  # fmt: skip
 
 
-def test_every_window_is_scored_under_the_majority_policy(exp_copy, demo_raw):
+def test_every_window_is_scored_under_the_last_policy(exp_copy, demo_raw):
     pure_table = demo_raw.parent / "w.parquet"
     before = pure_table.read_bytes()
     result = runner.invoke(app, ["evaluate", "--exp", str(exp_copy), "--data", str(demo_raw),
-                                 "--policy", "majority", "--name", "all"])  # fmt: skip
+                                 "--policy", "last", "--name", "all"])  # fmt: skip
     assert result.exit_code == 0, result.output
     (ev,) = [e for e in evaluations(read_experiment(exp_copy)) if e.label == "all"]
-    assert ev.dataset["window"]["policy"] == "majority"
-    assert (demo_raw.parent / "features" / "windows-majority.parquet").exists()
+    assert ev.dataset["window"]["policy"] == "last"
+    assert (demo_raw.parent / "features" / "windows-last.parquet").exists()
     assert pure_table.read_bytes() == before  # the experiment's own table is untouched
     pure = read_experiment(exp_copy).metrics["n_windows"]
     assert ev.dataset["n_windows"] > pure  # the windows where a fault starts are scored too
@@ -130,7 +130,7 @@ def test_the_generalisation_table_puts_evaluations_beside_the_own_test(demo_expe
 
     exp = shutil.copytree(demo_experiment, tmp_path / "artifacts" / "paper-grouped")
     assert evaluate(exp, demo_raw, "--name", "layouts").exit_code == 0
-    assert evaluate(exp, demo_raw, "--name", "onsets", "--policy", "majority").exit_code == 0
+    assert evaluate(exp, demo_raw, "--name", "onsets", "--policy", "last").exit_code == 0
     out = tmp_path / "gen.md"
     done = subprocess.run(
         [sys.executable, str(REPO_ROOT / "scripts" / "generalisation.py"), "--artifacts",

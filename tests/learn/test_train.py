@@ -121,7 +121,7 @@ def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
     table = pq.read_table(path)
     rows = table.to_pylist()
     streamed = [p.cls for p in (diag.push(r) for r in rows) if p is not None]
-    window = WindowConfig.model_validate(diag_window(experiment) | {"policy": "majority"})
+    window = WindowConfig.model_validate(diag_window(experiment) | {"policy": "last"})
     batch, _ = run_windows(path, window)
     x = np.column_stack([batch[f] for f in diag.features])
     expected = [diag.classes[i] for i in diag.model.predict(x)]

@@ -63,7 +63,7 @@ def exported(demo_raw, tmp_path_factory):
 
 
 def test_round_trip_gives_the_same_run_and_features(exported):
-    window = WindowConfig(size=60, stride=30, policy="majority")
+    window = WindowConfig(size=60, stride=30, policy="last")
     for run, _, back in exported:
         a, b = read_run(run), read_run(back)
         assert a.column_names == b.column_names and a.num_rows == b.num_rows

@@ -12,7 +12,10 @@ from fdd.config.load import load_model
 from fdd.params import Strict
 from fdd.paths import CONFIG_DIR
 
-POLICIES = ("pure", "majority")
+# pure: the paper's, windows of one label only; last: every window, its last sample's label;
+# majority: every window, its most frequent label; fault_active: every window, its last
+# sample's label when each fault counts over its whole scheduled span (features/windows.py).
+POLICIES = ("pure", "last", "majority", "fault_active")
 
 
 class WindowConfig(Strict):

@@ -37,7 +37,7 @@ from fdd.features.table import (
     write_table,
     written_by_fdd,
 )
-from fdd.features.windows import make_windows
+from fdd.features.windows import make_windows, scheduled_labels
 from fdd.provenance import provenance
 from fdd.sim.layout import make_layout
 from fdd.sim.lidar import beam_angles, logged_indices
@@ -112,6 +112,9 @@ def run_batch(path: Path, window: WindowConfig) -> tuple[dict, Batch | None, Run
     table = read_run(path)
     cols = signals_of(table)
     labels = table.column("label").to_numpy()  # str objects
+    if window.policy == "fault_active":  # a recorded run's faults may come without configs
+        specs = meta.scenario_config.get("faults") or [{} for _ in meta.faults]
+        labels = scheduled_labels(cols["t"], labels, meta.faults, specs)
     size = window.size
     ws = make_windows(
         cols["t"],

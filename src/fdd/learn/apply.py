@@ -110,9 +110,9 @@ def evaluate_dataset(
     be simulated as the campaign plans it) with each final model of the experiment at
     ``exp_dir``; write and return the evaluation.
 
-    ``policy`` overrides the experiment's window label policy: ``majority`` scores every
-    window, labelled by its last sample, as a deployed diagnoser meets them (its features go
-    to ``windows-majority.parquet`` beside the default table, which stays as it is). Each
+    ``policy`` overrides the experiment's window label policy: ``last`` scores every window,
+    labelled by its last sample, as a deployed diagnoser meets them (its features go to
+    ``windows-last.parquet`` beside the default table, which stays as it is). Each
     model also gets its alarm curve and the threshold that keeps false alarms at or under
     ``false_alarm_target`` per hour of Normal runs."""
     from fdd.dataset.batch import campaign_runs
