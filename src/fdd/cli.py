@@ -47,6 +47,24 @@ CampaignOption = Annotated[
         exists=True, dir_okay=False, help="Campaign file, e.g. configs/campaigns/paper.yaml."
     ),
 ]
+
+
+def _policy(value: str | None) -> str | None:
+    from fdd.config.features import POLICIES
+
+    if value is not None and value not in POLICIES:
+        raise typer.BadParameter(f"must be one of {set(POLICIES)}; got {value!r}")
+    return value
+
+
+PolicyOption = Annotated[
+    str | None,
+    typer.Option(
+        callback=_policy,
+        help="Window labels: pure (drop windows that mix labels), last (every window, its last "
+        "sample's label), majority or fault_active (docs/protocol.md).",
+    ),
+]
 DATA = Path("data/raw")
 ARTIFACTS = Path("artifacts")
 
@@ -230,13 +248,7 @@ def features(
     out: Annotated[Path, typer.Option(help="Windows file to write.")] = Path(
         "data/features/windows.parquet"
     ),
-    policy: Annotated[
-        str | None,
-        typer.Option(
-            help="Window labels: pure (drop mixed-label windows), last, majority or "
-            "fault_active (docs/protocol.md); default: the config's."
-        ),
-    ] = None,
+    policy: PolicyOption = None,
     workers: WorkersOption = None,
     scheduler: Annotated[
         str | None,
@@ -249,14 +261,10 @@ def features(
     """Extract sliding-window features of every run (windows as in configs/features.yaml)."""
     from rich.progress import TimeRemainingColumn
 
-    from fdd.config.features import POLICIES, load_features_config
+    from fdd.config.features import load_features_config
     from fdd.features.extract import extract_features
     from fdd.features.table import META
 
-    if policy is not None and policy not in POLICIES:
-        raise typer.BadParameter(
-            f"must be one of {set(POLICIES)}; got {policy!r}", param_hint="--policy"
-        )
     progress = _progress("features", TimeRemainingColumn())
     try:
         overrides = {"window": {"policy": policy}} if policy else None
@@ -318,10 +326,12 @@ def train(
         typer.Option(exists=True, dir_okay=False, help="Train config (configs/train.yaml)."),
     ] = None,
     workers: WorkersOption = None,
+    policy: PolicyOption = None,
 ) -> None:
     """Nested cross-validation of Optuna-tuned classifiers, then one score on held-out runs.
 
-    Features are computed first when missing or stale. With --campaign, only that
+    Features are computed first when missing or stale (with --policy other than the config's,
+    into windows-<policy>.parquet beside the default table). With --campaign, only that
     campaign's runs are used, each checked to be simulated as the campaign plans it.
     Exit code 2 on unusable data.
     """
@@ -359,6 +369,7 @@ def train(
                 overrides=overrides,
                 storage_url=storage,
                 workers=workers,
+                policy=policy,
                 on_features=lambda k, n: progress.update(feats, completed=k, total=n),
                 on_step=lambda s: progress.update(task, advance=1, description=s),
             )
@@ -398,13 +409,7 @@ def evaluate(
         typer.Option(help="Evaluation label (default: the data folder's last two parts)."),
     ] = None,
     campaign: CampaignOption = None,
-    policy: Annotated[
-        str | None,
-        typer.Option(
-            help="Window labels: pure, or last to score every window (labelled by its last "
-            "sample), majority or fault_active (docs/protocol.md); default: the experiment's."
-        ),
-    ] = None,
+    policy: PolicyOption = None,
     false_alarm_target: Annotated[
         float,
         typer.Option(
@@ -421,15 +426,10 @@ def evaluate(
     """
     from rich.table import Table
 
-    from fdd.config.features import POLICIES
     from fdd.learn.apply import evaluate_dataset
     from fdd.learn.artifacts import resolve
     from fdd.learn.models import display_name
 
-    if policy is not None and policy not in POLICIES:
-        raise typer.BadParameter(
-            f"must be one of {set(POLICIES)}; got {policy!r}", param_hint="--policy"
-        )
     progress = _progress("features")
     try:
         with progress:

@@ -367,3 +367,18 @@ def test_the_default_name_changes_with_the_windows():
     a = default_name(cfg | {"window": {"size": 60, "stride": 30, "policy": "pure"}}, ["r1"])
     b = default_name(cfg | {"window": {"size": 60, "stride": 20, "policy": "pure"}}, ["r1"])
     assert a != b and a.startswith("grouped-")
+
+
+def test_train_takes_a_label_policy_and_records_it(campaign, tmp_path):
+    result = run_train(campaign, "--features", str(tmp_path / "w.parquet"), "--policy",
+                       "fault_active", "--models", "xgboost", "--trials", "1", "--folds", "2",
+                       "--artifacts", str(tmp_path / "a"), "--exp", "fa")  # fmt: skip
+    assert result.exit_code == 0, result.output
+    exp = json.loads((tmp_path / "a" / "fa" / "config.json").read_text())
+    assert exp["window"]["policy"] == "fault_active"
+    windows = pd.read_parquet(tmp_path / "w.parquet", columns=["scenario", "label"])
+    dropout = windows[windows["scenario"] == "dropout_high"]
+    assert set(dropout["label"]) == {"Normal", "Dropout"}  # Normal only before the first ON
+    assert (dropout["label"] == "Dropout").mean() > 0.6
+    bad = run_train(campaign, "--policy", "moon")
+    assert bad.exit_code == 2 and "--policy" in bad.output and "fault_active" in bad.output

@@ -277,13 +277,15 @@ def train_dataset(
     overrides: dict | None = None,
     storage_url: str | None = None,
     workers: int | None = None,
+    policy: str | None = None,
     on_features: Callable[[int, int], None] | None = None,
     on_step: Callable[[str], None] | None = None,
 ) -> Experiment:
     """``fdd train``: the train config (with ``overrides``), the runs of ``campaign`` (each
     checked to be finished with the campaign's config), their features (extracted when
-    missing or stale) and the experiment ``artifacts/<exp>`` (named from the config and the
-    runs by default)."""
+    missing or stale; under ``policy`` other than configs/features.yaml's, by default into
+    ``windows-<policy>.parquet``, so the default table stays) and the experiment
+    ``artifacts/<exp>`` (named from the config and the runs by default)."""
     from fdd.config.features import load_features_config
     from fdd.dataset.batch import campaign_runs
     from fdd.features.extract import default_features_path, ensure_features
@@ -292,9 +294,14 @@ def train_dataset(
     cfg = load_train_config(config, overrides)
     if storage_url:
         study_storage(Path(artifacts), storage_url)  # a bad URL fails before any work
-    window = load_features_config().window
+    configured = load_features_config().window
+    window = WindowConfig.model_validate(
+        configured.model_dump() | {"policy": policy or configured.policy}
+    )
     run_ids = campaign_runs(campaign, data) if campaign is not None else None
     path = features or default_features_path(data)
+    if features is None and window.policy != configured.policy:
+        path = path.with_name(f"windows-{window.policy}.parquet")
     table = ensure_features(data, path, window, on_run=on_features)
     used = run_ids if run_ids is not None else list(table.runs)
     name = exp or default_name(experiment_config(cfg, table), used)
