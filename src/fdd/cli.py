@@ -62,7 +62,8 @@ PolicyOption = Annotated[
     typer.Option(
         callback=_policy,
         help="Window labels: pure (drop windows that mix labels), last (every window, its last "
-        "sample's label), majority or fault_active (docs/protocol.md).",
+        "sample's label), majority or fault_active (docs/protocol.md); default: "
+        "configs/features.yaml's, for fdd evaluate the experiment's.",
     ),
 ]
 DATA = Path("data/raw")
