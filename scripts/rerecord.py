@@ -17,8 +17,7 @@ reference.
 versions (e.g. ``data/paper/raw`` from ``make paper``) against the same campaign simulated
 here (``--after``, or simulated now into ``data/rerecord/raw``, emptied first), run by run:
 where each run departs, the largest change of its pose and ranges, rows, contact rows and end
-reasons
-(docs/dataset.md, "Upgrades").
+reasons (docs/dataset.md, "Upgrades").
 """
 
 from __future__ import annotations
@@ -72,7 +71,7 @@ def feature_changes(old: pd.DataFrame, new: pd.DataFrame) -> None:
     """Per feature, the largest change relative to the reference's value (or its scale)."""
     from fdd.features.pool import pool
 
-    key = ["reference_run" if "reference_run" in old else "run_id", "window_start"]
+    key = ["reference_run", "window_start"]
     both = (
         old[key]
         .reset_index(names="i_old")

@@ -25,9 +25,8 @@ def _write(table: pa.Table, folder, **columns) -> None:
 
 def test_sizes_say_where_a_run_departs_and_by_how_much(tmp_path):
     table = pq.read_table(REFERENCE_RUNS / "ideal-normal-0000.parquet")
-    gt_x = table.column("gt_x").to_numpy().copy()
     ranges = table.column("ranges").combine_chunks().values.to_numpy().reshape(table.num_rows, -1)
-    moved_x, moved_ranges = gt_x.copy(), ranges.copy()
+    moved_x, moved_ranges = table.column("gt_x").to_numpy().copy(), ranges.copy()
     moved_x[100:] += 0.5  # from t = 10 s on
     moved_ranges[120, 3] += 2.0
     _write(table, tmp_path / "a")
