@@ -411,12 +411,6 @@ def evaluate(
     ] = None,
     campaign: CampaignOption = None,
     policy: PolicyOption = None,
-    false_alarm_target: Annotated[
-        float,
-        typer.Option(
-            min=0.0, help="False alarms per hour of Normal runs the alarm threshold is chosen for."
-        ),
-    ] = 1.0,
     artifacts: ArtifactsOption = ARTIFACTS,
 ) -> None:
     """Apply an experiment's final models to another dataset; write its metrics, per-scenario
@@ -429,6 +423,7 @@ def evaluate(
 
     from fdd.learn.apply import evaluate_dataset
     from fdd.learn.artifacts import resolve
+    from fdd.learn.evaluate import alarm_rate
     from fdd.learn.models import display_name
 
     progress = _progress("features")
@@ -437,27 +432,22 @@ def evaluate(
             task = progress.add_task("runs", total=None)
             ev = evaluate_dataset(
                 resolve(exp, artifacts), data, features=features_file, label=name,
-                campaign=campaign, policy=policy, false_alarm_target=false_alarm_target,
+                campaign=campaign, policy=policy,
                 on_run=lambda k, n: progress.update(task, completed=k, total=n),
             )  # fmt: skip
     except FddError as exc:
         raise _fail(exc) from None
     table = Table(title=f"{ev.name}: {ev.dataset['n_windows']:,} windows of "
                   f"{ev.dataset['n_runs']} runs in {data}")  # fmt: skip
-    for col in ("model", "macro-F1", "accuracy", "false alarms / h", "alarm threshold"):
+    for col in ("model", "macro-F1", "accuracy", "flagged windows / h", "alarms / h",
+                "median delay", "missed"):  # fmt: skip
         table.add_column(col)
-    target = ev.dataset["false_alarm_target_per_hour"]
     for model, m in ev.metrics["models"].items():
-        fa, th = m["false_alarms_per_hour"], m["alarm_threshold"]
-        if th is None:
-            alarm = f"none keeps {target:g}/h"
-        else:
-            delay, missed = th["median_delay_s"], th["missed_share"]
-            alarm = (f"P(Normal) < {th['threshold']:.2f}: {th['false_alarms_per_hour']:.1f}/h, "
-                     f"median delay {'-' if delay is None else f'{delay:.0f} s'}, "
-                     f"{'-' if missed is None else f'{missed:.0%}'} missed")  # fmt: skip
+        fa, a = m["false_alarms_per_hour"], m["alarms"]
         table.add_row(display_name(model), f"{m['macro_f1']:.3f}", f"{m['accuracy']:.3f}",
-                      "-" if fa is None else f"{fa:.0f}", alarm)  # fmt: skip
+                      "-" if fa is None else f"{fa:.0f}", alarm_rate(a),
+                      "-" if a["delay_median_s"] is None else f"{a['delay_median_s']:.0f} s",
+                      f"{a['missed']} of {a['episodes']}")  # fmt: skip
     Console().print(table)
     if ev.leaky:
         err.print(
@@ -654,8 +644,9 @@ def diagnose(
     topics: TopicsOption = None,
     profile: BagProfileOption = None,
 ) -> None:
-    """Stream runs through a trained diagnoser window by window: one line per fault episode
-    found, and per run the verdicts (Parquet, CSV), a timeline figure and an HTML page."""
+    """Stream runs through a trained diagnoser window by window, as on the robot: one line per
+    alarm its decision layer raises, and per run the verdicts (Parquet, CSV), a timeline
+    figure and an HTML page."""
     import matplotlib
     import numpy as np
 
@@ -663,13 +654,13 @@ def diagnose(
     from fdd.learn.artifacts import read_experiment, resolve
     from fdd.learn.verdicts import (
         agreement,
+        alarm_records,
         diagnose_columns,
-        episodes,
         load_diagnoser,
         load_run,
         sources,
     )
-    from fdd.report.diagnosis import episode_line, write_diagnosis
+    from fdd.report.diagnosis import alarm_line, write_diagnosis
 
     matplotlib.use("Agg")
     try:
@@ -693,8 +684,8 @@ def diagnose(
                     cols,
                     lambda done, total, task=task: bar.update(task, completed=done, total=total),
                 )
-            found = episodes(frame)
-            agree = agreement(frame, cols)
+            found = alarm_records(diagnoser.alarms)
+            agree = agreement(frame, cols, found)
             folder = base if len(found_sources) == 1 else base / meta.run_id
             period = float(np.median(np.diff(cols["t"]))) if len(cols["t"]) > 1 else 0.0
             page = write_diagnosis(
@@ -711,9 +702,9 @@ def diagnose(
                 stride_s=diagnoser.stride * period,
                 undefined=sorted(diagnoser.undefined),
             )
-            print(f"{meta.run_id}: {len(frame)} windows, {len(found)} fault episode(s)")
-            for e in found:
-                print(f"  {episode_line(e)}")
+            print(f"{meta.run_id}: {len(frame)} windows, {len(found)} alarm(s)")
+            for a in found:
+                print(f"  {alarm_line(a)}")
             if agree is not None:
                 print(
                     f"  agreement with the labels: {agree['accuracy']:.1%} of windows, "

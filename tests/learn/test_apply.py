@@ -82,7 +82,8 @@ def test_reports_show_evaluations_and_compare_them_as_columns(exp_copy, demo_raw
     assert result.exit_code == 0, result.output
     page = (out / "index.html").read_text()
     assert "On other datasets" in page and f"{name}@again" in page
-    assert (out / "figures" / "alarm_curves.png").is_file() and "alarm curves" in page
+    assert (out / "figures" / "reliability.png").is_file() and "Calibration and alarms" in page
+    assert "alarms per episode" in page  # the evaluation's alarm-level metrics
     cmp_out = tmp_path / "cmp"
     result = runner.invoke(app, ["report", "--compare", name, f"{name}@again", "--artifacts",
                                  str(artifacts), "--out", str(cmp_out)])  # fmt: skip
@@ -115,8 +116,11 @@ def test_every_window_is_scored_under_the_last_policy(exp_copy, demo_raw):
     assert pure_table.read_bytes() == before  # the experiment's own table is untouched
     pure = read_experiment(exp_copy).metrics["n_windows"]
     assert ev.dataset["n_windows"] > pure  # the windows where a fault starts are scored too
-    m = ev.metrics["models"]["xgboost"]
-    assert len(m["alarm_curve"]) == 19 and "alarm threshold" in result.output
+    m = ev.metrics["models"]["xgboost"]["alarms"]
+    episodes = sum(1 for r in ev.dataset["runs"] if r["faults"])
+    assert m["episodes"] == episodes and "alarms" in result.output
+    p = ev.predictions
+    assert set(p["alarm"]) <= set(ev.metrics["classes"]) and p["p_fault"].between(0, 1).all()
 
 
 def test_the_generalisation_table_puts_evaluations_beside_the_own_test(demo_experiment, demo_raw,

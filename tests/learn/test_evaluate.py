@@ -93,30 +93,3 @@ def test_a_perfect_diagnoser_has_a_point_interval_and_an_absent_class_none():
     out = run_bootstrap(truth, truth, runs, ["A", "B", "C"], n_boot=200)
     assert out["macro_f1"] == [1.0, 1.0]
     assert out["per_class"]["A"] == [1.0, 1.0] and out["per_class"]["C"] is None
-
-
-def test_the_alarm_threshold_trades_false_alarms_for_delay():
-    from fdd.learn.evaluate import alarm_curve, threshold_for
-
-    classes = ["Normal", "Dropout"]
-    # A Normal run (P(Normal) 0.6 and 0.3) and a dropout run whose fault starts at 0 s:
-    # its windows end at 6 s (P(Normal) 0.45) and 9 s (0.1).
-    scores = np.array([[0.6, 0.4], [0.3, 0.7], [0.45, 0.55], [0.1, 0.9]])
-    kw = {
-        "run_id": np.array(["n", "n", "d", "d"], dtype=object),
-        "t_start": np.array([0.0, 3.0, 0.0, 3.0]),
-        "t_end": np.array([6.0, 9.0, 6.0, 9.0]),
-        "scenario": np.array(["normal", "normal", "dropout", "dropout"], dtype=object),
-        "episodes": {"d": ("Dropout", [(0.0, 9.0)])},
-        "stride_s": 3.0,
-    }
-    curve = alarm_curve(scores, classes, thresholds=np.array([0.2, 0.4, 0.5, 0.7]), **kw)
-    fa = [p["false_alarms_per_hour"] for p in curve]
-    delay = [p["median_delay_s"] for p in curve]
-    # Two Normal windows add 6 s of data: each false alarm is 600 per hour.
-    assert fa == [0.0, 600.0, 600.0, 1200.0]
-    assert delay == [9.0, 9.0, 6.0, 6.0]  # a higher threshold catches the fault a window earlier
-    assert [p["missed_share"] for p in curve] == [0.0] * 4
-    assert threshold_for(curve, 0.0)["threshold"] == 0.2
-    assert threshold_for(curve, 700.0)["threshold"] == 0.5
-    assert threshold_for(curve[1:], 0.0) is None

@@ -126,6 +126,17 @@ def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
     x = np.column_stack([batch[f] for f in diag.features])
     expected = [diag.classes[i] for i in diag.model.predict(x)]
     assert streamed == expected and len(streamed) == len(batch["run_id"])
+    # The robot's alarms are fdd evaluate's: the same layer over the batch's windows.
+    from fdd.learn.alarms import run_alarms
+    from fdd.learn.artifacts import read_experiment
+
+    layer = read_experiment(experiment).decision("xgboost")
+    _, _, alarms = run_alarms(layer, np.asarray(batch["t_end"]), diag.model.scores(x))
+
+    def when(a):
+        return a.cls, a.raised_at, a.cleared_at, round(a.probability, 12)
+
+    assert [when(a) for a in diag.alarms] == [when(a) for a in alarms]
 
     # Blocks of uneven sizes give the same verdicts as single samples, probabilities included.
     def fresh():

@@ -157,12 +157,13 @@ def test_the_report_reads_no_config(demo_experiment, tmp_path, monkeypatch):
     assert result.exit_code == 0, result.output
 
 
-def test_alarm_curves_draw_only_points_with_a_rate_and_a_delay():
+def test_the_reliability_diagram_draws_only_bins_with_windows():
+    from fdd.learn.calibration import calibration_summary
     from fdd.report import plots
 
-    drawn = [{"threshold": t, "false_alarms_per_hour": 10 * t, "median_delay_s": 6.0}
-             for t in (0.1, 0.5, 0.9)]  # fmt: skip
-    no_normal = [{"threshold": 0.5, "false_alarms_per_hour": None, "median_delay_s": 6.0}]
-    fig = plots.alarm_curves({"a": drawn, "b": no_normal}, "t")
-    (line,) = fig.axes[0].get_lines()  # "b" has nothing to draw
-    assert list(line.get_xdata()) == [1.0, 5.0, 9.0]
+    scores = np.array([[0.95, 0.05], [0.94, 0.06], [0.3, 0.7]])
+    summary = calibration_summary(scores, np.array([0, 1, 1]), 2.0)
+    fig = plots.reliability(summary, "t")
+    _, before, _ = fig.axes[0].get_lines()
+    assert len(before.get_xdata()) == 2  # two of the 15 bins hold windows
+    assert "ECE" in fig.axes[0].get_legend().get_texts()[0].get_text()

@@ -422,7 +422,7 @@ def test_an_imported_recording_is_diagnosed_with_undefined_features_named(
     assert features.exit_code == 2 and "labels" in features.output
 
 
-def test_diagnose_reports_the_fault_episodes_of_an_exported_run(
+def test_diagnose_reports_the_alarms_of_an_exported_run(
     exported, demo_experiment, tmp_path
 ):
     _, bag, _ = next(p for p in exported if read_metadata(p[0]).cls == "Lidar_Offset")
@@ -430,7 +430,7 @@ def test_diagnose_reports_the_fault_episodes_of_an_exported_run(
         app, ["diagnose", str(bag), "--exp", str(demo_experiment), "--out", str(tmp_path / "d")]
     )
     assert result.exit_code == 0, result.output
-    assert "Lidar_Offset from 5.9 s to" in result.stdout
+    assert "Lidar_Offset: raised 5.9 s, active at the end" in result.stdout
     assert "agreement with the labels" in result.stdout
     frame = pq.read_table(tmp_path / "d" / "predictions.parquet").to_pandas()
     assert (frame["label"] == "Lidar_Offset").all()

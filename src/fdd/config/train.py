@@ -46,6 +46,13 @@ class MagnitudeConfig(Strict):
     subsample: Annotated[float, Field(gt=0, le=1)]
 
 
+class AlarmConfig(Strict):
+    """The decision layer (``fdd.learn.alarms``), fitted on training runs only."""
+
+    false_alarms_per_hour: PositiveFloat  # the budget its raise threshold is chosen for
+    clear_at: Annotated[float, Field(gt=0, lt=1)]  # P(fault) at or below which an alarm clears
+
+
 class TrainConfig(Strict):
     protocol: Literal["grouped", "paper"]
     folds: Annotated[int, Field(ge=2, le=20)]
@@ -61,6 +68,7 @@ class TrainConfig(Strict):
     selection: SelectionConfig
     shap_windows: Annotated[int, Field(ge=1)]  # test windows SHAP explains (stratified)
     magnitude: MagnitudeConfig
+    alarms: AlarmConfig
     spaces: dict[str, dict[str, Range]]  # per model's search-space key
     fixed: dict[str, dict[str, Num | str | bool]]  # untuned parameters, by the same key
 

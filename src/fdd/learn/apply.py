@@ -18,17 +18,11 @@ import pandas as pd
 from fdd.config.features import WindowConfig
 from fdd.errors import DataContractError
 from fdd.learn import magnitude
+from fdd.learn.alarms import alarms_by_run
 from fdd.learn.artifacts import Evaluation, Experiment, read_experiment, write_evaluation
-from fdd.learn.evaluate import (
-    alarm_curve,
-    fault_episodes,
-    held_out_metrics,
-    stride_seconds,
-    threshold_for,
-)
+from fdd.learn.calibration import calibration_summary
+from fdd.learn.evaluate import alarm_metrics, fault_episodes, held_out_metrics, stride_seconds
 from fdd.provenance import provenance
-
-THRESHOLDS = np.round(np.linspace(0.05, 0.95, 19), 2)  # of the Normal-class probability
 
 
 def default_label(data: Path) -> str:
@@ -103,7 +97,6 @@ def evaluate_dataset(
     label: str | None = None,
     campaign: Path | None = None,
     policy: str | None = None,
-    false_alarm_target: float = 1.0,
     on_run: Callable[[int, int], None] | None = None,
 ) -> Evaluation:
     """Score every window of ``data`` (only ``campaign``'s runs when given, each checked to
@@ -113,8 +106,9 @@ def evaluate_dataset(
     ``policy`` overrides the experiment's window label policy: ``last`` scores every window,
     labelled by its last sample, as a deployed diagnoser meets them (its features go to
     ``windows-last.parquet`` beside the default table, which stays as it is). Each
-    model also gets its alarm curve and the threshold that keeps false alarms at or under
-    ``false_alarm_target`` per hour of Normal runs."""
+    model's windows also go through its decision layer, as fitted on training runs
+    (``Experiment.decision``), for its alarms and their metrics, and its probabilities'
+    calibration is measured before and after the layer's temperature."""
     from fdd.dataset.batch import campaign_runs
     from fdd.features.extract import default_features_path, ensure_features
 
@@ -158,12 +152,19 @@ def evaluate_dataset(
         }
         m = held_out_metrics(list(labels), predicted, scores, classes, **where)
         m["per_scenario"] = per_scenario(frame, predicted)
-        curve = alarm_curve(scores, classes, thresholds=THRESHOLDS, **where)
-        m["alarm_curve"] = curve
-        m["alarm_threshold"] = threshold_for(curve, false_alarm_target)
+        layer = exp.decision(name)
+        decision, fault, raised = alarms_by_run(layer, scores, runs, t_end)
+        m["alarms"] = alarm_metrics(
+            raised, decision, run_id=runs, t_end=t_end, scenario=where["scenario"],
+            episodes=episodes, stride_s=stride_s,
+            window_s=stride_s * window.size / window.stride,
+        )  # fmt: skip
+        y = np.array([classes.index(c) for c in labels])
+        m["calibration"] = calibration_summary(scores, y, layer.temperature)
         metrics[name] = m
         p = frame[["run_id", "scenario", "label", "t_start", "t_end", "window_start"]].copy()
         p["model"], p["predicted"] = name, predicted
+        p["alarm"], p["p_fault"] = decision, fault
         for i, c in enumerate(classes):
             p[f"score_{c}"] = scores[:, i]
         predictions.append(p)
@@ -180,7 +181,6 @@ def evaluate_dataset(
         "n_windows": len(frame),
         "window": window.model_dump(),
         "provenance": code,  # the code that scored it, as it started
-        "false_alarm_target_per_hour": false_alarm_target,
         "windows_per_class": {c: int((labels == c).sum()) for c in classes},
     }
     return write_evaluation(

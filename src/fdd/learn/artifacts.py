@@ -32,6 +32,7 @@ SELECTED = "selected_features.json"
 SHAP_RANKING = "shap.json"
 SHAP_VALUES = "shap_values.npz"
 MAGNITUDE = "magnitude.joblib"  # per-class fault-size regressors, when a class had sizes to learn
+DECISION = "decision.json"  # per model, the fitted decision layer (fdd.learn.alarms)
 JOURNAL = "optuna.journal"
 REQUIRED = (METRICS, CONFIG, VERSIONS, DATASET, PREDICTIONS)
 EVAL_DIR = "eval"  # artifacts/<exp>/eval/<label>/: the experiment applied to another dataset
@@ -141,6 +142,36 @@ class Experiment:
 
         path = self.path / MAGNITUDE
         return joblib.load(path) if path.exists() else None
+
+    def decision(self, model: str):
+        """``model``'s decision layer (``fdd.learn.alarms.DecisionLayer``): as training
+        stored it, or fitted the same way from the stored fold predictions (an experiment of
+        an older fdd), with the alarm settings of its config or else configs/train.yaml's."""
+        from fdd.learn.alarms import DecisionLayer, fit_from_predictions
+
+        path = self.path / DECISION
+        if path.exists():
+            stored = json.loads(path.read_text())
+            if model in stored:
+                return DecisionLayer.from_dict(stored[model])
+        p = self.predictions
+        cv = p[(p["model"] == model) & (p["split"] == "cv")]
+        if cv.empty:
+            raise DataContractError(
+                f"{self.path}: no held-out fold predictions of {model} to fit its alarms on; "
+                "rerun `fdd train` with this --exp"
+            )
+        if "alarms" in self.config:
+            alarms = self.config["alarms"]
+        else:
+            from fdd.config.train import read_train_config
+
+            alarms = read_train_config().alarms.model_dump()
+        return fit_from_predictions(
+            cv, self.runs, self.metrics["classes"], stride_s=self.metrics["stride_s"],
+            normal_weight=self.config["normal_weight"],
+            budget_per_hour=alarms["false_alarms_per_hour"], clear_at=alarms["clear_at"],
+        )  # fmt: skip
 
     def final_model(self, name: str) -> dict:
         """The saved final model ``name``: ``model``, its ``features`` and ``classes``."""
@@ -265,6 +296,7 @@ def write_experiment(
     explanation: tuple[str, Explanation] | None,
     seed: int,
     magnitudes: dict | None = None,
+    decisions: dict | None = None,
 ) -> Experiment:
     """Write every file of an experiment, each atomically; files an earlier training of the
     same folder left that this one does not write (a model no longer trained, SHAP values of
@@ -290,9 +322,12 @@ def write_experiment(
     if magnitudes is not None:
         with atomic_path(exp_dir / MAGNITUDE) as tmp:
             joblib.dump(magnitudes, tmp)
+    if decisions:
+        _write_json(exp_dir / DECISION, {m: d.to_dict() for m, d in decisions.items()})
     stale = [f(m) for m in MODELS if m not in finals for f in (model_file, native_file)]
     stale += [SHAP_VALUES, SHAP_RANKING] if explanation is None else []
     stale += [MAGNITUDE] if magnitudes is None else []
+    stale += [] if decisions else [DECISION]
     for name in stale:
         (exp_dir / name).unlink(missing_ok=True)
     if explanation is not None:

@@ -2,7 +2,8 @@
 
 It keeps the last ``size`` samples and, every ``stride`` samples once it has a full window,
 computes the selected features of that window with the same code as training and predicts
-the class, its probability and, where the experiment learnt sizes for it, the fault's size.
+the class, its probability and, where the experiment learnt sizes for it, the fault's size;
+the experiment's decision layer (``fdd.learn.alarms``) turns the windows into alarms.
 Samples come one at a time (``push``, as on the robot) or in blocks (``push_many``: the same
 verdicts, the windows a block completes computed in one batch, as a recording is replayed).
 """
@@ -16,22 +17,28 @@ from pathlib import Path
 import numpy as np
 
 from fdd.dataset.schema import SIGNALS
+from fdd.faults.base import NORMAL
 from fdd.features.base import Batch
 from fdd.features.extract import RECOVERY_MODES
 from fdd.features.pool import compute
 from fdd.features.scan_map import ScanMap
+from fdd.learn.alarms import Alarm, DecisionLayer
 from fdd.learn.artifacts import read_experiment
 
 
 @dataclass(frozen=True)
 class Diagnosis:
     """One window's verdict: the class, its probability, and the fault's estimated size in
-    its unit when the experiment learnt sizes for that class (else None)."""
+    its unit when the experiment learnt sizes for that class (else None); then what the
+    decision layer makes of the run so far: the class of the active alarm (None: none) and
+    the probability that some fault is present."""
 
     cls: str
     probability: float
     magnitude: float | None = None
     unit: str = ""
+    alarm: str | None = None
+    fault_probability: float = 0.0
 
 
 class Diagnoser:
@@ -48,8 +55,10 @@ class Diagnoser:
         scan_map: ScanMap | None = None,
         magnitudes: dict | None = None,
         missing: tuple[str, ...] = (),
+        layer: DecisionLayer | None = None,
     ):
         self.model, self.features, self.classes = model, features, classes
+        self.filter = layer.start() if layer is not None else None
         self.magnitudes = magnitudes or {"features": [], "regressors": {}, "units": {}}
         self.size, self.stride = size, stride
         self.start_pose, self.range_max = tuple(start_pose), range_max
@@ -90,6 +99,7 @@ class Diagnoser:
             scan_map=scan_map,
             magnitudes=exp.magnitude_model(),
             missing=missing,
+            layer=exp.decision(model),
         )
 
     def push(self, sample: Mapping) -> Diagnosis | None:
@@ -129,6 +139,7 @@ class Diagnoser:
         if not len(done):
             return []
         last = done - (self.seen - k) + held  # positions of the windows' last samples
+        t_end = signals["t"][last]
         first = int(last[0]) - (self.size - 1)  # the batch starts at the first window's start
         rows = last[:, None] - first - np.arange(self.size - 1, -1, -1)[None, :]
         signals = {n: v[first:] for n, v in signals.items()}
@@ -152,12 +163,18 @@ class Diagnoser:
                     for i, v in zip(at, reg.predict(xm[at]), strict=True):
                         sizes[i] = float(v)
         units = self.magnitudes["units"]
-        return [
-            Diagnosis(
-                c,
-                float(scores[i, picked[i]]),
-                sizes[i],
-                units.get(c, "") if sizes[i] is not None else "",
-            )
-            for i, c in enumerate(labels)
-        ]
+        out = []
+        for i, c in enumerate(labels):
+            unit = units.get(c, "") if sizes[i] is not None else ""
+            alarm, fault = None, 0.0
+            if self.filter is not None:
+                size = None if sizes[i] is None else (c, sizes[i], unit)
+                posterior, alarm = self.filter.push(float(t_end[i]), scores[i], size)
+                fault = 1.0 - float(posterior[self.classes.index(NORMAL)])
+            out.append(Diagnosis(c, float(scores[i, picked[i]]), sizes[i], unit, alarm, fault))
+        return out
+
+    @property
+    def alarms(self) -> list[Alarm]:
+        """The alarms raised so far (the active one with ``cleared_at`` None)."""
+        return [] if self.filter is None else self.filter.alarms

@@ -125,52 +125,6 @@ def run_bootstrap(
     }
 
 
-def alarm_curve(
-    scores: np.ndarray,
-    classes: list[str],
-    *,
-    run_id: np.ndarray,
-    t_start: np.ndarray,
-    t_end: np.ndarray,
-    scenario: np.ndarray,
-    episodes: dict[str, tuple[str, list[tuple[float, float]]]],
-    stride_s: float,
-    thresholds: np.ndarray,
-) -> list[dict]:
-    """The diagnoser with an alarm threshold: a window is Normal unless its Normal-class
-    probability falls below ``tau``, then the likeliest fault. Per ``tau``: false alarms per
-    hour on Normal runs, and over the fault episodes the median detection delay (s) and the
-    share missed: what a lower false-alarm rate costs in delay."""
-    normal = classes.index(NORMAL)
-    faults = scores.copy()
-    faults[:, normal] = -np.inf
-    likeliest = np.array(classes, dtype=object)[faults.argmax(axis=1)]
-    out = []
-    for tau in thresholds:
-        pred = np.where(scores[:, normal] >= tau, NORMAL, likeliest)
-        delays = detection_delays(run_id, t_start, t_end, pred, episodes)
-        scored = [d for d in delays if d["scored"]]
-        found = [d["delay_s"] for d in scored if d["delay_s"] is not None]
-        out.append(
-            {
-                "threshold": float(tau),
-                "false_alarms_per_hour": false_alarms_per_hour(pred, scenario, stride_s),
-                "median_delay_s": float(np.median(found)) if found else None,
-                "missed_share": 1 - len(found) / len(scored) if scored else None,
-                "episodes": len(scored),
-            }
-        )
-    return out
-
-
-def threshold_for(curve: list[dict], target: float) -> dict | None:
-    """The curve's point with the most sensitive threshold (highest) whose false alarms per
-    hour stay at or under ``target``; None when no threshold does (or no Normal run)."""
-    ok = [p for p in curve if p["false_alarms_per_hour"] is not None
-          and p["false_alarms_per_hour"] <= target]  # fmt: skip
-    return max(ok, key=lambda p: p["threshold"]) if ok else None
-
-
 def detection_delays(
     run_id: np.ndarray,
     t_start: np.ndarray,
@@ -234,3 +188,119 @@ def false_alarms_per_hour(
         return None
     hours = normal.sum() * stride_s / 3600.0
     return float((y_pred[normal] != NORMAL).sum() / hours)
+
+
+def alarm_metrics(
+    alarms: dict[str, list],
+    decision: np.ndarray,
+    *,
+    run_id: np.ndarray,
+    t_end: np.ndarray,
+    scenario: np.ndarray,
+    episodes: dict[str, tuple[str, list[tuple[float, float]]]],
+    stride_s: float,
+    window_s: float,
+    n_boot: int = 2000,
+    seed: int = 0,
+) -> dict:
+    """What an operator counts, from the decision layer's alarms (``fdd.learn.alarms``) on
+    every run's windows and its per-window ``decision`` (the active alarm's class, or Normal).
+
+    False alarms: raises in Normal runs, and in fault runs before the fault's first ON phase,
+    per hour of that Normal driving (each window adds ``stride_s``), with a run-bootstrap
+    95 % interval and, with none raised, the rule of three's bound (3 / hours). A fault's
+    episode is its scheduled span (first ON phase to last: an intermittent fault is present
+    throughout), and its alarms are those active between its start and ``window_s`` after its
+    end (the last windows holding its samples): the delay is from its start to the raise of
+    the first alarm of its class (0 when one was already active), missed when none; isolation
+    is the class of its first alarm; ``other_fault_share`` the share of the episodes' windows
+    whose decision was another fault."""
+    run_id = np.asarray(run_id, dtype=object)
+    ids = sorted(set(run_id))
+    counted, hours = np.zeros(len(ids)), np.zeros(len(ids))
+    records = []
+    for k, run in enumerate(ids):
+        mine = run_id == run
+        raised = np.array([a.raised_at for a in alarms.get(run, [])])
+        if run in episodes:
+            cls, phases = episodes[run]
+            if not phases:
+                continue
+            start, stop = phases[0][0], phases[-1][1]
+            counted[k] = (raised < start).sum()
+            hours[k] = (t_end[mine] < start).sum() * stride_s / 3600.0
+            inside = mine & (t_end > start) & (t_end <= stop + window_s)
+            d = decision[inside]
+            records.append(
+                _episode(run, cls, start, stop, alarms.get(run, []), window_s)
+                | {"windows": int(inside.sum()),
+                   "other_fault_windows": int(((d != NORMAL) & (d != cls)).sum())}
+            )  # fmt: skip
+        elif (scenario[mine] == "normal").all():
+            counted[k] = len(raised)
+            hours[k] = mine.sum() * stride_s / 3600.0
+    total_h, total_n = float(hours.sum()), int(counted.sum())
+    out: dict = {
+        "normal_hours": total_h,
+        "false_alarms": total_n,
+        "false_alarms_per_hour": total_n / total_h if total_h else None,
+        "false_alarms_interval": None,
+        "false_alarms_bound": 3.0 / total_h if total_h and not total_n else None,
+    }
+    has = np.flatnonzero(hours > 0)
+    if len(has):
+        rng = np.random.default_rng(seed)
+        draws = has[rng.integers(len(has), size=(n_boot, len(has)))]
+        rates = counted[draws].sum(axis=1) / hours[draws].sum(axis=1)
+        out["false_alarms_interval"] = [float(v) for v in np.percentile(rates, [2.5, 97.5])]
+    out |= _episode_summary(records)
+    out["per_class"] = {
+        c: _episode_summary([r for r in records if r["class"] == c])
+        for c in sorted({r["class"] for r in records})
+    }
+    out["episode_records"] = records
+    return out
+
+
+def _episode(run, cls, start, stop, alarms, window_s) -> dict:
+    during = [a for a in alarms if a.raised_at <= stop + window_s
+              and (a.cleared_at is None or a.cleared_at > start)]  # fmt: skip
+    right = [a for a in during if a.cls == cls]
+    return {
+        "run_id": run,
+        "class": cls,
+        "start": start,
+        "stop": stop,
+        "delay_s": max(right[0].raised_at - start, 0.0) if right else None,
+        "first_alarm": during[0].cls if during else None,
+        "alarms": len(during),
+    }
+
+
+def _episode_summary(records: list[dict]) -> dict:
+    delays = [r["delay_s"] for r in records if r["delay_s"] is not None]
+    windows = sum(r["windows"] for r in records)
+    return {
+        "episodes": len(records),
+        "missed": sum(r["delay_s"] is None for r in records),
+        "delay_median_s": float(np.median(delays)) if delays else None,
+        "delay_p90_s": float(np.percentile(delays, 90)) if delays else None,
+        "isolated": sum(r["first_alarm"] == r["class"] for r in records),
+        "alarms_per_episode": float(np.mean([r["alarms"] for r in records])) if records else None,
+        "other_fault_share": sum(r["other_fault_windows"] for r in records) / windows
+        if windows
+        else None,
+    }
+
+
+def alarm_rate(m: dict) -> str:
+    """False alarms per hour as fdd prints them (``alarm_metrics``' output): the rate, its
+    interval and the hours behind it; with none raised, the rule of three's bound."""
+    hours = m["normal_hours"]
+    if not hours:
+        return "-"
+    if not m["false_alarms"]:
+        return f"0 in {hours:.2g} h (< {m['false_alarms_bound']:.2g}/h)"
+    lo, hi = m["false_alarms_interval"]
+    rate = m["false_alarms_per_hour"]
+    return f"{rate:.2g} [{lo:.2g}, {hi:.2g}] ({m['false_alarms']} in {hours:.2g} h)"

@@ -24,8 +24,11 @@ from fdd.faults.catalog import CLASSES
 from fdd.features.pool import pool
 from fdd.features.table import FeatureTable
 from fdd.learn import explain, magnitude, split
+from fdd.learn.alarms import alarms_by_run, fit_from_predictions
 from fdd.learn.artifacts import Experiment, study_storage, write_experiment
+from fdd.learn.calibration import calibration_summary
 from fdd.learn.evaluate import (
+    alarm_metrics,
     classification_metrics,
     fault_episodes,
     held_out_metrics,
@@ -151,22 +154,39 @@ def train(
     stride_s = stride_seconds(t_start, t_end, window.size, window.stride)
     test_runs = groups[test_idx]
     episodes = fault_episodes(table.runs, test_runs, t_end[test_idx])
-    test_metrics, selected, finals = {}, {}, {}
+    test_scenario = df["scenario"].to_numpy(dtype=object)[test_idx]
+    cv_frame = pd.concat(predictions) if predictions else None
+    test_metrics, selected, finals, decisions = {}, {}, {}, {}
     for name, (model, keep, result) in fitted["final"].items():
         s = model.scores(X[test_idx][:, keep])
         pred = s.argmax(axis=1)
         predicted = np.array([classes[i] for i in pred], dtype=object)
         m = held_out_metrics(
             [classes[i] for i in y[test_idx]], predicted, s, classes, run_id=test_runs,
-            t_start=t_start[test_idx], t_end=t_end[test_idx],
-            scenario=df["scenario"].to_numpy(dtype=object)[test_idx], episodes=episodes,
-            stride_s=stride_s, seed=seed,
+            t_start=t_start[test_idx], t_end=t_end[test_idx], scenario=test_scenario,
+            episodes=episodes, stride_s=stride_s, seed=seed,
         )  # fmt: skip
         m["best_params"], m["trials"] = result.params, result.n_trials
+        frame = _prediction_frame(df, test_idx, name, "test", -1, pred, s, classes)
+        if cv_frame is not None:
+            layer = fit_from_predictions(
+                cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,
+                normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
+                clear_at=cfg.alarms.clear_at,
+            )  # fmt: skip
+            decisions[name] = layer
+            decision, fault, raised = alarms_by_run(layer, s, test_runs, t_end[test_idx])
+            m["alarms"] = alarm_metrics(
+                raised, decision, run_id=test_runs, t_end=t_end[test_idx],
+                scenario=test_scenario, episodes=episodes, stride_s=stride_s,
+                window_s=stride_s * window.size / window.stride, seed=seed,
+            )  # fmt: skip
+            m["calibration"] = calibration_summary(s, y[test_idx], layer.temperature)
+            frame["alarm"], frame["p_fault"] = decision, fault
         test_metrics[name] = m
         selected[name] = [f for f, kept in zip(features, keep, strict=True) if kept]
         finals[name] = model
-        predictions.append(_prediction_frame(df, test_idx, name, "test", -1, pred, s, classes))
+        predictions.append(frame)
 
     mags, units = magnitude.window_magnitudes(df, table.runs)
     fit_mags, fit_labels = mags[train_idx], labels[train_idx]
@@ -226,6 +246,7 @@ def train(
         magnitudes={"features": features, "regressors": regressors, "units": units}
         if regressors
         else None,
+        decisions=decisions,
         predictions=pd.concat(predictions),
         explanation=explanation,
         seed=seed,

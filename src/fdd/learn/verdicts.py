@@ -1,6 +1,6 @@
 """``fdd diagnose``: a run (a run file or a bag) streamed through a trained Diagnoser, window
-by window as on the robot, its verdicts merged into fault episodes and, where the run has
-labels, compared with them.
+by window as on the robot, with the alarms its decision layer raises and, where the run has
+labels, both compared with them.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from fdd.dataset.store import read_metadata, read_run
 from fdd.errors import DataContractError
 from fdd.faults.catalog import NORMAL
 from fdd.features.extract import scan_map_of
+from fdd.learn.alarms import Alarm
 from fdd.learn.diagnose import Diagnoser
 from fdd.ros.from_bag import bag_paths, is_bag, read_bag
 
@@ -65,6 +66,7 @@ def _numpy(col: pa.ChunkedArray) -> np.ndarray:
 
 
 BLOCK_WINDOWS = 20  # windows a block of samples completes: the progress bar's step
+COLUMNS = ("t_start", "t_end", "predicted", "probability", "magnitude", "unit", "alarm", "p_fault")
 
 
 def diagnose_columns(
@@ -72,9 +74,10 @@ def diagnose_columns(
     cols: dict[str, np.ndarray],
     on_window: Callable[[int, int], None] | None = None,
 ) -> pd.DataFrame:
-    """Every window's verdict, fed one sample at a time: t_start, t_end (s), predicted,
-    probability, magnitude and unit; with the label at the window's last sample when the
-    run has labels. ``on_window(done, total)`` reports progress."""
+    """Every window's verdict, fed in blocks (the same verdicts as one sample at a time):
+    t_start, t_end (s), predicted, probability, magnitude and unit, then the decision layer's
+    active alarm (Normal when none) and P(fault); with the label at the window's last sample
+    when the run has labels. ``on_window(done, total)`` reports progress."""
     n = len(cols["t"])
     size, stride = diagnoser.size, diagnoser.stride
     total = 0 if n < size else (n - size) // stride + 1
@@ -96,13 +99,13 @@ def diagnose_columns(
                     "probability": verdict.probability,
                     "magnitude": np.nan if verdict.magnitude is None else verdict.magnitude,
                     "unit": verdict.unit,
+                    "alarm": verdict.alarm or NORMAL,
+                    "p_fault": verdict.fault_probability,
                 }
             )
         if on_window is not None:
             on_window(len(rows), total)
-    frame = pd.DataFrame(
-        rows, columns=["t_start", "t_end", "predicted", "probability", "magnitude", "unit"]
-    )
+    frame = pd.DataFrame(rows, columns=[*COLUMNS])
     labels = cols.get("label")
     if labels is not None and len(frame) and labels[0] is not None:
         ends = np.searchsorted(cols["t"], frame["t_end"].to_numpy())
@@ -122,47 +125,36 @@ def load_diagnoser(exp_dir: Path, meta: RunMetadata, model: str) -> Diagnoser:
     )
 
 
-def episodes(frame: pd.DataFrame) -> list[dict]:
-    """Runs of consecutive windows calling the same fault: class, start and end (the first
-    and last window's end: when a streaming diagnoser raises and drops the alarm), windows,
-    peak probability and the median estimated size."""
-    out: list[dict] = []
-    if frame.empty:
-        return out
-    pred = frame["predicted"].to_numpy()
-    breaks = np.flatnonzero(pred[1:] != pred[:-1]) + 1
-    for a, b in zip(np.r_[0, breaks], np.r_[breaks, len(pred)], strict=True):
-        if pred[a] == NORMAL:
-            continue
-        part = frame.iloc[a:b]
-        sizes = part["magnitude"].dropna()
-        out.append(
-            {
-                "class": str(pred[a]),
-                "start_s": float(part["t_end"].iloc[0]),
-                "end_s": float(part["t_end"].iloc[-1]),
-                "windows": int(b - a),
-                "peak_probability": float(part["probability"].max()),
-                "magnitude": float(sizes.median()) if len(sizes) else None,
-                "unit": str(part["unit"].iloc[0]) if len(sizes) else "",
-            }
-        )
-    return out
+def alarm_records(alarms: list[Alarm]) -> list[dict]:
+    """The alarms as ``fdd diagnose`` writes them: class, raised and cleared (s; None while
+    active at the run's end), peak probability and the median estimated size."""
+    return [
+        {
+            "class": a.cls,
+            "raised_s": a.raised_at,
+            "cleared_s": a.cleared_at,
+            "peak_probability": a.probability,
+            "magnitude": a.size,
+            "unit": a.unit,
+        }
+        for a in alarms
+    ]
 
 
-def agreement(frame: pd.DataFrame, cols: dict[str, np.ndarray]) -> dict | None:
+def agreement(frame: pd.DataFrame, cols: dict[str, np.ndarray], alarms: list[dict]) -> dict | None:
     """With labels: the share of windows whose verdict is the label at their end, per label,
-    and how many labelled fault episodes (ON phases) an episode of their class overlaps."""
+    and how many labelled fault episodes (ON phases) an alarm of their class overlaps."""
     if "label" not in frame or frame.empty:
         return None
     hit = frame["predicted"] == frame["label"]
     per_class = {str(k): float(v) for k, v in hit.groupby(frame["label"]).mean().items()}
     truth = _labelled_episodes(cols)
-    found = episodes(frame)
+    end = float(cols["t"][-1])
     caught = sum(
-        any(e["class"] == cls and e["start_s"] <= b and e["end_s"] >= a for e in found)
+        any(e["class"] == cls and e["raised_s"] <= b + _window_s(frame)
+            and (e["cleared_s"] if e["cleared_s"] is not None else end) >= a for e in alarms)
         for cls, a, b in truth
-    )
+    )  # fmt: skip
     return {
         "windows": len(frame),
         "accuracy": float(hit.mean()),
@@ -170,6 +162,11 @@ def agreement(frame: pd.DataFrame, cols: dict[str, np.ndarray]) -> dict | None:
         "fault_episodes": len(truth),
         "episodes_found": int(caught),
     }
+
+
+def _window_s(frame: pd.DataFrame) -> float:
+    """A window's span (s), from its first sample to its last."""
+    return float((frame["t_end"] - frame["t_start"]).median())
 
 
 def _labelled_episodes(cols: dict[str, np.ndarray]) -> list[tuple[str, float, float]]:

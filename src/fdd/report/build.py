@@ -21,6 +21,7 @@ from fdd.dataset.schema import EARLY_ENDS
 from fdd.errors import ConfigError
 from fdd.faults.catalog import CLASSES
 from fdd.learn.artifacts import Experiment, evaluations, read_column, read_experiment, resolve
+from fdd.learn.evaluate import alarm_rate
 from fdd.learn.models import MODELS, display_name
 from fdd.report import html
 from fdd.report.paper import TABLE_III, TABLE_III_MACRO, TABLE_IV, TABLE_V
@@ -71,6 +72,7 @@ def build_report(
         ("confusion", "Confusion matrix", _confusion(exp, primary, figs)),
         ("roc", "ROC curves", _roc(exp, primary, figs)),
         ("shap", "SHAP explanations", _shap(exp, figs)),
+        ("alarms", "Calibration and alarms", _decision(exp, primary, figs)),
         ("delays", "Detection delay and false alarms", _delays(exp, primary, figs)),
         ("timelines", "Run timelines", _timelines(exp, primary, figs)),
         ("provenance", "Provenance", _provenance(exp)),
@@ -380,17 +382,9 @@ def _evaluations(exp: Experiment, figs: _Figures) -> str:
         out += html.para(f"{ev.name}: {display_name(exp.primary)} per scenario", "note")
         out += html.table(["scenario", "labels", "windows", "correct", "mostly mistaken for"],
                           scen)  # fmt: skip
-        out += _alarms(ev, exp.primary)
-    curves = {ev.label: ev.metrics["models"][exp.primary].get("alarm_curve") for ev in evals}
-    curves = {k: v for k, v in curves.items() if v and any(
-        None not in (p["median_delay_s"], p["false_alarms_per_hour"]) for p in v)}  # fmt: skip
-    if curves:
-        from fdd.report import plots
-
-        fig = plots.alarm_curves(curves, f"{display_name(exp.primary)}: alarm curves")
-        caption = ("Lower and further left is better: each point is a threshold on the "
-                   "Normal-class probability (the lowest and highest are labelled).")  # fmt: skip
-        out += figs.add("alarm_curves", fig, caption)
+    out += html.para(f"{display_name(exp.primary)}'s alarms (its decision layer, fitted on "
+                     "training runs, unchanged) on each evaluation:", "note")  # fmt: skip
+    out += _alarm_table({ev.label: ev.metrics["models"][exp.primary].get("alarms") for ev in evals})
     return out + html.para(
         "Every window of the other dataset (cut with this experiment's window settings) is "
         "scored by the final models, never refitted; `fdd report --compare EXP EXP@LABEL` puts "
@@ -399,28 +393,61 @@ def _evaluations(exp: Experiment, figs: _Figures) -> str:
     )
 
 
-def _alarms(ev, model: str) -> str:
-    """The alarm curve of an evaluation: false alarms against detection delay per threshold
-    on the Normal-class probability, and the threshold chosen for the target rate."""
-    m = ev.metrics["models"][model]
-    curve = m.get("alarm_curve")
-    if not curve:
+def _alarm_table(sets: dict[str, dict | None]) -> str:
+    """Alarm-level metrics (``fdd.learn.evaluate.alarm_metrics``), one row per set."""
+    rows = []
+    for name, a in sets.items():
+        if a is None:
+            continue
+        n = a["episodes"]
+        rate = alarm_rate(a) if "normal_hours" in a else "-"
+        rows.append([name, rate, n, f"{a['missed']}" if n else "-",
+                     _f(a["delay_median_s"], 1), _f(a["delay_p90_s"], 1),
+                     f"{a['isolated']}" if n else "-", _f(a["alarms_per_episode"], 1),
+                     _percent(a["other_fault_share"])])  # fmt: skip
+    if not rows:
         return ""
-    chosen = (m.get("alarm_threshold") or {}).get("threshold")
-    rows = [
-        [f"{p['threshold']:.2f}" + (" (chosen)" if p["threshold"] == chosen else ""),
-         _f(p["false_alarms_per_hour"], 1), _f(p["median_delay_s"], 0),
-         "-" if p["missed_share"] is None else f"{p['missed_share']:.0%}", p["episodes"]]
-        for p in curve
-    ]  # fmt: skip
-    target = ev.dataset.get("false_alarm_target_per_hour")
-    note = (
-        f"{ev.name}: alarm when the Normal-class probability falls below the threshold (then "
-        f"the likeliest fault); chosen: the highest threshold with at most {target:g} false "
-        f"alarms per hour of Normal runs. Windows: {ev.dataset['window']['policy']} labels."
+    header = ["set", "false alarms / h of Normal", "fault episodes", "missed",
+              "median delay (s)", "90th pct delay (s)", "isolated (first alarm right)",
+              "alarms per episode", "windows called another fault"]  # fmt: skip
+    return html.table(header, rows)
+
+
+def _decision(exp: Experiment, model: str, figs: _Figures) -> str:
+    """The decision layer: calibration before and after its temperature, what it was fitted
+    on, and its alarms on the test runs, per class."""
+    t = exp.metrics["test"][model]
+    if "alarms" not in t:
+        return html.para(
+            "Trained by an fdd without the decision layer: rerun `fdd train` for its alarms "
+            "(`fdd evaluate` fits it from the stored fold predictions).",
+            "note",
+        )
+    from fdd.report import plots
+
+    layer = exp.decision(model)
+    fit = layer.fitted
+    c = t["calibration"]
+    fig = plots.reliability(c, f"{display_name(model)}: test windows")
+    budget = (
+        f"{fit['alarms_at_raise']} alarm(s) on the training part's {fit['normal_runs']} Normal "
+        f"runs ({fit['normal_hours']:.2f} h) at the raise threshold, for a budget of "
+        f"{fit['budget_per_hour']:g} per hour"
+        + ("" if fit["budget_met"] else ", which no candidate threshold kept")
     )
-    header = ["threshold", "false alarms / h", "median delay s", "missed episodes", "episodes"]
-    return html.para(note, "note") + html.table(header, rows)
+    text = (
+        f"Window probabilities go through a causal filter over the classes (a sticky HMM, "
+        f"docs/protocol.md) fitted on the folds' held-out predictions of training runs: "
+        f"temperature {layer.temperature:.3g}; an alarm is raised when P(fault) reaches "
+        f"{layer.raise_at:.6g} and cleared at {layer.clear_at:g}; {budget}. Expected "
+        f"calibration error on the test windows {c['ece_before']:.3f} before the temperature, "
+        f"{c['ece_after']:.3f} after."
+    )
+    a = t["alarms"]
+    per = {f"test: {k}": v for k, v in a["per_class"].items()}
+    caption = "Reliability of the test windows' top-class probabilities, 15 equal-width bins."
+    table = _alarm_table({"test runs": a} | per)
+    return html.para(text) + figs.add("reliability", fig, caption) + table
 
 
 def _confusion(exp: Experiment, model: str, figs: _Figures) -> str:

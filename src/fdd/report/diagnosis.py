@@ -1,5 +1,5 @@
-"""What ``fdd diagnose`` writes for one run: the window verdicts (Parquet and CSV), the fault
-episodes, a timeline figure and a page in the report's style."""
+"""What ``fdd diagnose`` writes for one run: the window verdicts (Parquet and CSV), the
+alarms, a timeline figure and a page in the report's style."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from fdd.report import html, plots
 def write_diagnosis(
     out: Path,
     frame: pd.DataFrame,
-    found: list[dict],
+    alarms: list[dict],
     agreement: dict | None,
     cols: dict[str, np.ndarray],
     meta: RunMetadata,
@@ -42,7 +42,7 @@ def write_diagnosis(
         "run_id": meta.run_id,
         "experiment": experiment,
         "model": model,
-        "episodes": found,
+        "alarms": alarms,
         "agreement": agreement,
         "missing_columns": meta.missing,
         "undefined_features": undefined,
@@ -67,34 +67,34 @@ def write_diagnosis(
     return write_text(out / "index.html", _page(summary, frame, png, meta))
 
 
-def episode_line(e: dict) -> str:
-    """One line per fault episode, as the command prints it."""
-    size = "" if e["magnitude"] is None else f", size {e['magnitude']:.3g} {e['unit']}".rstrip()
+def alarm_line(a: dict) -> str:
+    """One line per alarm, as the command prints it."""
+    size = "" if a["magnitude"] is None else f", size {a['magnitude']:.3g} {a['unit']}".rstrip()
+    cleared = "active at the end" if a["cleared_s"] is None else f"cleared {a['cleared_s']:.1f} s"
     return (
-        f"{e['class']} from {e['start_s']:.1f} s to {e['end_s']:.1f} s ({e['windows']} "
-        f"windows, peak p {e['peak_probability']:.2f}{size})"
+        f"{a['class']}: raised {a['raised_s']:.1f} s, {cleared} "
+        f"(peak p {a['peak_probability']:.2f}{size})"
     )
 
 
 def _page(summary: dict, frame: pd.DataFrame, png: bytes, meta: RunMetadata) -> str:
-    found, agree = summary["episodes"], summary["agreement"]
+    found, agree = summary["alarms"], summary["agreement"]
     rows = [
         [
-            e["class"],
-            f"{e['start_s']:.1f}",
-            f"{e['end_s']:.1f}",
-            e["windows"],
-            f"{e['peak_probability']:.2f}",
-            "-" if e["magnitude"] is None else f"{e['magnitude']:.3g} {e['unit']}",
+            a["class"],
+            f"{a['raised_s']:.1f}",
+            "-" if a["cleared_s"] is None else f"{a['cleared_s']:.1f}",
+            f"{a['peak_probability']:.2f}",
+            "-" if a["magnitude"] is None else f"{a['magnitude']:.3g} {a['unit']}",
         ]
-        for e in found
+        for a in found
     ]
-    episodes = (
-        html.table(["class", "start (s)", "end (s)", "windows", "peak p", "size"], rows)
+    alarms = (
+        html.table(["class", "raised (s)", "cleared (s)", "peak p", "size"], rows)
         if rows
-        else html.para("No fault episode: every window was called Normal.")
+        else html.para("No alarm: the decision layer kept Normal throughout.")
     )
-    body = [("episodes", "Fault episodes", episodes)]
+    body = [("alarms", "Alarms", alarms)]
     body.append(
         (
             "timeline",
@@ -113,7 +113,7 @@ def _page(summary: dict, frame: pd.DataFrame, png: bytes, meta: RunMetadata) -> 
         text = (
             f"{agree['accuracy']:.1%} of {agree['windows']} windows agree with the label "
             f"at their end; {agree['episodes_found']} of {agree['fault_episodes']} labelled "
-            "fault episodes overlap an episode of their class."
+            "fault episodes (ON phases) overlap an alarm of their class."
         )
         body.append(
             (

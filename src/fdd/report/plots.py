@@ -180,24 +180,23 @@ def false_alarms(rates: dict[str, float | None], title: str) -> Figure:
     return fig
 
 
-def alarm_curves(curves: dict[str, list[dict]], title: str) -> Figure:
-    """Per evaluation, its alarm curve: false alarms per hour of Normal runs against the
-    median detection delay, one point per threshold on the Normal-class probability."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for name, curve in curves.items():
-        pts = [p for p in curve if None not in (p["median_delay_s"], p["false_alarms_per_hour"])]
-        if not pts:  # no Normal runs (no rate) or no fault episodes (no delay) to draw
-            continue
-        fa = [max(p["false_alarms_per_hour"], 0.1) for p in pts]  # 0 shown on the log axis
-        ax.plot(fa, [p["median_delay_s"] for p in pts], marker="o", ms=3, label=name)
-        for p, x in ((pts[0], fa[0]), (pts[-1], fa[-1])):  # the ends: which way is which
-            ax.annotate(f"{p['threshold']:.2f}", (x, p["median_delay_s"]), fontsize=7,
-                        xytext=(3, 3), textcoords="offset points")  # fmt: skip
-    ax.set_xscale("log")
-    ax.set_xlabel("false alarms per hour of Normal runs (0 drawn at 0.1)")
-    ax.set_ylabel("median detection delay (s)")
+def reliability(summary: dict, title: str) -> Figure:
+    """The reliability diagram (``fdd.learn.calibration.calibration_summary``): accuracy
+    against mean top-class confidence per confidence bin, before and after the temperature;
+    the diagonal is perfect calibration."""
+    fig, ax = plt.subplots(figsize=(4.8, 4.4))
+    ax.plot([0, 1], [0, 1], color="0.6", lw=1, ls="--")
+    for key, name in (("before", "as the model gives them"), ("after", "after the temperature")):
+        bins = [b for b in summary[f"reliability_{key}"] if b["windows"]]
+        ece = summary[f"ece_{key}"]
+        ax.plot([b["confidence"] for b in bins], [b["accuracy"] for b in bins], marker="o",
+                ms=3, label=f"{name} (ECE {ece:.3f})")  # fmt: skip
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_xlabel("mean confidence of the top class, per bin")
+    ax.set_ylabel("share of its windows right")
     ax.set_title(title)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     return fig
 

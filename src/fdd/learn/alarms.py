@@ -1,0 +1,383 @@
+"""The decision layer: from window probabilities to alarms a robot is told of.
+
+A window's class probabilities are noisy: half-overlapping windows of one run are called
+differently, and one odd window in an hour of Normal driving is a false alarm if it is
+reported as it comes. The layer is a causal filter over the classes (a hybrid HMM: Bourlard
+and Morgan 1994) with sticky transitions, faults rare and persistent, and raise / clear
+hysteresis on the probability that some fault is present:
+
+- evidence of a window: its calibrated probabilities (``fdd.learn.calibration``) divided by
+  the class prior the model was fitted for, a scaled likelihood p(x | c) up to a constant;
+- forward recursion alpha_t = normalise(p(x_t | .) * alpha_{t-1} A^k), k the strides since
+  the previous window (a window missing from a table only propagates the prior);
+- an alarm of the likeliest fault is raised when P(fault) = 1 - alpha_t(Normal) reaches
+  ``raise_at``, and cleared when it falls to ``clear_at``; an alarm of another fault whose own
+  probability reaches ``raise_at`` replaces it.
+
+Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, the robot) and
+a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
+The parameters are fitted on training runs only (``fit_layer``): the temperature and the
+transitions from them, and ``raise_at`` as the most sensitive threshold whose alarms on the
+training part's Normal runs (the folds' held-out predictions) stay within the budget.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy.special import logsumexp
+
+from fdd.faults.base import NORMAL
+from fdd.learn.calibration import FLOOR, fit_temperature, tempered
+
+Size = tuple[str, float, str]  # a window's size estimate: its class, the value, its unit
+RAISE_LOGITS = np.arange(0.0, 30.01, 0.25)  # candidate raise thresholds, as log-odds of a fault
+
+
+@dataclass(frozen=True)
+class Alarm:
+    """One alarm: its class, when it was raised and cleared (s, run time; None while it is
+    active), its peak probability, and the fault's median estimated size while it was active
+    (None when the diagnoser estimates no size for the class)."""
+
+    cls: str
+    raised_at: float
+    cleared_at: float | None
+    probability: float
+    size: float | None = None
+    unit: str = ""
+
+
+@dataclass(frozen=True)
+class DecisionLayer:
+    """The fitted parameters of the layer, as stored in an experiment (``decision.json``)."""
+
+    classes: tuple[str, ...]
+    temperature: float
+    prior: tuple[float, ...]  # the class prior the model's probabilities carry
+    transition: tuple[tuple[float, ...], ...]  # P(class at the next stride | class now)
+    stride_s: float
+    raise_at: float  # P(fault) at which an alarm is raised
+    clear_at: float  # P(fault) at or below which it is cleared
+    fitted: dict = field(default_factory=dict)  # what the thresholds were chosen on
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> DecisionLayer:
+        return cls(
+            classes=tuple(d["classes"]),
+            temperature=float(d["temperature"]),
+            prior=tuple(d["prior"]),
+            transition=tuple(tuple(r) for r in d["transition"]),
+            stride_s=float(d["stride_s"]),
+            raise_at=float(d["raise_at"]),
+            clear_at=float(d["clear_at"]),
+            fitted=dict(d.get("fitted", {})),
+        )
+
+    def with_thresholds(self, raise_at: float, clear_at: float) -> DecisionLayer:
+        return DecisionLayer(**(asdict(self) | {"raise_at": raise_at, "clear_at": clear_at}))
+
+    def start(self) -> AlarmFilter:
+        """A filter for one run, from its start."""
+        return AlarmFilter(self)
+
+
+class ForwardFilter:
+    """The forward recursion over classes; ``posterior`` after each window."""
+
+    def __init__(self, layer: DecisionLayer):
+        self.layer = layer
+        self._log_prior = np.log(np.asarray(layer.prior, dtype=float))
+        self._powers: dict[int, np.ndarray] = {}
+        self._normal = layer.classes.index(NORMAL)
+        self._log_alpha: np.ndarray | None = None
+        self._t: float | None = None
+
+    def _log_power(self, k: int) -> np.ndarray:
+        if k not in self._powers:
+            a = np.linalg.matrix_power(np.asarray(self.layer.transition, dtype=float), k)
+            self._powers[k] = np.log(np.clip(a, FLOOR, 1.0))
+        return self._powers[k]
+
+    def push(self, t: float, scores: np.ndarray) -> np.ndarray:
+        """The class posterior after the window ending at ``t`` (s) with probabilities
+        ``scores``; the first window of a run starts from Normal one stride before."""
+        if self._log_alpha is None:
+            previous, k = np.full(len(self._log_prior), -np.inf), 1
+            previous[self._normal] = 0.0
+        else:
+            previous = self._log_alpha
+            k = max(1, round((t - self._t) / self.layer.stride_s))
+        evidence = np.log(tempered(np.asarray(scores)[None, :], self.layer.temperature)[0])
+        predicted = logsumexp(previous[:, None] + self._log_power(k), axis=0)
+        log_alpha = predicted + evidence - self._log_prior
+        self._log_alpha = log_alpha - logsumexp(log_alpha)
+        self._t = t
+        return np.exp(self._log_alpha)
+
+
+class Hysteresis:
+    """Raise and clear alarms from a sequence of class posteriors."""
+
+    def __init__(self, classes: tuple[str, ...], raise_at: float, clear_at: float):
+        self.classes, self.raise_at, self.clear_at = classes, raise_at, clear_at
+        self._normal = classes.index(NORMAL)
+        self._faults = np.array([i for i in range(len(classes)) if i != self._normal])
+        self.active: int | None = None
+        self.raised_at = 0.0
+        self.peak = 0.0
+        self.sizes: list[float] = []
+        self.unit = ""
+        self.alarms: list[Alarm] = []
+
+    def push(self, t: float, posterior: np.ndarray, size: Size | None = None) -> None:
+        """Update with the posterior after the window ending at ``t``; ``size`` is the
+        window's size estimate (class, value, unit), counted for an alarm of its class."""
+        fault = 1.0 - posterior[self._normal]
+        likeliest = int(self._faults[np.argmax(posterior[self._faults])])
+        if self.active is not None:
+            if fault <= self.clear_at:
+                self._close(t)
+            elif likeliest != self.active and posterior[likeliest] >= self.raise_at:
+                self._close(t)
+        if self.active is None and fault >= self.raise_at:
+            self.active, self.raised_at, self.peak, self.sizes = likeliest, t, 0.0, []
+        if self.active is not None:
+            self.peak = max(self.peak, float(posterior[self.active]))
+            if size is not None and size[0] == self.classes[self.active] and np.isfinite(size[1]):
+                self.sizes.append(float(size[1]))
+                self.unit = size[2]
+
+    def _close(self, t: float | None) -> None:
+        self.alarms.append(self._alarm(t))
+        self.active = None
+
+    def _alarm(self, cleared_at: float | None) -> Alarm:
+        size = float(np.median(self.sizes)) if self.sizes else None
+        return Alarm(
+            self.classes[self.active],
+            self.raised_at,
+            cleared_at,
+            self.peak,
+            size,
+            self.unit if size is not None else "",
+        )
+
+    def all_alarms(self) -> list[Alarm]:
+        """The cleared alarms and the active one (``cleared_at`` None), in order."""
+        return self.alarms + ([self._alarm(None)] if self.active is not None else [])
+
+    @property
+    def raises(self) -> int:
+        return len(self.alarms) + (self.active is not None)
+
+
+class AlarmFilter:
+    """The layer on one run, window by window: what the robot runs."""
+
+    def __init__(self, layer: DecisionLayer):
+        self.layer = layer
+        self.forward = ForwardFilter(layer)
+        self.hysteresis = Hysteresis(layer.classes, layer.raise_at, layer.clear_at)
+
+    def push(
+        self, t: float, scores: np.ndarray, size: Size | None = None
+    ) -> tuple[np.ndarray, str | None]:
+        """The posterior after the window ending at ``t`` and the class of the alarm active
+        then (None: no alarm). ``size`` is the window's size estimate (class, value, unit)."""
+        posterior = self.forward.push(t, scores)
+        self.hysteresis.push(t, posterior, size)
+        active = self.hysteresis.active
+        return posterior, None if active is None else self.layer.classes[active]
+
+    @property
+    def alarms(self) -> list[Alarm]:
+        return self.hysteresis.all_alarms()
+
+
+def run_alarms(
+    layer: DecisionLayer,
+    t_end: np.ndarray,
+    scores: np.ndarray,
+    sizes: list[Size | None] | None = None,
+) -> tuple[np.ndarray, np.ndarray, list[Alarm]]:
+    """One run's windows (in time order) through a fresh filter: the posteriors (n, k), the
+    active alarm's class after each window (None: none) and the alarms."""
+    f = layer.start()
+    posteriors = np.zeros((len(t_end), len(layer.classes)))
+    active = np.full(len(t_end), None, dtype=object)
+    for i, t in enumerate(t_end):
+        posteriors[i], active[i] = f.push(float(t), scores[i], None if sizes is None else sizes[i])
+    return posteriors, active, f.alarms
+
+
+def transition_matrix(
+    records: list[dict], ends: dict[str, float], classes: list[str], stride_s: float
+) -> tuple[np.ndarray, dict]:
+    """Per-stride class transitions counted on the runs' fault schedules (their first fault,
+    as the labels have it, over its scheduled span: an intermittent fault is present from
+    its first ON phase to its last), each run up to ``ends`` (its last window's end): Normal
+    -> c at the rate faults of c began after a run's start, c -> Normal at the rate they
+    ended a stride or more before its end, both per stride spent in the state they leave,
+    with half a count added (a transition never seen is rare, not impossible); c -> another
+    fault, never scheduled, gets that half count spread over the others."""
+    k = len(classes)
+    normal = classes.index(NORMAL)
+    onsets, clears, time = np.zeros(k), np.zeros(k), np.zeros(k)
+    for r in records:
+        end = ends[r["run_id"]]
+        spent = 0.0
+        f = r["faults"][0] if r["faults"] else None
+        if f is not None and f["phases"] and f["class"] in classes:
+            c = classes.index(f["class"])
+            a, b = f["phases"][0][0], min(f["phases"][-1][1], end)
+            if b > a:
+                spent = b - a
+                time[c] += spent
+                onsets[c] += a > 1e-6
+                clears[c] += b + stride_s <= end
+        time[normal] += end - spent
+    strides = time / stride_s
+    a = np.zeros((k, k))
+    faults = [i for i in range(k) if i != normal]
+    for c in faults:
+        a[normal, c] = (onsets[c] + 0.5) / (strides[normal] + 1.0)
+        a[c, normal] = (clears[c] + 0.5) / (strides[c] + 1.0)
+        for other in faults:
+            if other != c:
+                a[c, other] = 0.5 / (strides[c] + 1.0) / max(len(faults) - 1, 1)
+    a[np.arange(k), np.arange(k)] = 1.0 - a.sum(axis=1)
+    counts = {
+        "onsets": {classes[i]: int(onsets[i]) for i in faults},
+        "clears": {classes[i]: int(clears[i]) for i in faults},
+        "hours": {classes[i]: float(time[i] / 3600.0) for i in range(k)},
+    }
+    return a, counts
+
+
+def fit_layer(
+    scores: np.ndarray,
+    labels: np.ndarray,
+    run_id: np.ndarray,
+    t_end: np.ndarray,
+    scenario: np.ndarray,
+    records: list[dict],
+    classes: list[str],
+    *,
+    stride_s: float,
+    weights: np.ndarray,
+    budget_per_hour: float,
+    clear_at: float,
+) -> DecisionLayer:
+    """The layer for a model, from its held-out predictions on training runs (``scores``
+    (n, k) of windows of held-out folds, with their ``labels``, ``run_id``, ``t_end``,
+    ``scenario``; ``records`` the runs' records; ``weights`` the training's sample weights).
+
+    The raise threshold is the lowest candidate (at or above ``clear_at``) whose alarms on
+    the Normal runs among them stay within ``budget_per_hour`` per hour of those runs; with
+    no Normal run, or when no candidate stays within it, the highest candidate (and
+    ``fitted`` says so)."""
+    y = np.array([classes.index(c) for c in labels])
+    temperature = fit_temperature(scores, y, weights)
+    # The weighted share of each class, with one average window added to each (a class with
+    # no window must not get an infinite likelihood ratio).
+    mass = np.array([weights[y == i].sum() for i in range(len(classes))]) + weights.mean()
+    prior = mass / mass.sum()
+    ends = pd.Series(t_end).groupby(run_id).max().to_dict()
+    transition, counts = transition_matrix(records, ends, classes, stride_s)
+    base = DecisionLayer(
+        tuple(classes), temperature, tuple(prior.tolist()),
+        tuple(tuple(r) for r in transition.tolist()), stride_s, 0.5, 0.5,
+    )  # fmt: skip
+    normal_runs = sorted(set(run_id[scenario == "normal"]))
+    posteriors = []
+    for run in normal_runs:
+        mine = np.flatnonzero(run_id == run)
+        mine = mine[np.argsort(t_end[mine], kind="stable")]
+        p, _, _ = run_alarms(base, t_end[mine], scores[mine])
+        posteriors.append((t_end[mine], p))
+    hours = sum(len(t) for t, _ in posteriors) * stride_s / 3600.0
+    curve = []
+    for logit in RAISE_LOGITS[RAISE_LOGITS >= np.log(clear_at / (1.0 - clear_at))]:
+        on = float(1.0 / (1.0 + np.exp(-logit)))
+        raised = 0
+        for t, p in posteriors:
+            h = Hysteresis(base.classes, on, clear_at)
+            for ti, pi in zip(t, p, strict=True):
+                h.push(float(ti), pi)
+            raised += h.raises
+        curve.append({"raise_at": on, "alarms": raised})
+        if hours and raised / hours <= budget_per_hour:
+            break
+    chosen = curve[-1]
+    met = bool(hours) and chosen["alarms"] / hours <= budget_per_hour
+    fitted = {
+        "normal_runs": len(normal_runs),
+        "normal_hours": hours,
+        "budget_per_hour": budget_per_hour,
+        "alarms_at_raise": chosen["alarms"],
+        "budget_met": met,
+        "windows": len(y),
+        "transitions": counts,
+        "curve": curve,
+    }
+    return DecisionLayer(
+        base.classes, temperature, base.prior, base.transition, stride_s,
+        chosen["raise_at"], clear_at, fitted,
+    )  # fmt: skip
+
+
+def alarms_by_run(
+    layer: DecisionLayer, scores: np.ndarray, run_id: np.ndarray, t_end: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, dict[str, list[Alarm]]]:
+    """The layer over the windows of many runs (any order), each run from its start: per
+    window the class of the active alarm (NORMAL when none) and P(fault), and each run's
+    alarms."""
+    decision = np.full(len(t_end), NORMAL, dtype=object)
+    fault = np.zeros(len(t_end))
+    normal = layer.classes.index(NORMAL)
+    out: dict[str, list[Alarm]] = {}
+    for run in sorted(set(run_id)):
+        mine = np.flatnonzero(run_id == run)
+        mine = mine[np.argsort(t_end[mine], kind="stable")]
+        posteriors, active, out[run] = run_alarms(layer, t_end[mine], scores[mine])
+        decision[mine] = np.where(active == None, NORMAL, active)  # noqa: E711 (elementwise)
+        fault[mine] = 1.0 - posteriors[:, normal]
+    return decision, fault, out
+
+
+def fit_from_predictions(
+    cv: pd.DataFrame,
+    records: dict[str, dict],
+    classes: list[str],
+    *,
+    stride_s: float,
+    normal_weight: float,
+    budget_per_hour: float,
+    clear_at: float,
+) -> DecisionLayer:
+    """``fit_layer`` on one model's held-out fold predictions as an experiment stores them
+    (``predictions.parquet``, split ``cv``: every window of the training part, scored by the
+    fold model that did not see its run)."""
+    from fdd.learn.models import sample_weights
+
+    labels = cv["label"].to_numpy(dtype=object)
+    runs = cv["run_id"].to_numpy(dtype=object)
+    return fit_layer(
+        cv[[f"score_{c}" for c in classes]].to_numpy(dtype=float),
+        labels,
+        runs,
+        cv["t_end"].to_numpy(dtype=float),
+        cv["scenario"].to_numpy(dtype=object),
+        [records[r] for r in sorted(set(runs))],
+        classes,
+        stride_s=stride_s,
+        weights=sample_weights(labels, normal_weight),
+        budget_per_hour=budget_per_hour,
+        clear_at=clear_at,
+    )

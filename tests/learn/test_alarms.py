@@ -1,0 +1,192 @@
+"""The decision layer and calibration, against hand-computed values."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.special import softmax
+
+from fdd.learn.alarms import (
+    Alarm,
+    DecisionLayer,
+    Hysteresis,
+    alarms_by_run,
+    fit_layer,
+    run_alarms,
+    transition_matrix,
+)
+from fdd.learn.calibration import expected_calibration_error, fit_temperature, tempered
+from fdd.learn.evaluate import alarm_metrics, alarm_rate
+
+CLASSES = ("Normal", "Dropout", "G_Noise")
+
+
+def layer(raise_at=0.9, clear_at=0.5, stay=0.9, temperature=1.0) -> DecisionLayer:
+    leave = (1 - stay) / 2
+    a = ((stay, leave, leave), (leave, stay, leave), (leave, leave, stay))
+    return DecisionLayer(CLASSES, temperature, (1 / 3,) * 3, a, 3.0, raise_at, clear_at)
+
+
+def test_the_temperature_of_an_overconfident_model_is_recovered():
+    rng = np.random.default_rng(0)
+    logits = rng.normal(0, 2, size=(20000, 3))
+    y = np.array([rng.choice(3, p=p) for p in softmax(logits, axis=1)])
+    overconfident = softmax(3.0 * logits, axis=1)  # margins three times too large
+    t = fit_temperature(overconfident, y)
+    assert t == pytest.approx(3.0, rel=0.05)
+    before = expected_calibration_error(overconfident, y)
+    after = expected_calibration_error(tempered(overconfident, t), y)
+    assert after < 0.02 < before
+
+
+def test_the_expected_calibration_error_of_hand_made_windows():
+    # Ten windows at confidence 0.9, six right: one bin, |0.6 - 0.9| = 0.3.
+    scores = np.tile([0.9, 0.1], (10, 1))
+    y = np.array([0] * 6 + [1] * 4)
+    assert expected_calibration_error(scores, y) == pytest.approx(0.3)
+
+
+def test_one_step_of_the_forward_filter_is_bayes_rule():
+    f = layer().start()
+    post, _ = f.push(6.0, np.array([0.2, 0.7, 0.1]))
+    # From Normal one stride before: prior (0.9, 0.05, 0.05), times p(x | c) = P(c | x) / (1/3).
+    expected = np.array([0.9 * 0.2, 0.05 * 0.7, 0.05 * 0.1])
+    np.testing.assert_allclose(post, expected / expected.sum())
+
+
+def test_a_missing_window_only_propagates_the_prior():
+    scores = np.array([0.1, 0.8, 0.1])
+    uninformative = np.full(3, 1 / 3)  # the prior itself: no evidence
+    a, b = layer().start(), layer().start()
+    a.push(6.0, scores), b.push(6.0, scores)
+    b.push(9.0, uninformative)
+    np.testing.assert_allclose(a.push(12.0, scores)[0], b.push(12.0, scores)[0])
+
+
+def test_hysteresis_raises_clears_and_switches_class():
+    h = Hysteresis(CLASSES, raise_at=0.9, clear_at=0.5)
+    steps = [(3, (0.95, 0.03, 0.02)), (6, (0.05, 0.9, 0.05)), (9, (0.4, 0.55, 0.05)),
+             (12, (0.05, 0.05, 0.9)), (15, (0.6, 0.2, 0.2)), (18, (0.1, 0.9, 0.0))]  # fmt: skip
+    for t, p in steps:
+        h.push(float(t), np.array(p), ("Dropout", 7.0, "%") if t == 9 else None)
+    assert h.alarms == [
+        Alarm("Dropout", 6.0, 12.0, 0.9, 7.0, "%"),  # held at 0.6 (above clear), replaced at 12
+        Alarm("G_Noise", 12.0, 15.0, 0.9),  # cleared when P(fault) fell to 0.4
+    ]
+    assert h.all_alarms()[-1] == Alarm("Dropout", 18.0, None, 0.9) and h.raises == 3
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**31), st.integers(2, 40))
+def test_online_equals_batch_and_posteriors_are_distributions(seed, n):
+    rng = np.random.default_rng(seed)
+    scores = rng.dirichlet(np.full(3, 0.3), size=n)
+    t = np.cumsum(rng.choice([3.0, 3.0, 6.0], size=n))  # some windows missing
+    posteriors, active, alarms = run_alarms(layer(0.8, 0.3), t, scores)
+    f = layer(0.8, 0.3).start()
+    online = [f.push(float(ti), s) for ti, s in zip(t, scores, strict=True)]
+    np.testing.assert_array_equal(posteriors, np.array([p for p, _ in online]))
+    assert list(active) == [a for _, a in online] and alarms == f.alarms
+    np.testing.assert_allclose(posteriors.sum(axis=1), 1.0)
+    # Shuffled runs of a table give the same as each run alone, in time order.
+    order = rng.permutation(2 * n)
+    both_t, both_s = np.r_[t, t][order], np.r_[scores, scores][order]
+    runs = np.array(["a"] * n + ["b"] * n, dtype=object)[order]
+    decision, _, by_run = alarms_by_run(layer(0.8, 0.3), both_s, runs, both_t)
+    assert by_run == {"a": alarms, "b": alarms}
+    expected = np.array([x or "Normal" for x in active], dtype=object)
+    np.testing.assert_array_equal(decision[runs == "a"][np.argsort(both_t[runs == "a"])], expected)
+
+
+def record(run, cls=None, phases=(), duration=100.0):
+    faults = [{"class": cls, "phases": [list(p) for p in phases]}] if cls else []
+    return {"run_id": run, "duration_s": duration, "faults": faults}
+
+
+def test_transitions_count_scheduled_onsets_and_ends_per_stride():
+    records = [
+        record("n", duration=120.0),
+        record("d", "Dropout", [(30.0, 35.0), (40.0, 45.0), (50.0, 60.0)]),  # span 30-60
+        record("g", "G_Noise", [(0.0, 100.0)]),  # from the start to the end: neither counts
+    ]
+    ends = {"n": 120.0, "d": 100.0, "g": 100.0}
+    a, counts = transition_matrix(records, ends, list(CLASSES), 3.0)
+    assert counts["onsets"] == {"Dropout": 1, "G_Noise": 0}
+    assert counts["clears"] == {"Dropout": 1, "G_Noise": 0}
+    normal_strides = (120.0 + 70.0) / 3.0
+    assert a[0, 1] == pytest.approx(1.5 / (normal_strides + 1))
+    assert a[0, 2] == pytest.approx(0.5 / (normal_strides + 1))
+    assert a[1, 0] == pytest.approx(1.5 / (30.0 / 3.0 + 1))
+    np.testing.assert_allclose(a.sum(axis=1), 1.0)
+
+
+def test_the_raise_threshold_keeps_the_training_normal_runs_within_the_budget():
+    # Two Normal runs of 40 windows (0.067 h); one has three windows that look like a fault.
+    n = 40
+    calm = np.tile([0.9, 0.05, 0.05], (n, 1))
+    odd = calm.copy()
+    odd[20:23] = [0.02, 0.96, 0.02]
+    faulty = np.tile([0.02, 0.96, 0.02], (n, 1))
+    scores = np.vstack([calm, odd, faulty])
+    labels = np.array(["Normal"] * 2 * n + ["Dropout"] * n, dtype=object)
+    runs = np.repeat(np.array(["n0", "n1", "d0"], dtype=object), n)
+    t = np.tile(np.arange(1, n + 1) * 3.0 + 3.0, 3)
+    scenario = np.repeat(np.array(["normal", "normal", "dropout_high"], dtype=object), n)
+    records = [record("n0", duration=126.0), record("n1", duration=126.0),
+               record("d0", "Dropout", [(0.0, 126.0)], 126.0)]  # fmt: skip
+    kw = {"stride_s": 3.0, "weights": np.ones(3 * n), "budget_per_hour": 1.0, "clear_at": 0.5}
+    fitted = fit_layer(scores, labels, runs, t, scenario, records, list(CLASSES), **kw)
+    _, _, odd_alarms = run_alarms(fitted, t[runs == "n1"], odd)
+    assert odd_alarms == [] and fitted.fitted["budget_met"]
+    assert fitted.fitted["normal_hours"] == pytest.approx(2 * n * 3.0 / 3600)
+    assert 0.5 < fitted.raise_at and fitted.clear_at == 0.5
+    _, _, found = run_alarms(fitted, t[runs == "d0"], faulty)
+    assert [a.cls for a in found] == ["Dropout"]  # the fault is still raised
+    lenient = fit_layer(scores, labels, runs, t, scenario, records, list(CLASSES),
+                        **kw | {"budget_per_hour": 100.0})  # fmt: skip
+    assert lenient.raise_at < fitted.raise_at  # a larger budget, a more sensitive threshold
+
+
+def test_alarm_metrics_of_hand_made_alarms():
+    t = np.arange(6.0, 100.0, 3.0)
+    runs = np.array(["n"] * len(t) + ["d"] * len(t) + ["g"] * len(t), dtype=object)
+    t_end = np.tile(t, 3)
+    scenario = np.repeat(np.array(["normal", "dropout_high", "gaussian_noise"]), len(t))
+    decision = np.full(len(runs), "Normal", dtype=object)
+    decision[(runs == "d") & (t_end >= 60)] = "Dropout"
+    decision[(runs == "d") & (t_end >= 51) & (t_end < 60)] = "G_Noise"
+    alarms = {
+        "n": [Alarm("Dropout", 30.0, 36.0, 0.99)],
+        "d": [
+            Alarm("Dropout", 20.0, 24.0, 0.99),
+            Alarm("G_Noise", 51.0, 60.0, 0.99),
+            Alarm("Dropout", 60.0, None, 0.99),
+        ],
+        "g": [],
+    }
+    episodes = {"d": ("Dropout", [(50.0, 55.0), (70.0, 99.0)]), "g": ("G_Noise", [(0.0, 99.0)])}
+    m = alarm_metrics(alarms, decision, run_id=runs, t_end=t_end, scenario=scenario,
+                      episodes=episodes, stride_s=3.0, window_s=6.0)  # fmt: skip
+    # False alarms: one in the Normal run, one before the dropout's onset at 50 s.
+    hours = (len(t) + int((t < 50).sum())) * 3.0 / 3600
+    assert m["false_alarms"] == 2 and m["normal_hours"] == pytest.approx(hours)
+    assert m["false_alarms_per_hour"] == pytest.approx(2 / hours)
+    lo, hi = m["false_alarms_interval"]
+    assert lo <= m["false_alarms_per_hour"] <= hi
+    d = m["per_class"]["Dropout"]
+    assert d["delay_median_s"] == 10.0 and d["isolated"] == 0  # G_Noise came first
+    assert d["alarms_per_episode"] == 2
+    assert d["other_fault_share"] == pytest.approx(3 / int(((t > 50) & (t <= 105)).sum()))
+    assert m["per_class"]["G_Noise"]["missed"] == 1 and m["missed"] == 1
+    assert "(2 in" in alarm_rate(m)
+
+
+def test_no_false_alarm_reports_the_rule_of_three_bound():
+    t = np.arange(6.0, 3606.0, 3.0)
+    m = alarm_metrics({"n": []}, np.full(len(t), "Normal", dtype=object),
+                      run_id=np.full(len(t), "n", dtype=object), t_end=t,
+                      scenario=np.full(len(t), "normal"), episodes={}, stride_s=3.0,
+                      window_s=6.0)  # fmt: skip
+    assert m["false_alarms"] == 0 and m["false_alarms_bound"] == pytest.approx(3.0, rel=0.01)
+    assert m["episodes"] == 0 and m["delay_median_s"] is None
+    assert alarm_rate(m).startswith("0 in 1 h")
