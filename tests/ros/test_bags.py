@@ -422,9 +422,7 @@ def test_an_imported_recording_is_diagnosed_with_undefined_features_named(
     assert features.exit_code == 2 and "labels" in features.output
 
 
-def test_diagnose_reports_the_alarms_of_an_exported_run(
-    exported, demo_experiment, tmp_path
-):
+def test_diagnose_reports_the_alarms_of_an_exported_run(exported, demo_experiment, tmp_path):
     _, bag, _ = next(p for p in exported if read_metadata(p[0]).cls == "Lidar_Offset")
     result = CliRunner().invoke(
         app, ["diagnose", str(bag), "--exp", str(demo_experiment), "--out", str(tmp_path / "d")]
