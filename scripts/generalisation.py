@@ -1,7 +1,9 @@
 """Write the generalisation table `make generalisation` ends with: for each trained diagnoser,
 its own held-out test runs beside every shifted test set it was evaluated on (`fdd evaluate`),
-per class and macro F1 with 95 % run-bootstrap intervals, the false alarms per hour of Normal
-driving and the median detection delay; with the commands that made each column."""
+per class and macro F1 with 95 % run-bootstrap intervals, the windows of Normal driving
+flagged per hour, and at the alarm level (the experiment's decision layer, fitted on its
+training runs) false alarms per hour, detection delay, missed and isolated fault episodes;
+with the commands that made each column."""
 
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ from fdd.atomic import atomic_path
 from fdd.errors import FddError
 from fdd.faults.catalog import CLASSES
 from fdd.learn.artifacts import Evaluation, Experiment, evaluations, read_experiment
+from fdd.learn.evaluate import alarm_rate
 
 DIAGNOSERS = {
     "paper-grouped": "ideal profile, trained on the paper campaign (one room)",
@@ -26,7 +29,7 @@ SETS = {
     "layouts": "unseen layouts",
     "magnitudes": "unseen magnitudes",
     "onsets": "mid-run onsets",
-    "long": "hour of Normal",
+    "long": "hours of Normal",
 }
 MODEL = "xgboost"
 
@@ -39,23 +42,36 @@ def _cell(value, interval) -> str:
     return f"{value:.2f} [{interval[0]:.2f}, {interval[1]:.2f}]"
 
 
+ROWS = ("macro F1", "flagged windows / h", "alarms / h of Normal", "alarm delay (s), median",
+        "alarm delay (s), 90th pct", "missed episodes", "isolated episodes")  # fmt: skip
+
+
 def _column(metrics: dict, intervals: dict, classes: list[str]) -> dict[str, str]:
-    """Cells of one column, by row: every class, macro F1, false alarms / h, delay."""
+    """Cells of one column, by row: every class, then ``ROWS``."""
     cells = {}
     for c in classes:
         pc = metrics["per_class"].get(c)
         present = pc is not None and pc.get("support", 1) > 0
         cells[c] = _cell(pc["f1"], intervals["per_class"].get(c)) if present else "-"
     truth = [c for c, pc in metrics["per_class"].items() if pc.get("support", 0) > 0]
-    # A set of one true class (an hour of Normal) has no meaningful macro-F1.
+    # A set of one true class (hours of Normal) has no meaningful macro-F1.
     cells["macro F1"] = _cell(metrics["macro_f1"], intervals["macro_f1"]) if len(truth) > 1 else "-"
     fa = metrics.get("false_alarms_per_hour")
-    cells["false alarms / h"] = "-" if fa is None else f"{fa:.0f}"
-    scored = [d["delay_s"] for d in metrics.get("detection_delay_s", []) if d["scored"]]
-    delays = sorted(d for d in scored if d is not None)
-    cells["median delay (s)"] = f"{delays[len(delays) // 2]:.1f}" if delays else "-"
-    cells["missed episodes"] = f"{len(scored) - len(delays)} of {len(scored)}" if scored else "-"
+    cells["flagged windows / h"] = "-" if fa is None else f"{fa:.0f}"
+    a = metrics.get("alarms")
+    if a is None:  # trained by an fdd without the decision layer
+        return cells | dict.fromkeys(ROWS[2:], "-")
+    n = a["episodes"]
+    cells["alarms / h of Normal"] = alarm_rate(a)
+    cells["alarm delay (s), median"] = _f(a["delay_median_s"])
+    cells["alarm delay (s), 90th pct"] = _f(a["delay_p90_s"])
+    cells["missed episodes"] = f"{a['missed']} of {n}" if n else "-"
+    cells["isolated episodes"] = f"{a['isolated']} of {n}" if n else "-"
     return cells
+
+
+def _f(x: float | None) -> str:
+    return "-" if x is None else f"{x:.1f}"
 
 
 def table(exp: Experiment, evals: dict[str, Evaluation]) -> list[str]:
@@ -70,7 +86,7 @@ def table(exp: Experiment, evals: dict[str, Evaluation]) -> list[str]:
             policy = evals[label].dataset["window"]["policy"]
             name = f"{title} ({runs} runs{', every window' if policy != 'pure' else ''})"
             columns[name] = _column(m, m["intervals"], classes)
-    rows = [*classes, "macro F1", "false alarms / h", "median delay (s)", "missed episodes"]
+    rows = [*classes, *ROWS]
     out = ["| | " + " | ".join(columns) + " |", "|---" * (1 + len(columns)) + "|"]
     for r in rows:
         name = f"**{r}**" if r == "macro F1" else r
@@ -115,10 +131,14 @@ def main() -> None:
              "`fdd evaluate --exp EXP --data data/gen/<profile>/<set>/raw --name <set>` on a "
              "campaign of `configs/campaigns/` (fresh: paper_fresh, layouts: unseen_layouts, "
              "magnitudes: unseen_magnitudes, onsets: mid_run_onsets, long: long_normal), "
-             "simulated with `--profile` of the diagnoser's world. False alarms per hour: windows "
-             "of the set's Normal runs called a fault, per hour of those runs. Delay: from a "
-             "fault episode's start to the end of the first window called its class; missed: "
-             "episodes some scored window overlaps but none calls.", ""]  # fmt: skip
+             "simulated with `--profile` of the diagnoser's world. Flagged windows per hour: "
+             "windows of the set's Normal runs called a fault, per hour of those runs. Alarms: "
+             "the experiment's decision layer (fitted on its training runs, docs/protocol.md) "
+             "over every run's windows; false alarms are raises in Normal driving (Normal runs, "
+             "and fault runs before the fault), per hour of it, with a run-bootstrap interval, "
+             "or with none the rule of three's bound; a fault episode is its scheduled span; "
+             "delay from its start to the first alarm of its class; missed: no such alarm; "
+             "isolated: its first alarm is of its class.", ""]  # fmt: skip
     found = 0
     for name, what in DIAGNOSERS.items():
         try:

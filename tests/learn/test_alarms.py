@@ -134,7 +134,13 @@ def test_the_raise_threshold_keeps_the_training_normal_runs_within_the_budget():
     scenario = np.repeat(np.array(["normal", "normal", "dropout_high"], dtype=object), n)
     records = [record("n0", duration=126.0), record("n1", duration=126.0),
                record("d0", "Dropout", [(0.0, 126.0)], 126.0)]  # fmt: skip
-    kw = {"stride_s": 3.0, "weights": np.ones(3 * n), "budget_per_hour": 1.0, "clear_at": 0.5}
+    kw = {
+        "stride_s": 3.0,
+        "weights": np.ones(3 * n),
+        "budget_per_hour": 1.0,
+        "clear_at": 0.5,
+        "novelty_drift": 2.0,
+    }
     fitted = fit_layer(scores, labels, runs, t, scenario, records, list(CLASSES), **kw)
     _, _, odd_alarms = run_alarms(fitted, t[runs == "n1"], odd)
     assert odd_alarms == [] and fitted.fitted["budget_met"]
@@ -190,3 +196,37 @@ def test_no_false_alarm_reports_the_rule_of_three_bound():
     assert m["false_alarms"] == 0 and m["false_alarms_bound"] == pytest.approx(3.0, rel=0.01)
     assert m["episodes"] == 0 and m["delay_median_s"] is None
     assert alarm_rate(m).startswith("0 in 1 h")
+
+
+def test_novelty_is_small_for_training_classes_and_large_away_from_them():
+    from fdd.learn.novelty import Novelty
+
+    rng = np.random.default_rng(1)
+    a = rng.normal(0.0, 1.0, size=(300, 4))
+    b = rng.normal(6.0, 1.0, size=(300, 4))
+    model = Novelty.fit(np.vstack([a, b]), np.r_[np.zeros(300), np.ones(300)].astype(int))
+    near = model.score(rng.normal(6.0, 1.0, size=(200, 4)))
+    far = model.score(np.full((1, 4), 20.0))
+    between = model.score(np.full((1, 4), 3.0))  # half way: unlike either class
+    assert np.median(near) < 2.0 < between[0] < far[0]
+    x = np.array([[np.nan, 6.0, 6.0, 6.0]])  # a missing value reads as the training median
+    assert np.isfinite(model.score(x)).all()
+
+
+def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():
+    calm = layer()
+    reference = tuple(np.linspace(0.0, 1.0, 99))  # p-values from 1/100 up
+    unknown = DecisionLayer(**{**calm.to_dict(), "novelty_reference": reference,
+                               "novelty_drift": 2.0, "unknown_at": 10.0})  # fmt: skip
+    t = np.arange(1, 17) * 3.0
+    novelty = np.r_[[0.5, 0.5], [5.0] * 4, [0.5] * 10]
+    normal = np.tile([0.9, 0.05, 0.05], (16, 1))
+    _, active, alarms = run_alarms(unknown, t, normal, novelty=novelty)
+    # Each novel window (p = 1/100) adds log(100) - 2 = 2.6 nats: the fourth reaches 10.4, at
+    # 18 s; each calm one (p = 51/100) takes 2 - log(100/51) = 1.33 off: the eighth, at 42 s,
+    # brings the CUSUM back to zero.
+    assert [a.cls for a in alarms] == ["Unknown"] and alarms[0].raised_at == 18.0
+    assert alarms[0].cleared_at == 42.0 and alarms[0].probability == pytest.approx(0.99)
+    assert list(active[:5]) == [None] * 5 and active[5] == "Unknown"
+    _, _, none = run_alarms(calm, t, normal, novelty=novelty)  # no channel: no Unknown
+    assert none == []

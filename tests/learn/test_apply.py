@@ -120,7 +120,8 @@ def test_every_window_is_scored_under_the_last_policy(exp_copy, demo_raw):
     episodes = sum(1 for r in ev.dataset["runs"] if r["faults"])
     assert m["episodes"] == episodes and "alarms" in result.output
     p = ev.predictions
-    assert set(p["alarm"]) <= set(ev.metrics["classes"]) and p["p_fault"].between(0, 1).all()
+    assert set(p["alarm"]) <= {*ev.metrics["classes"], "Unknown"}
+    assert p["p_fault"].between(0, 1).all() and (p["novelty"] >= 0).all()
 
 
 def test_the_generalisation_table_puts_evaluations_beside_the_own_test(demo_experiment, demo_raw,
@@ -149,3 +150,6 @@ def test_the_generalisation_table_puts_evaluations_beside_the_own_test(demo_expe
     assert f"{macro['models']['xgboost']['macro_f1']:.2f}" in next(
         line for line in text.splitlines() if line.startswith("| **macro F1**")
     )
+    alarms = macro["models"]["xgboost"]["alarms"]
+    missed = next(line for line in text.splitlines() if line.startswith("| missed episodes"))
+    assert f"{alarms['missed']} of {alarms['episodes']}" in missed

@@ -131,7 +131,10 @@ def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
     from fdd.learn.artifacts import read_experiment
 
     layer = read_experiment(experiment).decision("xgboost")
-    _, _, alarms = run_alarms(layer, np.asarray(batch["t_end"]), diag.model.scores(x))
+    assert layer.unknown_at is not None and diag.novelty is not None
+    novelty = diag.novelty.score(x)
+    _, _, alarms = run_alarms(layer, np.asarray(batch["t_end"]), diag.model.scores(x),
+                              novelty=novelty)  # fmt: skip
 
     def when(a):
         return a.cls, a.raised_at, a.cleared_at, round(a.probability, 12)

@@ -14,6 +14,12 @@ hysteresis on the probability that some fault is present:
   ``raise_at``, and cleared when it falls to ``clear_at``; an alarm of another fault whose own
   probability reaches ``raise_at`` replaces it.
 
+A second, independent channel says "fault, type unknown": each window's novelty score
+(``fdd.learn.novelty``: how unlike every training class it is) becomes a conformal p-value
+against the held-out training windows' scores, and a CUSUM (Page 1954) adds -log p less a drift
+per window; an alarm of class ``Unknown`` is raised when it reaches ``unknown_at`` while no
+known fault is raised, and cleared when it returns to zero or a known fault is raised.
+
 Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, the robot) and
 a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
 The parameters are fitted on training runs only (``fit_layer``): the temperature and the
@@ -31,9 +37,11 @@ from scipy.special import logsumexp
 
 from fdd.faults.base import NORMAL
 from fdd.learn.calibration import FLOOR, fit_temperature, tempered
+from fdd.learn.novelty import UNKNOWN
 
 Size = tuple[str, float, str]  # a window's size estimate: its class, the value, its unit
 RAISE_LOGITS = np.arange(0.0, 30.01, 0.25)  # candidate raise thresholds, as log-odds of a fault
+UNKNOWN_LEVELS = np.arange(1.0, 200.01, 0.5)  # candidate CUSUM levels for "Unknown" (nats)
 
 
 @dataclass(frozen=True)
@@ -62,6 +70,9 @@ class DecisionLayer:
     raise_at: float  # P(fault) at which an alarm is raised
     clear_at: float  # P(fault) at or below which it is cleared
     fitted: dict = field(default_factory=dict)  # what the thresholds were chosen on
+    novelty_reference: tuple[float, ...] = ()  # held-out training windows' scores, sorted
+    novelty_drift: float = 0.0  # nats a window takes off the CUSUM
+    unknown_at: float | None = None  # the CUSUM level raising "Unknown" (None: no channel)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -76,11 +87,11 @@ class DecisionLayer:
             stride_s=float(d["stride_s"]),
             raise_at=float(d["raise_at"]),
             clear_at=float(d["clear_at"]),
-            fitted=dict(d.get("fitted", {})),
+            fitted=dict(d["fitted"]),
+            novelty_reference=tuple(d["novelty_reference"]),
+            novelty_drift=float(d["novelty_drift"]),
+            unknown_at=d["unknown_at"],
         )
-
-    def with_thresholds(self, raise_at: float, clear_at: float) -> DecisionLayer:
-        return DecisionLayer(**(asdict(self) | {"raise_at": raise_at, "clear_at": clear_at}))
 
     def start(self) -> AlarmFilter:
         """A filter for one run, from its start."""
@@ -177,6 +188,24 @@ class Hysteresis:
         return len(self.alarms) + (self.active is not None)
 
 
+class NoveltyCusum:
+    """The "Unknown" channel's statistic: g = max(0, g - log p - drift), p the conformal
+    p-value of a window's novelty score among the reference scores."""
+
+    def __init__(self, reference: tuple[float, ...], drift: float):
+        self.reference = np.asarray(reference, dtype=float)
+        self.drift = drift
+        self.g = 0.0
+        self.p = 1.0
+
+    def push(self, score: float) -> float:
+        n = len(self.reference)
+        at_least = n - np.searchsorted(self.reference, score, side="left")
+        self.p = (1.0 + at_least) / (1.0 + n)
+        self.g = max(0.0, self.g - float(np.log(self.p)) - self.drift)
+        return self.g
+
+
 class AlarmFilter:
     """The layer on one run, window by window: what the robot runs."""
 
@@ -184,20 +213,47 @@ class AlarmFilter:
         self.layer = layer
         self.forward = ForwardFilter(layer)
         self.hysteresis = Hysteresis(layer.classes, layer.raise_at, layer.clear_at)
+        self.cusum = (
+            None
+            if layer.unknown_at is None
+            else NoveltyCusum(layer.novelty_reference, layer.novelty_drift)
+        )
+        self._unknown: list[Alarm] = []
+        self._open: tuple[float, float] | None = None  # an Unknown alarm's raise and peak
 
     def push(
-        self, t: float, scores: np.ndarray, size: Size | None = None
+        self,
+        t: float,
+        scores: np.ndarray,
+        size: Size | None = None,
+        novelty: float | None = None,
     ) -> tuple[np.ndarray, str | None]:
         """The posterior after the window ending at ``t`` and the class of the alarm active
-        then (None: no alarm). ``size`` is the window's size estimate (class, value, unit)."""
+        then (None: no alarm). ``size`` is the window's size estimate (class, value, unit),
+        ``novelty`` its novelty score (``fdd.learn.novelty``; None: no Unknown channel)."""
         posterior = self.forward.push(t, scores)
         self.hysteresis.push(t, posterior, size)
-        active = self.hysteresis.active
-        return posterior, None if active is None else self.layer.classes[active]
+        known = self.hysteresis.active
+        if self.cusum is not None and novelty is not None:
+            g = self.cusum.push(novelty)
+            if self._open is not None and (g <= 0.0 or known is not None):
+                self._unknown.append(Alarm(UNKNOWN, self._open[0], t, self._open[1]))
+                self._open = None
+            if self._open is None and known is None and g >= self.layer.unknown_at:
+                self._open = (t, 0.0)
+            if self._open is not None:
+                self._open = (self._open[0], max(self._open[1], 1.0 - self.cusum.p))
+        if known is not None:
+            return posterior, self.layer.classes[known]
+        return posterior, None if self._open is None else UNKNOWN
 
     @property
     def alarms(self) -> list[Alarm]:
-        return self.hysteresis.all_alarms()
+        """Every alarm so far in the order raised, the active ones with ``cleared_at`` None."""
+        unknown = self._unknown + (
+            [] if self._open is None else [Alarm(UNKNOWN, self._open[0], None, self._open[1])]
+        )
+        return sorted(self.hysteresis.all_alarms() + unknown, key=lambda a: a.raised_at)
 
 
 def run_alarms(
@@ -205,6 +261,7 @@ def run_alarms(
     t_end: np.ndarray,
     scores: np.ndarray,
     sizes: list[Size | None] | None = None,
+    novelty: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, list[Alarm]]:
     """One run's windows (in time order) through a fresh filter: the posteriors (n, k), the
     active alarm's class after each window (None: none) and the alarms."""
@@ -212,7 +269,12 @@ def run_alarms(
     posteriors = np.zeros((len(t_end), len(layer.classes)))
     active = np.full(len(t_end), None, dtype=object)
     for i, t in enumerate(t_end):
-        posteriors[i], active[i] = f.push(float(t), scores[i], None if sizes is None else sizes[i])
+        posteriors[i], active[i] = f.push(
+            float(t),
+            scores[i],
+            None if sizes is None else sizes[i],
+            None if novelty is None else float(novelty[i]),
+        )
     return posteriors, active, f.alarms
 
 
@@ -273,15 +335,19 @@ def fit_layer(
     weights: np.ndarray,
     budget_per_hour: float,
     clear_at: float,
+    novelty: np.ndarray | None = None,
+    novelty_drift: float,
 ) -> DecisionLayer:
     """The layer for a model, from its held-out predictions on training runs (``scores``
     (n, k) of windows of held-out folds, with their ``labels``, ``run_id``, ``t_end``,
-    ``scenario``; ``records`` the runs' records; ``weights`` the training's sample weights).
+    ``scenario``; ``records`` the runs' records; ``weights`` the training's sample weights;
+    ``novelty`` their novelty scores from the folds' novelty models, for the Unknown channel).
 
     The raise threshold is the lowest candidate (at or above ``clear_at``) whose alarms on
-    the Normal runs among them stay within ``budget_per_hour`` per hour of those runs; with
-    no Normal run, or when no candidate stays within it, the highest candidate (and
-    ``fitted`` says so)."""
+    the Normal runs among them stay within ``budget_per_hour`` per hour of those runs; the
+    Unknown channel's level then the lowest whose alarms there stay within what the budget
+    leaves. With no Normal run, or when no candidate stays within it, the highest candidate
+    (and ``fitted`` says so)."""
     y = np.array([classes.index(c) for c in labels])
     temperature = fit_temperature(scores, y, weights)
     # The weighted share of each class, with one average window added to each (a class with
@@ -294,46 +360,83 @@ def fit_layer(
         tuple(classes), temperature, tuple(prior.tolist()),
         tuple(tuple(r) for r in transition.tolist()), stride_s, 0.5, 0.5,
     )  # fmt: skip
-    normal_runs = sorted(set(run_id[scenario == "normal"]))
-    posteriors = []
-    for run in normal_runs:
+    normal = []  # each Normal run's windows in time order
+    for run in sorted(set(run_id[scenario == "normal"])):
         mine = np.flatnonzero(run_id == run)
-        mine = mine[np.argsort(t_end[mine], kind="stable")]
-        p, _, _ = run_alarms(base, t_end[mine], scores[mine])
-        posteriors.append((t_end[mine], p))
-    hours = sum(len(t) for t, _ in posteriors) * stride_s / 3600.0
+        normal.append(mine[np.argsort(t_end[mine], kind="stable")])
+    paths = [(t_end[m], run_alarms(base, t_end[m], scores[m])[0]) for m in normal]
+    hours = sum(len(m) for m in normal) * stride_s / 3600.0
+    allowed = np.floor(budget_per_hour * hours + 1e-9)
     curve = []
     for logit in RAISE_LOGITS[RAISE_LOGITS >= np.log(clear_at / (1.0 - clear_at))]:
         on = float(1.0 / (1.0 + np.exp(-logit)))
         raised = 0
-        for t, p in posteriors:
+        for t, p in paths:
             h = Hysteresis(base.classes, on, clear_at)
             for ti, pi in zip(t, p, strict=True):
                 h.push(float(ti), pi)
             raised += h.raises
         curve.append({"raise_at": on, "alarms": raised})
-        if hours and raised / hours <= budget_per_hour:
+        if hours and raised <= allowed:
             break
-    chosen = curve[-1]
-    met = bool(hours) and chosen["alarms"] / hours <= budget_per_hour
+    layer = DecisionLayer(**(asdict(base) | {"raise_at": curve[-1]["raise_at"],
+                                             "clear_at": clear_at}))  # fmt: skip
     fitted = {
-        "normal_runs": len(normal_runs),
+        "normal_runs": len(normal),
         "normal_hours": hours,
         "budget_per_hour": budget_per_hour,
-        "alarms_at_raise": chosen["alarms"],
-        "budget_met": met,
+        "known_alarms": curve[-1]["alarms"],
         "windows": len(y),
         "transitions": counts,
         "curve": curve,
     }
-    return DecisionLayer(
-        base.classes, temperature, base.prior, base.transition, stride_s,
-        chosen["raise_at"], clear_at, fitted,
-    )  # fmt: skip
+    if novelty is not None:
+        reference = tuple(np.sort(np.asarray(novelty, dtype=float)).tolist())
+        level = _unknown_level(
+            [novelty[m] for m in normal], reference, novelty_drift, allowed - curve[-1]["alarms"]
+        )
+        layer = DecisionLayer(**(asdict(layer) | {"novelty_reference": reference,
+                                                  "novelty_drift": novelty_drift,
+                                                  "unknown_at": level}))  # fmt: skip
+    total = sum(len(run_alarms(layer, t_end[m], scores[m], novelty=_at(novelty, m))[2])
+                for m in normal)  # fmt: skip
+    fitted |= {"alarms_at_raise": total, "budget_met": bool(hours) and total <= allowed}
+    return DecisionLayer(**(asdict(layer) | {"fitted": fitted}))
+
+
+def _at(values: np.ndarray | None, index: np.ndarray) -> np.ndarray | None:
+    return None if values is None else values[index]
+
+
+def _unknown_level(
+    runs: list[np.ndarray], reference: tuple[float, ...], drift: float, allowed: float
+) -> float:
+    """The lowest candidate CUSUM level that at most ``allowed`` of the Normal runs' CUSUM
+    excursions (from zero back to zero: one alarm each at most) reach."""
+    peaks = []
+    for scores in runs:
+        c, peak = NoveltyCusum(reference, drift), 0.0
+        for s in scores:
+            g = c.push(float(s))
+            peak = max(peak, g)
+            if g <= 0.0 and peak > 0.0:
+                peaks.append(peak)
+                peak = 0.0
+        if peak > 0.0:
+            peaks.append(peak)
+    peaks = np.array(peaks)
+    for level in UNKNOWN_LEVELS:
+        if (peaks >= level).sum() <= max(allowed, 0):
+            return float(level)
+    return float(UNKNOWN_LEVELS[-1])
 
 
 def alarms_by_run(
-    layer: DecisionLayer, scores: np.ndarray, run_id: np.ndarray, t_end: np.ndarray
+    layer: DecisionLayer,
+    scores: np.ndarray,
+    run_id: np.ndarray,
+    t_end: np.ndarray,
+    novelty: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, dict[str, list[Alarm]]]:
     """The layer over the windows of many runs (any order), each run from its start: per
     window the class of the active alarm (NORMAL when none) and P(fault), and each run's
@@ -345,7 +448,9 @@ def alarms_by_run(
     for run in sorted(set(run_id)):
         mine = np.flatnonzero(run_id == run)
         mine = mine[np.argsort(t_end[mine], kind="stable")]
-        posteriors, active, out[run] = run_alarms(layer, t_end[mine], scores[mine])
+        posteriors, active, out[run] = run_alarms(
+            layer, t_end[mine], scores[mine], novelty=_at(novelty, mine)
+        )
         decision[mine] = np.where(active == None, NORMAL, active)  # noqa: E711 (elementwise)
         fault[mine] = 1.0 - posteriors[:, normal]
     return decision, fault, out
@@ -360,10 +465,11 @@ def fit_from_predictions(
     normal_weight: float,
     budget_per_hour: float,
     clear_at: float,
+    novelty_drift: float,
 ) -> DecisionLayer:
     """``fit_layer`` on one model's held-out fold predictions as an experiment stores them
     (``predictions.parquet``, split ``cv``: every window of the training part, scored by the
-    fold model that did not see its run)."""
+    fold model that did not see its run, with its fold's novelty score when it has one)."""
     from fdd.learn.models import sample_weights
 
     labels = cv["label"].to_numpy(dtype=object)
@@ -380,4 +486,6 @@ def fit_from_predictions(
         weights=sample_weights(labels, normal_weight),
         budget_per_hour=budget_per_hour,
         clear_at=clear_at,
+        novelty=cv["novelty"].to_numpy(dtype=float) if "novelty" in cv else None,
+        novelty_drift=novelty_drift,
     )

@@ -140,7 +140,9 @@ def evaluate_dataset(
                 f"{path}: lacks features the {name} model reads ({', '.join(missing[:5])}); "
                 "extract the features again with this fdd"
             )
-        scores = saved["model"].scores(frame[saved["features"]].to_numpy())
+        x = frame[saved["features"]].to_numpy()
+        scores = saved["model"].scores(x)
+        novel = None if saved["novelty"] is None else saved["novelty"].score(x)
         predicted = np.array([classes[i] for i in scores.argmax(axis=1)], dtype=object)
         where = {
             "run_id": runs,
@@ -153,7 +155,7 @@ def evaluate_dataset(
         m = held_out_metrics(list(labels), predicted, scores, classes, **where)
         m["per_scenario"] = per_scenario(frame, predicted)
         layer = exp.decision(name)
-        decision, fault, raised = alarms_by_run(layer, scores, runs, t_end)
+        decision, fault, raised = alarms_by_run(layer, scores, runs, t_end, novel)
         m["alarms"] = alarm_metrics(
             raised, decision, run_id=runs, t_end=t_end, scenario=where["scenario"],
             episodes=episodes, stride_s=stride_s,
@@ -165,6 +167,8 @@ def evaluate_dataset(
         p = frame[["run_id", "scenario", "label", "t_start", "t_end", "window_start"]].copy()
         p["model"], p["predicted"] = name, predicted
         p["alarm"], p["p_fault"] = decision, fault
+        if novel is not None:
+            p["novelty"] = novel
         for i, c in enumerate(classes):
             p[f"score_{c}"] = scores[:, i]
         predictions.append(p)

@@ -161,26 +161,25 @@ class Experiment:
                 f"{self.path}: no held-out fold predictions of {model} to fit its alarms on; "
                 "rerun `fdd train` with this --exp"
             )
-        if "alarms" in self.config:
-            alarms = self.config["alarms"]
-        else:
-            from fdd.config.train import read_train_config
+        from fdd.config.train import read_train_config
 
-            alarms = read_train_config().alarms.model_dump()
+        alarms = read_train_config().alarms.model_dump() | self.config.get("alarms", {})
         return fit_from_predictions(
             cv, self.runs, self.metrics["classes"], stride_s=self.metrics["stride_s"],
             normal_weight=self.config["normal_weight"],
             budget_per_hour=alarms["false_alarms_per_hour"], clear_at=alarms["clear_at"],
+            novelty_drift=alarms["novelty_drift"],
         )  # fmt: skip
 
     def final_model(self, name: str) -> dict:
-        """The saved final model ``name``: ``model``, its ``features`` and ``classes``."""
+        """The saved final model ``name``: ``model``, its ``features``, ``classes`` and
+        ``novelty`` (``fdd.learn.novelty.Novelty``; None from an older fdd)."""
         import joblib
 
         path = self.path / model_file(name)
         if not path.exists():
             raise DataContractError(f"{path}: no final {name} model in this experiment")
-        return joblib.load(path)
+        return {"novelty": None} | joblib.load(path)
 
 
 @dataclass(frozen=True)
@@ -297,6 +296,7 @@ def write_experiment(
     seed: int,
     magnitudes: dict | None = None,
     decisions: dict | None = None,
+    novelties: dict | None = None,
 ) -> Experiment:
     """Write every file of an experiment, each atomically; files an earlier training of the
     same folder left that this one does not write (a model no longer trained, SHAP values of
@@ -318,7 +318,8 @@ def write_experiment(
                 MODELS[name].save_native(model.model, tmp)
         with atomic_path(exp_dir / model_file(name)) as tmp:
             joblib.dump({"model": model, "features": selected[name],
-                         "classes": metrics["classes"]}, tmp)  # fmt: skip
+                         "classes": metrics["classes"],
+                         "novelty": (novelties or {}).get(name)}, tmp)  # fmt: skip
     if magnitudes is not None:
         with atomic_path(exp_dir / MAGNITUDE) as tmp:
             joblib.dump(magnitudes, tmp)

@@ -24,6 +24,7 @@ from fdd.features.pool import compute
 from fdd.features.scan_map import ScanMap
 from fdd.learn.alarms import Alarm, DecisionLayer
 from fdd.learn.artifacts import read_experiment
+from fdd.learn.novelty import Novelty
 
 
 @dataclass(frozen=True)
@@ -56,9 +57,11 @@ class Diagnoser:
         magnitudes: dict | None = None,
         missing: tuple[str, ...] = (),
         layer: DecisionLayer | None = None,
+        novelty: Novelty | None = None,
     ):
         self.model, self.features, self.classes = model, features, classes
         self.filter = layer.start() if layer is not None else None
+        self.novelty = novelty
         self.magnitudes = magnitudes or {"features": [], "regressors": {}, "units": {}}
         self.size, self.stride = size, stride
         self.start_pose, self.range_max = tuple(start_pose), range_max
@@ -100,6 +103,7 @@ class Diagnoser:
             magnitudes=exp.magnitude_model(),
             missing=missing,
             layer=exp.decision(model),
+            novelty=saved["novelty"],
         )
 
     def push(self, sample: Mapping) -> Diagnosis | None:
@@ -149,6 +153,7 @@ class Diagnoser:
         x = np.column_stack([values[f] for f in self.features])
         self.undefined |= {f for f in self.features if not np.isfinite(values[f]).all()}
         scores = self.model.scores(x)
+        novel = None if self.novelty is None else self.novelty.score(x)
         picked = scores.argmax(axis=1)
         labels = [self.classes[i] for i in picked]
         sizes: list[float | None] = [None] * len(labels)
@@ -169,7 +174,9 @@ class Diagnoser:
             alarm, fault = None, 0.0
             if self.filter is not None:
                 size = None if sizes[i] is None else (c, sizes[i], unit)
-                posterior, alarm = self.filter.push(float(t_end[i]), scores[i], size)
+                posterior, alarm = self.filter.push(
+                    float(t_end[i]), scores[i], size, None if novel is None else float(novel[i])
+                )
                 fault = 1.0 - float(posterior[self.classes.index(NORMAL)])
             out.append(Diagnosis(c, float(scores[i, picked[i]]), sizes[i], unit, alarm, fault))
         return out

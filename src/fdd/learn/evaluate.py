@@ -14,6 +14,7 @@ from sklearn.metrics import (
 
 from fdd.faults.base import NORMAL
 from fdd.faults.schedule import EPS
+from fdd.learn.novelty import UNKNOWN
 
 
 def classification_metrics(
@@ -213,8 +214,9 @@ def alarm_metrics(
     throughout), and its alarms are those active between its start and ``window_s`` after its
     end (the last windows holding its samples): the delay is from its start to the raise of
     the first alarm of its class (0 when one was already active), missed when none; isolation
-    is the class of its first alarm; ``other_fault_share`` the share of the episodes' windows
-    whose decision was another fault."""
+    is the class of its first alarm; ``raised`` counts episodes with any alarm (a fault of
+    whatever class), ``unknown`` those with an Unknown alarm; ``other_fault_share`` is the
+    share of the episodes' windows whose decision was another fault."""
     run_id = np.asarray(run_id, dtype=object)
     ids = sorted(set(run_id))
     counted, hours = np.zeros(len(ids)), np.zeros(len(ids))
@@ -274,6 +276,7 @@ def _episode(run, cls, start, stop, alarms, window_s) -> dict:
         "delay_s": max(right[0].raised_at - start, 0.0) if right else None,
         "first_alarm": during[0].cls if during else None,
         "alarms": len(during),
+        "unknown": any(a.cls == UNKNOWN for a in during),
     }
 
 
@@ -286,6 +289,8 @@ def _episode_summary(records: list[dict]) -> dict:
         "delay_median_s": float(np.median(delays)) if delays else None,
         "delay_p90_s": float(np.percentile(delays, 90)) if delays else None,
         "isolated": sum(r["first_alarm"] == r["class"] for r in records),
+        "raised": sum(r["alarms"] > 0 for r in records),  # as some fault, known or not
+        "unknown": sum(r["unknown"] for r in records),
         "alarms_per_episode": float(np.mean([r["alarms"] for r in records])) if records else None,
         "other_fault_share": sum(r["other_fault_windows"] for r in records) / windows
         if windows

@@ -35,6 +35,7 @@ from fdd.learn.evaluate import (
     stride_seconds,
 )
 from fdd.learn.models import MODELS, check_models, load_train_config
+from fdd.learn.novelty import Novelty
 from fdd.learn.studies import Plan, fit_all
 from fdd.learn.tune import Part
 
@@ -135,19 +136,22 @@ def train(
     parts["final"] = train_part
     plan = Plan(features, classes, cfg, Path(exp_dir), storage_url)
     fitted = fit_all(parts, plan, workers or os.cpu_count() or 1, step)
-    for k, (_, va) in enumerate(outer):
+    for k, (tr, va) in enumerate(outer):
         rows = train_idx[va]
         for name in cfg.models:
             model, keep, result = fitted[f"fold{k}"][name]
             s = model.scores(X[rows][:, keep])
             pred = s.argmax(axis=1)
+            novel = Novelty.fit(X[train_idx[tr]][:, keep], y[train_idx[tr]])
             m = classification_metrics(
                 [classes[i] for i in y[rows]], [classes[i] for i in pred], s, classes
             )
             m["best_params"], m["validation_macro_f1"] = result.params, result.value
             m["trials"] = result.n_trials
             fold_metrics[name].append(m)
-            predictions.append(_prediction_frame(df, rows, name, "cv", k, pred, s, classes))
+            frame = _prediction_frame(df, rows, name, "cv", k, pred, s, classes)
+            frame["novelty"] = novel.score(X[rows][:, keep])
+            predictions.append(frame)
 
     window = WindowConfig.model_validate(table.window)
     t_start, t_end = df["t_start"].to_numpy(), df["t_end"].to_numpy()
@@ -156,9 +160,11 @@ def train(
     episodes = fault_episodes(table.runs, test_runs, t_end[test_idx])
     test_scenario = df["scenario"].to_numpy(dtype=object)[test_idx]
     cv_frame = pd.concat(predictions) if predictions else None
-    test_metrics, selected, finals, decisions = {}, {}, {}, {}
+    test_metrics, selected, finals, decisions, novelties = {}, {}, {}, {}, {}
     for name, (model, keep, result) in fitted["final"].items():
         s = model.scores(X[test_idx][:, keep])
+        novelties[name] = Novelty.fit(X[train_idx][:, keep], y[train_idx])
+        novel = novelties[name].score(X[test_idx][:, keep])
         pred = s.argmax(axis=1)
         predicted = np.array([classes[i] for i in pred], dtype=object)
         m = held_out_metrics(
@@ -172,10 +178,10 @@ def train(
             layer = fit_from_predictions(
                 cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,
                 normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
-                clear_at=cfg.alarms.clear_at,
+                clear_at=cfg.alarms.clear_at, novelty_drift=cfg.alarms.novelty_drift,
             )  # fmt: skip
             decisions[name] = layer
-            decision, fault, raised = alarms_by_run(layer, s, test_runs, t_end[test_idx])
+            decision, fault, raised = alarms_by_run(layer, s, test_runs, t_end[test_idx], novel)
             m["alarms"] = alarm_metrics(
                 raised, decision, run_id=test_runs, t_end=t_end[test_idx],
                 scenario=test_scenario, episodes=episodes, stride_s=stride_s,
@@ -183,6 +189,7 @@ def train(
             )  # fmt: skip
             m["calibration"] = calibration_summary(s, y[test_idx], layer.temperature)
             frame["alarm"], frame["p_fault"] = decision, fault
+        frame["novelty"] = novel
         test_metrics[name] = m
         selected[name] = [f for f, kept in zip(features, keep, strict=True) if kept]
         finals[name] = model
@@ -247,6 +254,7 @@ def train(
         if regressors
         else None,
         decisions=decisions,
+        novelties=novelties,
         predictions=pd.concat(predictions),
         explanation=explanation,
         seed=seed,
