@@ -70,6 +70,22 @@ DATA = Path("data/raw")
 ARTIFACTS = Path("artifacts")
 
 
+def _classes(value: str | None, option: str) -> str | None:
+    """A comma-separated list of fault classes, each checked against the catalog."""
+    if value is None:
+        return None
+    from fdd.faults.catalog import CLASSES, NORMAL
+
+    faults = [c for c in CLASSES if c != NORMAL]
+    bad = [c for c in value.split(",") if c not in faults]
+    if bad:
+        raise typer.BadParameter(
+            f"unknown class {bad[0]!r}; the fault classes are {', '.join(faults)}",
+            param_hint=option,
+        )
+    return value
+
+
 def _version(value: bool) -> None:
     if value:
         from fdd import __version__
@@ -328,6 +344,14 @@ def train(
     ] = None,
     workers: WorkersOption = None,
     policy: PolicyOption = None,
+    without: Annotated[
+        str | None,
+        typer.Option(
+            callback=lambda v: _classes(v, "--without"),
+            help="Comma-separated fault classes whose runs are left out (a diagnoser that "
+            "never saw them: score them with `fdd evaluate --unknown-classes`).",
+        ),
+    ] = None,
 ) -> None:
     """Nested cross-validation of Optuna-tuned classifiers, then one score on held-out runs.
 
@@ -371,6 +395,7 @@ def train(
                 storage_url=storage,
                 workers=workers,
                 policy=policy,
+                without=without.split(",") if without else None,
                 on_features=lambda k, n: progress.update(feats, completed=k, total=n),
                 on_step=lambda s: progress.update(task, advance=1, description=s),
             )
@@ -411,6 +436,14 @@ def evaluate(
     ] = None,
     campaign: CampaignOption = None,
     policy: PolicyOption = None,
+    unknown_classes: Annotated[
+        bool,
+        typer.Option(
+            "--unknown-classes",
+            help="Also score runs of classes the experiment never saw (window metrics on the "
+            "known classes' windows; alarms on every run: raised as a fault, as Unknown).",
+        ),
+    ] = False,
     artifacts: ArtifactsOption = ARTIFACTS,
 ) -> None:
     """Apply an experiment's final models to another dataset; write its metrics, per-scenario
@@ -432,7 +465,7 @@ def evaluate(
             task = progress.add_task("runs", total=None)
             ev = evaluate_dataset(
                 resolve(exp, artifacts), data, features=features_file, label=name,
-                campaign=campaign, policy=policy,
+                campaign=campaign, policy=policy, unknown_classes=unknown_classes,
                 on_run=lambda k, n: progress.update(task, completed=k, total=n),
             )  # fmt: skip
     except FddError as exc:

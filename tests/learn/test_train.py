@@ -43,6 +43,7 @@ def test_pipeline_writes_every_artifact(experiment):
         "dataset.json",
         "shap.json",
         "shap_values.npz",
+        "decision.json",
     ):
         assert (experiment / name).exists(), name
     metrics = json.loads((experiment / "metrics.json").read_text())

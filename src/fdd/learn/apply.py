@@ -31,16 +31,25 @@ def default_label(data: Path) -> str:
     return "-".join(p for p in parts if p not in ("", "/"))
 
 
-def check_scorable(frame: pd.DataFrame, exp: Experiment, data: Path) -> None:
-    """Refuse, in one line, a dataset the experiment cannot score."""
+def check_scorable(
+    frame: pd.DataFrame, exp: Experiment, data: Path, unknown_classes: bool = False
+) -> None:
+    """Refuse, in one line, a dataset the experiment cannot score: no windows, windows of
+    classes it does not know (unless ``unknown_classes``), or none of a class it knows."""
     if frame.empty:
         raise DataContractError(f"{data}: no windows to score (runs too short or no labels)")
     known = exp.metrics["classes"]
     unknown = sorted(set(frame["label"]) - set(known))
-    if unknown:
+    if unknown_classes and not frame["label"].isin(known).any():
+        raise DataContractError(
+            f"{data}: no windows of the classes experiment {exp.name} knows "
+            f"({', '.join(known)}); its window metrics need some"
+        )
+    if unknown and not unknown_classes:
         raise DataContractError(
             f"{data}: windows of {', '.join(unknown)}, which experiment {exp.name} was not "
-            f"trained on (it knows {', '.join(known)}); evaluate it on runs of its classes"
+            f"trained on (it knows {', '.join(known)}); evaluate it on runs of its classes, "
+            "or pass --unknown-classes"
         )
 
 
@@ -97,6 +106,7 @@ def evaluate_dataset(
     label: str | None = None,
     campaign: Path | None = None,
     policy: str | None = None,
+    unknown_classes: bool = False,
     on_run: Callable[[int, int], None] | None = None,
 ) -> Evaluation:
     """Score every window of ``data`` (only ``campaign``'s runs when given, each checked to
@@ -108,7 +118,10 @@ def evaluate_dataset(
     ``windows-last.parquet`` beside the default table, which stays as it is). Each
     model's windows also go through its decision layer, as fitted on training runs
     (``Experiment.decision``), for its alarms and their metrics, and its probabilities'
-    calibration is measured before and after the layer's temperature."""
+    calibration is measured before and after the layer's temperature. With
+    ``unknown_classes``, runs of classes the experiment never saw are scored too: the window
+    metrics cover the known classes' windows, the alarms every run (``raised`` and
+    ``unknown`` per class say how its faults were raised)."""
     from fdd.dataset.batch import campaign_runs
     from fdd.features.extract import default_features_path, ensure_features
 
@@ -124,13 +137,15 @@ def evaluate_dataset(
     if wanted is not None:
         frame = frame[frame["run_id"].isin(wanted)]
     frame = frame.reset_index(drop=True)
-    check_scorable(frame, exp, Path(data))
+    check_scorable(frame, exp, Path(data), unknown_classes)
     classes = exp.metrics["classes"]
     labels = frame["label"].to_numpy(dtype=object)
     runs = frame["run_id"].to_numpy(dtype=object)
     t_start, t_end = frame["t_start"].to_numpy(), frame["t_end"].to_numpy()
     stride_s = stride_seconds(t_start, t_end, window.size, window.stride)
     episodes = fault_episodes(table.runs, runs, t_end)
+    known = np.isin(labels, classes)  # every window, unless unknown_classes
+    known_runs = set(runs[known])
     metrics, predictions = {}, []
     for name in exp.models:
         saved = exp.final_model(name)
@@ -144,25 +159,21 @@ def evaluate_dataset(
         scores = saved["model"].scores(x)
         novel = None if saved["novelty"] is None else saved["novelty"].score(x)
         predicted = np.array([classes[i] for i in scores.argmax(axis=1)], dtype=object)
-        where = {
-            "run_id": runs,
-            "t_start": t_start,
-            "t_end": t_end,
-            "episodes": episodes,
-            "scenario": frame["scenario"].to_numpy(dtype=object),
-            "stride_s": stride_s,
-        }
-        m = held_out_metrics(list(labels), predicted, scores, classes, **where)
+        scenario = frame["scenario"].to_numpy(dtype=object)
+        m = held_out_metrics(
+            list(labels[known]), predicted[known], scores[known], classes, run_id=runs[known],
+            t_start=t_start[known], t_end=t_end[known], scenario=scenario[known],
+            episodes={r: e for r, e in episodes.items() if r in known_runs}, stride_s=stride_s,
+        )  # fmt: skip
         m["per_scenario"] = per_scenario(frame, predicted)
         layer = exp.decision(name)
         decision, fault, raised = alarms_by_run(layer, scores, runs, t_end, novel)
         m["alarms"] = alarm_metrics(
-            raised, decision, run_id=runs, t_end=t_end, scenario=where["scenario"],
-            episodes=episodes, stride_s=stride_s,
-            window_s=stride_s * window.size / window.stride,
+            raised, decision, run_id=runs, t_end=t_end, scenario=scenario, episodes=episodes,
+            stride_s=stride_s, window_s=stride_s * window.size / window.stride,
         )  # fmt: skip
-        y = np.array([classes.index(c) for c in labels])
-        m["calibration"] = calibration_summary(scores, y, layer.temperature)
+        y = np.array([classes.index(c) for c in labels[known]])
+        m["calibration"] = calibration_summary(scores[known], y, layer.temperature)
         metrics[name] = m
         p = frame[["run_id", "scenario", "label", "t_start", "t_end", "window_start"]].copy()
         p["model"], p["predicted"] = name, predicted
@@ -185,7 +196,8 @@ def evaluate_dataset(
         "n_windows": len(frame),
         "window": window.model_dump(),
         "provenance": code,  # the code that scored it, as it started
-        "windows_per_class": {c: int((labels == c).sum()) for c in classes},
+        "windows_per_class": {c: int((labels == c).sum()) for c in sorted(set(labels))},
+        "unknown_classes": sorted(set(labels) - set(classes)),
     }
     return write_evaluation(
         Path(exp_dir),

@@ -78,13 +78,15 @@ def train(
     workers: int | None = None,
     data_dir: Path | None = None,
     run_ids: list[str] | None = None,
+    left_out: list[str] | None = None,
     on_step: Callable[[str], None] | None = None,
 ) -> Experiment:
     """Train and evaluate every model of ``cfg`` on the windows of ``table``; write the
     experiment.
 
     ``run_ids`` (default: every run of the table) are the runs the experiment uses,
-    including any that gave no window; ``data_dir`` is recorded as where they came from;
+    including any that gave no window; ``left_out`` names the classes whose runs were left
+    out of them, recorded; ``data_dir`` is recorded as where they came from;
     ``storage_url`` is Optuna's RDB (default: a journal in the experiment); ``workers``
     processes run the studies (default: one per core; the models do not depend on it).
     """
@@ -244,7 +246,7 @@ def train(
         step(f"{explained} SHAP done")
     return write_experiment(
         Path(exp_dir),
-        config=experiment_config(cfg, table),
+        config=experiment_config(cfg, table) | {"left_out": left_out or []},
         metrics=metrics,
         dataset=_dataset_record(df, table, data_dir, run_ids),
         versions=code | _library_versions(),
@@ -307,6 +309,7 @@ def train_dataset(
     storage_url: str | None = None,
     workers: int | None = None,
     policy: str | None = None,
+    without: list[str] | None = None,
     on_features: Callable[[int, int], None] | None = None,
     on_step: Callable[[str], None] | None = None,
 ) -> Experiment:
@@ -314,7 +317,8 @@ def train_dataset(
     checked to be finished with the campaign's config), their features (extracted when
     missing or stale; under ``policy`` other than configs/features.yaml's, by default into
     ``windows-<policy>.parquet``, so the default table stays) and the experiment
-    ``artifacts/<exp>`` (named from the config and the runs by default)."""
+    ``artifacts/<exp>`` (named from the config and the runs by default). Runs of the classes
+    ``without`` are left out: a diagnoser for which they are unknown faults."""
     from fdd.config.features import load_features_config
     from fdd.dataset.batch import campaign_runs
     from fdd.features.extract import default_features_path, ensure_features
@@ -332,6 +336,9 @@ def train_dataset(
     if features is None and window.policy != configured.policy:
         path = path.with_name(f"windows-{window.policy}.parquet")
     table = ensure_features(data, path, window, on_run=on_features)
+    if without:
+        run_ids = [r for r in (run_ids if run_ids is not None else table.runs)
+                   if table.runs[r]["class"] not in without]  # fmt: skip
     used = run_ids if run_ids is not None else list(table.runs)
     name = exp or default_name(experiment_config(cfg, table), used)
     return train(
@@ -342,5 +349,6 @@ def train_dataset(
         workers=workers,
         data_dir=data,
         run_ids=run_ids,
+        left_out=sorted(without or []),
         on_step=on_step,
     )
