@@ -1,0 +1,88 @@
+"""Unknown faults, leave one fault out: for each fault class of a campaign, train a diagnoser
+without that class's runs (`fdd train --without`), score every window of the campaign's runs
+with it (`fdd evaluate --unknown-classes`, labels of the last sample) and an unseen set of
+Normal driving; tabulate, for the class it never saw, the share of its episodes raised as a
+fault of any class, the share called Unknown, and the false alarms per hour on the Normal set.
+
+    python scripts/leave_one_fault_out.py --data data/stretch/raw \\
+        --campaign configs/campaigns/extended_stretch.yaml \\
+        --normal data/gen/stretch/long/raw --out reports/unknown_faults.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from fdd.atomic import atomic_path
+from fdd.dataset.batch import campaign_runs
+from fdd.dataset.info import finished_runs
+from fdd.errors import FddError
+from fdd.faults.catalog import CLASSES, NORMAL
+from fdd.learn.apply import evaluate_dataset
+from fdd.learn.evaluate import alarm_rate
+from fdd.learn.train import train_dataset
+
+
+def row(cls: str, own: dict, normal: dict) -> str:
+    a = own["per_class"][cls]
+    n = a["episodes"]
+    known = n - a["unknown"] - (n - a["raised"])
+    cells = [cls, str(n), f"{a['raised']} ({a['raised'] / n:.0%})",
+             f"{a['unknown']} ({a['unknown'] / n:.0%})", str(known),
+             f"{n - a['raised']}", alarm_rate(normal)]  # fmt: skip
+    return "| " + " | ".join(cells) + " |"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--data", type=Path, required=True, help="the campaign's run folder")
+    parser.add_argument("--campaign", type=Path, required=True)
+    parser.add_argument("--normal", type=Path, required=True, help="an unseen Normal set")
+    parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
+    parser.add_argument("--trials", type=int, default=10, help="Optuna trials per study")
+    parser.add_argument("--classes", help="comma-separated (default: every fault class)")
+    parser.add_argument("--out", type=Path, default=Path("reports/unknown_faults.md"))
+    args = parser.parse_args()
+    try:
+        runs = finished_runs(args.data)
+        wanted = set(campaign_runs(args.campaign, args.data))
+        present = {r["class"] for r in runs if r["run_id"] in wanted}
+        classes = args.classes.split(",") if args.classes else [
+            c for c in CLASSES if c in present and c != NORMAL]  # fmt: skip
+        lines = ["# Unknown faults: leave one fault out", "",
+                 f"Each row: grouped XGBoost ({args.trials} trials) trained on "
+                 f"`{args.campaign}` without that class's runs, scored on every window of "
+                 f"them (labels of the last sample) and on the Normal set `{args.normal}`. "
+                 "An episode is a fault's scheduled span; raised: any alarm during it; "
+                 "Unknown: an alarm of class Unknown; known: its alarms are all of known "
+                 "classes. Made by `scripts/leave_one_fault_out.py`.", "",
+                 "| left out | episodes | raised as a fault | called Unknown | raised as a "
+                 "known class only | missed | false alarms / h, Normal set |",
+                 "|---|---|---|---|---|---|---|"]  # fmt: skip
+        for cls in classes:
+            start = time.monotonic()
+            name = f"lofo-{cls}"
+            train_dataset(args.data, artifacts=args.artifacts, campaign=args.campaign,
+                          exp=name, without=[cls],
+                          overrides={"models": ["xgboost"], "trials": args.trials})  # fmt: skip
+            exp = args.artifacts / name
+            own = evaluate_dataset(exp, args.data, campaign=args.campaign, policy="last",
+                                   label="campaign", unknown_classes=True)  # fmt: skip
+            normal = evaluate_dataset(exp, args.normal, policy="last", label="normal")
+            lines.append(row(cls, own.metrics["models"]["xgboost"]["alarms"],
+                             normal.metrics["models"]["xgboost"]["alarms"]))  # fmt: skip
+            print(f"{cls}: {time.monotonic() - start:.0f} s", file=sys.stderr)
+    except FddError as exc:
+        sys.exit(f"error: {exc}")
+    text = "\n".join(lines) + "\n"
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(args.out) as tmp:
+        tmp.write_text(text)
+    print(text, end="")
+
+
+if __name__ == "__main__":
+    main()
