@@ -19,6 +19,8 @@ topics:
   collision: /fdd/collision         # std_msgs/Bool
   label: /fdd/label                 # std_msgs/String: JSON label, labels, fault_active, fault_magnitude
   run: /fdd/run                     # std_msgs/String, latched: the run's metadata as JSON
+  # What `fdd diagnose --bag-out` adds: its alarms, as diagnostic_updater publishes a robot's.
+  diagnostics: /diagnostics         # diagnostic_msgs/DiagnosticArray, one status per sensor
 frames:
   map: map
   odom: odom

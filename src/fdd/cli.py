@@ -676,6 +676,14 @@ def diagnose(
     artifacts: ArtifactsOption = ARTIFACTS,
     topics: TopicsOption = None,
     profile: BagProfileOption = None,
+    bag_out: Annotated[
+        Path | None,
+        typer.Option(
+            help="Also write each run as a rosbag2 in this folder: the source's topics (a "
+            "run file is exported first) and the alarms on /diagnostics, for Foxglove or "
+            "rqt_robot_monitor."
+        ),
+    ] = None,
 ) -> None:
     """Stream runs through a trained diagnoser window by window, as on the robot: one line per
     alarm its decision layer raises, and per run the verdicts (Parquet, CSV), a timeline
@@ -689,6 +697,7 @@ def diagnose(
         agreement,
         alarm_records,
         diagnose_columns,
+        diagnosed_bag,
         load_diagnoser,
         load_run,
         sources,
@@ -751,7 +760,10 @@ def diagnose(
                     highlight=False,
                 )
             err.print(f"  -> {page}", highlight=False)
-    except FddError as exc:
+            if bag_out is not None:
+                bag = diagnosed_bag(src, bag_out / meta.run_id, frame, found, cols, cfg)
+                err.print(f"  -> {bag} (alarms on {cfg.topics.diagnostics})", highlight=False)
+    except (FddError, FileExistsError) as exc:
         raise _fail(exc) from None
 
 

@@ -434,6 +434,44 @@ def test_diagnose_reports_the_alarms_of_an_exported_run(exported, demo_experimen
     assert (frame["label"] == "Lidar_Offset").all()
 
 
+def test_diagnose_writes_the_source_with_its_alarms_on_diagnostics(
+    exported, demo_experiment, tmp_path
+):
+    """--bag-out: every message of the source bag again, and one DiagnosticArray a window,
+    read with the independent MCAP reader: ERROR on the LiDAR while its alarm is active."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    _, bag, _ = next(p for p in exported if read_metadata(p[0]).cls == "Lidar_Offset")
+    out = tmp_path / "bags"
+    args = ["diagnose", str(bag), "--exp", str(demo_experiment), "--out", str(tmp_path / "d"),
+            "--bag-out", str(out)]  # fmt: skip
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    frame = pq.read_table(tmp_path / "d" / "predictions.parquet").to_pandas()
+
+    def topics(path: Path) -> dict[str, list]:
+        seen: dict[str, list] = {}
+        with next(path.glob("*.mcap")).open("rb") as f:
+            reader = make_reader(f, decoder_factories=[DecoderFactory()])
+            for _, channel, message, decoded in reader.iter_decoded_messages():
+                seen.setdefault(channel.topic, []).append((message, decoded))
+        return seen
+
+    source, written = topics(bag), topics(next(out.iterdir()))
+    diagnostics = written.pop("/diagnostics")
+    assert {t: len(v) for t, v in written.items()} == {t: len(v) for t, v in source.items()}
+    assert len(diagnostics) == len(frame)
+    for (message, msg), (_, w) in zip(diagnostics, frame.iterrows(), strict=True):
+        assert message.log_time == round(w["t_end"] * 1e9)
+        lidar = {s.name: s for s in msg.status}["fdd: LiDAR"]
+        values = {kv.key: kv.value for kv in lidar.values}
+        assert values["class"] == w["alarm"] and lidar.level == (2 if w["alarm"] != "Normal" else 0)
+    assert (frame["alarm"] == "Lidar_Offset").any()
+    again = CliRunner().invoke(app, args)
+    assert again.exit_code == 2 and "exists" in again.output  # never overwritten
+
+
 @pytest.mark.parametrize(
     "case,needle",
     [

@@ -33,6 +33,7 @@ class Topics(Strict):
     collision: Topic
     label: Topic
     run: Topic
+    diagnostics: Topic
 
 
 class Frames(Strict):

@@ -178,3 +178,35 @@ def _labelled_episodes(cols: dict[str, np.ndarray]) -> list[tuple[str, float, fl
         for a, b in zip(np.r_[0, breaks], np.r_[breaks, len(labels)], strict=True)
         if labels[a] != NORMAL
     ]
+
+
+def diagnosed_bag(
+    source: Path,
+    out: Path,
+    frame: pd.DataFrame,
+    alarms: list[dict],
+    cols: dict[str, np.ndarray],
+    topics: TopicConfig,
+) -> Path:
+    """The bag ``out``: the rosbag2 ``source`` (a run file is exported to one first) with the
+    windows' alarms on /diagnostics (``fdd.ros.diagnostics``)."""
+    import shutil
+    import tempfile
+
+    from fdd.ros.diagnostics import write_diagnosed
+    from fdd.ros.to_bag import export_run
+
+    source = Path(source)
+    if source.suffix == ".bag":
+        raise DataContractError(
+            f"{source}: a ROS 1 bag; --bag-out writes rosbag2 bags from rosbag2 sources or "
+            "run files (convert it with `rosbags-convert`)"
+        )
+    if source.suffix != ".parquet":
+        return write_diagnosed(source, out, frame, alarms, float(cols["t"][0]), topics)
+    scratch = Path(tempfile.mkdtemp(prefix=".fdd-export-"))
+    try:
+        bag = export_run(source, scratch, topics=topics)
+        return write_diagnosed(bag, out, frame, alarms, float(cols["t"][0]), topics)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)

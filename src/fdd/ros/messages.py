@@ -109,3 +109,11 @@ def stamp_ns(t: np.ndarray) -> np.ndarray:
 def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
     """(x, y, z, w) of a rotation by ``yaw`` about z."""
     return 0.0, 0.0, float(np.sin(yaw / 2.0)), float(np.cos(yaw / 2.0))
+
+
+def header(ts: Typestore, st: int, frame: str):
+    """A std_msgs/Header stamped ``st`` ns in ``frame``."""
+    t = ts.types["builtin_interfaces/msg/Time"](
+        sec=int(st // 1_000_000_000), nanosec=int(st % 1_000_000_000)
+    )
+    return ts.types["std_msgs/msg/Header"](stamp=t, frame_id=frame)

@@ -41,6 +41,7 @@ from fdd.ros.messages import (
     NAV_COLUMNS,
     NAV_STATE,
     STREAM,
+    header,
     stamp_ns,
     typestore,
 )
@@ -391,16 +392,13 @@ class _Messages:
     """Builders of the message objects, from the typestore's classes."""
 
     def __init__(self, ts, cfg: TopicConfig):
-        self.T = ts.types
+        self.ts, self.T = ts, ts.types
         self.cfg = cfg
         self._zero36 = np.zeros(36)
         self._zero9 = np.zeros(9)
 
     def header(self, st: int, frame: str):
-        t = self.T["builtin_interfaces/msg/Time"](
-            sec=int(st // 1_000_000_000), nanosec=int(st % 1_000_000_000)
-        )
-        return self.T["std_msgs/msg/Header"](stamp=t, frame_id=frame)
+        return header(self.ts, st, frame)
 
     def pose(self, x: float, y: float, z: float, qz: float, qw: float):
         """A pose yawed by the rotation (0, 0, qz, qw) (``_half_angles``)."""
