@@ -65,9 +65,17 @@ def run(machine: str) -> str:
         exp = train(read_table(tmp / "w.parquet"), cfg, tmp / "exp")
         cols, meta = load_run(run_file)
         blocks = load_diagnoser(exp.path, meta, "xgboost")
-        start = time.perf_counter()
         windows = len(diagnose_columns(blocks, cols))
-        block_rate = windows / (time.perf_counter() - start)
+
+        def diagnose(_k, layer=True):
+            d = load_diagnoser(exp.path, meta, "xgboost")
+            if not layer:  # the same diagnoser without its decision layer and novelty score
+                d.filter, d.novelty = None, None
+            diagnose_columns(d, cols)
+
+        with_layer = _median_seconds(diagnose)
+        without = _median_seconds(lambda k: diagnose(k, layer=False))
+        block_rate = windows / with_layer
         single = load_diagnoser(exp.path, meta, "xgboost")
         samples = pq.read_table(run_file).to_pylist()
         start = time.perf_counter()
@@ -90,6 +98,10 @@ over the same run's {windows} windows.
 |---|---|
 | in blocks of 20 windows (`fdd diagnose`, `Diagnoser.push_many`) | {block_rate:.0f} |
 | one sample at a time (`Diagnoser.push`, as on the robot) | {single_rate:.0f} |
+
+The decision layer (calibration, the class filter, hysteresis and the novelty score with its
+CUSUM) adds {100 * (with_layer / without - 1):.1f} % to `fdd diagnose`'s time on this run
+({with_layer:.3f} s against {without:.3f} s without it, median of {REPEATS}; target at most 5 %).
 
 Target (issue 15): export and import well under a second; diagnose at least 200 windows per
 second. Machine: {machine}.

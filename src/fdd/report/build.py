@@ -401,15 +401,16 @@ def _alarm_table(sets: dict[str, dict | None]) -> str:
             continue
         n = a["episodes"]
         rate = alarm_rate(a) if "normal_hours" in a else "-"
-        rows.append([name, rate, n, f"{a['missed']}" if n else "-",
-                     _f(a["delay_median_s"], 1), _f(a["delay_p90_s"], 1),
-                     f"{a['isolated']}" if n else "-", _f(a["alarms_per_episode"], 1),
+        counts = [a[k] if n else "-" for k in ("missed", "isolated", "raised", "unknown")]
+        rows.append([name, rate, n, counts[0], _f(a["delay_median_s"], 1),
+                     _f(a["delay_p90_s"], 1), *counts[1:], _f(a["alarms_per_episode"], 1),
                      _percent(a["other_fault_share"])])  # fmt: skip
     if not rows:
         return ""
     header = ["set", "false alarms / h of Normal", "fault episodes", "missed",
               "median delay (s)", "90th pct delay (s)", "isolated (first alarm right)",
-              "alarms per episode", "windows called another fault"]  # fmt: skip
+              "raised (any alarm)", "Unknown", "alarms per episode",
+              "windows called another fault"]  # fmt: skip
     return html.table(header, rows)
 
 
