@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 LOCK := requirements-lock.txt
 
-.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation report-png fault-figures realism-figures clean
+.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults report-png fault-figures realism-figures clean
 
 install: $(STAMP)
 
@@ -59,11 +59,15 @@ demo: install
 
 # The paper's dataset (68 runs x 250 s), both protocols, all four models, 5 x 40 trials.
 PAPER_DATA := data/paper/raw
-PAPER_FEATURES := data/paper/features/windows.parquet
-TRAIN_PAPER := $(BIN)/fdd train --data $(PAPER_DATA) --features $(PAPER_FEATURES) --artifacts artifacts
+PAPER_FEATURES := data/paper/features/windows-pure.parquet
+# The paper's protocol keeps the paper's pure windows (configs/features.yaml's default,
+# fault_active, is for a diagnoser on a robot: `make alarms`). So do the targets whose README
+# tables compare with the paper (sensitivity, realism, generalisation).
+PURE := --policy pure
+TRAIN_PAPER := $(BIN)/fdd train --data $(PAPER_DATA) --features $(PAPER_FEATURES) --artifacts artifacts $(PURE)
 paper: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper.yaml --out $(PAPER_DATA)
-	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES)
+	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES) $(PURE)
 	$(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol grouped --exp paper-grouped
 	$(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol paper --exp paper-paper
 	$(BIN)/fdd report --exp paper-grouped
@@ -78,7 +82,7 @@ OFFSETS := 10cm 5cm 2p5cm
 sensitivity: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper.yaml --out $(PAPER_DATA)
 	for o in $(OFFSETS); do $(BIN)/fdd simulate --campaign configs/campaigns/offset_$$o.yaml --out $(PAPER_DATA) || exit 1; done
-	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES)
+	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES) $(PURE)
 	test -f artifacts/paper-grouped/metrics.json || $(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol grouped --models xgboost --exp paper-grouped
 	for o in $(OFFSETS); do $(TRAIN_PAPER) --campaign configs/campaigns/offset_$$o.yaml --protocol grouped --models xgboost --exp offset-$$o-grouped || exit 1; done
 	$(BIN)/fdd report --compare paper-grouped $(OFFSETS:%=offset-%-grouped) --out reports/sensitivity
@@ -89,17 +93,17 @@ sensitivity: install
 # with the ideal world's paper-grouped (trained here first when `make paper` has not run), and
 # each paper-campaign diagnoser evaluated on the other world's runs (`fdd evaluate`).
 STRETCH_DATA := data/stretch/raw
-STRETCH_FEATURES := data/stretch/features/windows.parquet
-TRAIN_STRETCH := $(BIN)/fdd train --data $(STRETCH_DATA) --features $(STRETCH_FEATURES) --artifacts artifacts --protocol grouped --models xgboost
+STRETCH_FEATURES := data/stretch/features/windows-pure.parquet
+TRAIN_STRETCH := $(BIN)/fdd train --data $(STRETCH_DATA) --features $(STRETCH_FEATURES) --artifacts artifacts --protocol grouped --models xgboost $(PURE)
 realism: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd info $(STRETCH_DATA)
-	$(BIN)/fdd features --data $(STRETCH_DATA) --out $(STRETCH_FEATURES)
+	$(BIN)/fdd features --data $(STRETCH_DATA) --out $(STRETCH_FEATURES) $(PURE)
 	$(TRAIN_STRETCH) --campaign configs/campaigns/paper_stretch.yaml --exp stretch-paper-grouped
 	$(TRAIN_STRETCH) --campaign configs/campaigns/extended_stretch.yaml --exp stretch-extended-grouped
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper.yaml --out $(PAPER_DATA)
-	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES)
+	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES) $(PURE)
 	test -f artifacts/paper-grouped/metrics.json || $(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol grouped --models xgboost --exp paper-grouped
 	$(BIN)/fdd evaluate --exp paper-grouped --data $(STRETCH_DATA) --features $(STRETCH_FEATURES) --campaign configs/campaigns/paper_stretch.yaml --name stretch-paper
 	$(BIN)/fdd evaluate --exp stretch-paper-grouped --data $(PAPER_DATA) --features $(PAPER_FEATURES) --campaign configs/campaigns/paper.yaml --name ideal-paper
@@ -121,14 +125,14 @@ GEN := data/gen
 SHIFTS := fresh:paper_fresh:pure layouts:unseen_layouts:pure magnitudes:unseen_magnitudes:pure onsets:mid_run_onsets:last long:long_normal:last
 generalisation: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper.yaml --out $(PAPER_DATA)
-	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES)
+	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES) $(PURE)
 	test -f artifacts/paper-grouped/metrics.json || $(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol grouped --models xgboost --exp paper-grouped
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_per_run.yaml --out $(GEN)/per_run/raw
-	$(BIN)/fdd train --data $(GEN)/per_run/raw --artifacts artifacts --protocol grouped --models xgboost --exp paper-perrun-grouped
+	$(BIN)/fdd train --data $(GEN)/per_run/raw --artifacts artifacts --protocol grouped --models xgboost --exp paper-perrun-grouped $(PURE)
 	$(BIN)/fdd simulate --campaign configs/campaigns/magnitudes.yaml --out $(GEN)/magnitudes-train/raw
-	$(BIN)/fdd train --data $(GEN)/magnitudes-train/raw --artifacts artifacts --protocol grouped --models xgboost --exp magnitudes-grouped
+	$(BIN)/fdd train --data $(GEN)/magnitudes-train/raw --artifacts artifacts --protocol grouped --models xgboost --exp magnitudes-grouped $(PURE)
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_stretch.yaml --out $(STRETCH_DATA)
-	$(BIN)/fdd features --data $(STRETCH_DATA) --out $(STRETCH_FEATURES)
+	$(BIN)/fdd features --data $(STRETCH_DATA) --out $(STRETCH_FEATURES) $(PURE)
 	test -f artifacts/stretch-paper-grouped/metrics.json || $(TRAIN_STRETCH) --campaign configs/campaigns/paper_stretch.yaml --exp stretch-paper-grouped
 	for p in ideal stretch; do for s in $(SHIFTS); do set -- $$(echo $$s | tr : ' '); \
 	  $(BIN)/fdd simulate --campaign configs/campaigns/$$2.yaml --profile $$p --out $(GEN)/$$p/$$1/raw || exit 1; done; done
@@ -138,6 +142,32 @@ generalisation: install
 	  $(BIN)/fdd evaluate --exp stretch-paper-grouped --data $(GEN)/stretch/$$1/raw --policy $$3 --name $$1 || exit 1; done
 	for e in paper-grouped paper-perrun-grouped magnitudes-grouped stretch-paper-grouped; do $(BIN)/fdd report --exp $$e || exit 1; done
 	$(BIN)/python scripts/generalisation.py --out reports/generalisation.md
+
+# Alarms a robot can live with (docs/protocol.md, README): the diagnoser for a robot, grouped
+# XGBoost on the stretch paper campaign under the default window policy (fault_active), its
+# decision layer fitted on its training runs, scored unchanged on stretch sets it never saw:
+# fresh seeds, mid-run onsets and four hours of Normal driving; the table goes into
+# reports/generalisation.md with the other diagnosers.
+ROBOT := stretch-robot-grouped
+ALARM_SETS := fresh:paper_fresh onsets:mid_run_onsets long:long_normal
+alarms: install
+	$(BIN)/fdd simulate --campaign configs/campaigns/paper_stretch.yaml --out $(STRETCH_DATA)
+	$(BIN)/fdd train --data $(STRETCH_DATA) --campaign configs/campaigns/paper_stretch.yaml --artifacts artifacts --protocol grouped --models xgboost --exp $(ROBOT)
+	for s in $(ALARM_SETS); do set -- $$(echo $$s | tr : ' '); \
+	  $(BIN)/fdd simulate --campaign configs/campaigns/$$2.yaml --profile stretch --out $(GEN)/stretch/$$1/raw || exit 1; \
+	  $(BIN)/fdd evaluate --exp $(ROBOT) --data $(GEN)/stretch/$$1/raw --name $$1 || exit 1; done
+	$(BIN)/fdd report --exp $(ROBOT)
+	$(BIN)/python scripts/generalisation.py --out reports/generalisation.md
+
+# Unknown faults, leave one fault out (docs/protocol.md): for each of the extended stretch
+# campaign's nine fault classes, a grouped XGBoost trained without its runs; the share of its
+# episodes raised as a fault and as Unknown, and false alarms on four unseen hours of Normal.
+LOFO_TRIALS ?= 10
+unknown-faults: install
+	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
+	$(BIN)/fdd simulate --campaign configs/campaigns/long_normal.yaml --profile stretch --out $(GEN)/stretch/long/raw
+	$(BIN)/python scripts/leave_one_fault_out.py --data $(STRETCH_DATA) --campaign configs/campaigns/extended_stretch.yaml \
+	  --normal $(GEN)/stretch/long/raw --trials $(LOFO_TRIALS) --out reports/unknown_faults.md
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.
 REPORT ?= demo/report/index.html

@@ -23,6 +23,8 @@ DIAGNOSERS = {
     "its 'unseen magnitudes' draw from the same size ranges: new seeds, not new sizes)",
     "paper-perrun-grouped": "ideal profile, trained on the paper campaign in per-run rooms",
     "stretch-paper-grouped": "stretch profile, trained on the paper campaign (per-run rooms)",
+    "stretch-robot-grouped": "stretch profile, the paper campaign under the default window "
+    "policy (fault_active): the diagnoser for a robot (make alarms)",
 }
 SETS = {
     "fresh": "fresh seeds",

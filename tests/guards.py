@@ -175,12 +175,14 @@ def simulate_reference_runs(out: Path) -> None:
 
 
 def reference_frame(runs: Path = REFERENCE_RUNS) -> pd.DataFrame:
-    """The features of every window of the stored reference runs, with each run's file name
-    (``reference_run``: an ideal and a stretch run may share a run id)."""
-    from fdd.config.features import load_features_config
+    """The features of the stored reference runs' pure windows (as they were recorded), with
+    each run's file name (``reference_run``: an ideal and a stretch run may share a run id)."""
+    from fdd.config.features import WindowConfig, load_features_config
     from fdd.features.extract import run_windows
 
-    window = load_features_config().window
+    window = WindowConfig.model_validate(
+        load_features_config().window.model_dump() | {"policy": "pure"}
+    )
     parts = [
         pd.DataFrame(run_windows(p, window)[0]).assign(reference_run=p.stem)
         for p in sorted(runs.glob("*.parquet"))

@@ -48,7 +48,7 @@ def test_stale_tables_are_extracted_again(demo_raw, tmp_path):
     stamp = path.stat().st_mtime_ns
     assert ensure_features(demo_raw, path, WINDOW).frame.equals(first.frame)
     assert path.stat().st_mtime_ns == stamp  # fresh: read, not rewritten
-    last = WINDOW.model_copy(update={"policy": "last"})
-    again = ensure_features(demo_raw, path, last)
-    assert again.window["policy"] == "last" and len(again.frame) > len(first.frame)
+    pure = WINDOW.model_copy(update={"policy": "pure"})
+    again = ensure_features(demo_raw, path, pure)
+    assert again.window["policy"] == "pure" and len(again.frame) < len(first.frame)
     assert set(again.runs) == {p.stem for p in demo_raw.glob("scenario=*/*.parquet")}

@@ -136,18 +136,18 @@ def test_per_scenario_counts_what_each_scenario_is_mistaken_for():
     ]  # fmt: skip
 
 
-def test_every_window_is_scored_under_the_last_policy(exp_copy, demo_raw):
-    pure_table = demo_raw.parent / "w.parquet"
-    before = pure_table.read_bytes()
+def test_an_evaluation_takes_another_label_policy(exp_copy, demo_raw):
+    own_table = demo_raw.parent / "w.parquet"
+    before = own_table.read_bytes()
     result = runner.invoke(app, ["evaluate", "--exp", str(exp_copy), "--data", str(demo_raw),
-                                 "--policy", "last", "--name", "all"])  # fmt: skip
+                                 "--policy", "pure", "--name", "all"])  # fmt: skip
     assert result.exit_code == 0, result.output
     (ev,) = [e for e in evaluations(read_experiment(exp_copy)) if e.label == "all"]
-    assert ev.dataset["window"]["policy"] == "last"
-    assert (demo_raw.parent / "features" / "windows-last.parquet").exists()
-    assert pure_table.read_bytes() == before  # the experiment's own table is untouched
-    pure = read_experiment(exp_copy).metrics["n_windows"]
-    assert ev.dataset["n_windows"] > pure  # the windows where a fault starts are scored too
+    assert ev.dataset["window"]["policy"] == "pure"
+    assert (demo_raw.parent / "features" / "windows-pure.parquet").exists()
+    assert own_table.read_bytes() == before  # the experiment's own table is untouched
+    every = read_experiment(exp_copy).metrics["n_windows"]  # fault_active: every window
+    assert ev.dataset["n_windows"] < every  # pure drops the windows where a label changes
     m = ev.metrics["models"]["xgboost"]["alarms"]
     episodes = sum(1 for r in ev.dataset["runs"] if r["faults"])
     assert m["episodes"] == episodes and "alarms" in result.output

@@ -335,7 +335,7 @@ def test_experiment_carries_its_windows_and_fault_episodes(experiment):
     from fdd.learn.artifacts import read_experiment
 
     exp = read_experiment(experiment)
-    assert exp.window == {"size": 60, "stride": 30, "policy": "pure"}
+    assert exp.window == {"size": 60, "stride": 30, "policy": "fault_active"}
     assert exp.metrics["stride_s"] == pytest.approx(3.0)  # 30 samples at the data's 10 Hz
     drift = [r for r in exp.dataset["runs"] if r["scenario"] == "imu_drift"]
     assert drift and all(r["faults"][0]["class"] == "ACC_Fault" for r in drift)

@@ -428,7 +428,7 @@ def test_diagnose_reports_the_alarms_of_an_exported_run(exported, demo_experimen
         app, ["diagnose", str(bag), "--exp", str(demo_experiment), "--out", str(tmp_path / "d")]
     )
     assert result.exit_code == 0, result.output
-    assert "Lidar_Offset: raised 5.9 s, active at the end" in result.stdout
+    assert "Lidar_Offset: raised 8.9 s, active at the end" in result.stdout
     assert "agreement with the labels" in result.stdout
     frame = pq.read_table(tmp_path / "d" / "predictions.parquet").to_pandas()
     assert (frame["label"] == "Lidar_Offset").all()

@@ -400,7 +400,7 @@ def fit_layer(
                                                   "unknown_at": level}))  # fmt: skip
     total = sum(len(run_alarms(layer, t_end[m], scores[m], novelty=_at(novelty, m))[2])
                 for m in normal)  # fmt: skip
-    fitted |= {"alarms_at_raise": total, "budget_met": bool(hours) and total <= allowed}
+    fitted |= {"alarms_at_raise": total, "budget_met": bool(hours and total <= allowed)}
     return DecisionLayer(**(asdict(layer) | {"fitted": fitted}))
 
 
