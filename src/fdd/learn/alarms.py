@@ -33,10 +33,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy.special import logsumexp
 
 from fdd.faults.base import NORMAL
-from fdd.learn.calibration import FLOOR, fit_temperature, tempered
+from fdd.learn.calibration import FLOOR, fit_temperature
 from fdd.learn.novelty import UNKNOWN
 
 Size = tuple[str, float, str]  # a window's size estimate: its class, the value, its unit
@@ -99,37 +98,40 @@ class DecisionLayer:
 
 
 class ForwardFilter:
-    """The forward recursion over classes; ``posterior`` after each window."""
+    """The forward recursion over classes; ``posterior`` after each window. In probabilities,
+    not logs: with six classes, numpy's small-array overhead is the cost, and every state is
+    fed by the transitions each step, so nothing underflows."""
 
     def __init__(self, layer: DecisionLayer):
         self.layer = layer
-        self._log_prior = np.log(np.asarray(layer.prior, dtype=float))
+        self._prior = np.asarray(layer.prior, dtype=float)
         self._powers: dict[int, np.ndarray] = {}
-        self._normal = layer.classes.index(NORMAL)
-        self._log_alpha: np.ndarray | None = None
+        self._start = np.zeros(len(layer.classes))
+        self._start[layer.classes.index(NORMAL)] = 1.0
+        self._alpha: np.ndarray | None = None
         self._t: float | None = None
 
-    def _log_power(self, k: int) -> np.ndarray:
+    def _power(self, k: int) -> np.ndarray:
         if k not in self._powers:
-            a = np.linalg.matrix_power(np.asarray(self.layer.transition, dtype=float), k)
-            self._powers[k] = np.log(np.clip(a, FLOOR, 1.0))
+            a = np.asarray(self.layer.transition, dtype=float)
+            self._powers[k] = np.linalg.matrix_power(a, k)
         return self._powers[k]
 
     def push(self, t: float, scores: np.ndarray) -> np.ndarray:
         """The class posterior after the window ending at ``t`` (s) with probabilities
         ``scores``; the first window of a run starts from Normal one stride before."""
-        if self._log_alpha is None:
-            previous, k = np.full(len(self._log_prior), -np.inf), 1
-            previous[self._normal] = 0.0
+        if self._alpha is None:
+            previous, k = self._start, 1
         else:
-            previous = self._log_alpha
+            previous = self._alpha
             k = max(1, round((t - self._t) / self.layer.stride_s))
-        evidence = np.log(tempered(np.asarray(scores)[None, :], self.layer.temperature)[0])
-        predicted = logsumexp(previous[:, None] + self._log_power(k), axis=0)
-        log_alpha = predicted + evidence - self._log_prior
-        self._log_alpha = log_alpha - logsumexp(log_alpha)
+        # The tempered probabilities (calibration.tempered) up to their normaliser, which
+        # the posterior's normalisation removes.
+        logp = np.log(np.clip(np.asarray(scores, dtype=float), FLOOR, 1.0)) / self.layer.temperature
+        alpha = (previous @ self._power(k)) * (np.exp(logp - logp.max()) / self._prior)
+        self._alpha = alpha / alpha.sum()
         self._t = t
-        return np.exp(self._log_alpha)
+        return self._alpha
 
 
 class Hysteresis:
