@@ -8,15 +8,17 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 import pyarrow.parquet as pq
 
 from fdd.config.campaign import load_campaign
-from fdd.config.features import load_features_config
+from fdd.config.features import WindowConfig, load_features_config
 from fdd.config.scenario import load_scenario
 from fdd.config.sim import load_sim_config
 from fdd.dataset.batch import plan, plan_campaign, run_campaign
-from fdd.features.extract import extract_features
+from fdd.features.extract import extract_features, run_windows
 from fdd.features.table import read_table
+from fdd.learn.alarms import run_alarms
 from fdd.learn.models import load_train_config
 from fdd.learn.train import train
 from fdd.learn.verdicts import diagnose_columns, load_diagnoser, load_run
@@ -67,15 +69,19 @@ def run(machine: str) -> str:
         blocks = load_diagnoser(exp.path, meta, "xgboost")
         windows = len(diagnose_columns(blocks, cols))
 
-        def diagnose(_k, layer=True):
-            d = load_diagnoser(exp.path, meta, "xgboost")
-            if not layer:  # the same diagnoser without its decision layer and novelty score
-                d.filter, d.novelty = None, None
-            diagnose_columns(d, cols)
-
-        with_layer = _median_seconds(diagnose)
-        without = _median_seconds(lambda k: diagnose(k, layer=False))
-        block_rate = windows / with_layer
+        whole = _median_seconds(
+            lambda _k: diagnose_columns(load_diagnoser(exp.path, meta, "xgboost"), cols)
+        )
+        block_rate = windows / whole
+        # The decision layer alone on the same windows: their novelty scores, then the filter.
+        every = WindowConfig.model_validate(exp.window | {"policy": "last"})  # as streamed
+        batch, _ = run_windows(run_file, every)
+        x = np.column_stack([batch[f] for f in blocks.features])
+        scores, t_end = blocks.model.scores(x), np.asarray(batch["t_end"])
+        layer = exp.decision("xgboost")
+        layer_s = _median_seconds(
+            lambda _k: run_alarms(layer, t_end, scores, novelty=blocks.novelty.score(x))
+        )
         single = load_diagnoser(exp.path, meta, "xgboost")
         samples = pq.read_table(run_file).to_pylist()
         start = time.perf_counter()
@@ -99,9 +105,9 @@ over the same run's {windows} windows.
 | in blocks of 20 windows (`fdd diagnose`, `Diagnoser.push_many`) | {block_rate:.0f} |
 | one sample at a time (`Diagnoser.push`, as on the robot) | {single_rate:.0f} |
 
-The decision layer (calibration, the class filter, hysteresis and the novelty score with its
-CUSUM) adds {100 * (with_layer / without - 1):.1f} % to `fdd diagnose`'s time on this run
-({with_layer:.3f} s against {without:.3f} s without it, median of {REPEATS}; target at most 5 %).
+The decision layer (the novelty scores, then calibration, the class filter, hysteresis and
+the Unknown CUSUM) takes {1000 * layer_s:.1f} ms of the run's {whole:.3f} s in `fdd diagnose`:
+{100 * layer_s / whole:.1f} % (medians of {REPEATS}; target at most 5 %).
 
 Target (issue 15): export and import well under a second; diagnose at least 200 windows per
 second. Machine: {machine}.
