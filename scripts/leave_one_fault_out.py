@@ -42,7 +42,7 @@ def main() -> None:
     parser.add_argument("--campaign", type=Path, required=True)
     parser.add_argument("--normal", type=Path, required=True, help="an unseen Normal set")
     parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
-    parser.add_argument("--trials", type=int, default=10, help="Optuna trials per study")
+    parser.add_argument("--trials", type=int, default=3, help="Optuna trials per study")
     parser.add_argument("--classes", help="comma-separated (default: every fault class)")
     parser.add_argument("--out", type=Path, default=Path("reports/unknown_faults.md"))
     args = parser.parse_args()
