@@ -8,6 +8,7 @@ from typing import Protocol
 import numpy as np
 
 NORMAL = "Normal"
+UNKNOWN = "Unknown"  # no sample's label: the class of an alarm for a fault unlike every trained one
 
 
 @dataclass(frozen=True)

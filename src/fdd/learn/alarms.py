@@ -34,9 +34,8 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pandas as pd
 
-from fdd.faults.base import NORMAL
+from fdd.faults.base import NORMAL, UNKNOWN
 from fdd.learn.calibration import FLOOR, fit_temperature
-from fdd.learn.novelty import UNKNOWN
 
 Size = tuple[str, float, str]  # a window's size estimate: its class, the value, its unit
 RAISE_LOGITS = np.arange(0.0, 30.01, 0.25)  # candidate raise thresholds, as log-odds of a fault

@@ -12,9 +12,8 @@ from sklearn.metrics import (
     roc_auc_score,
 )
 
-from fdd.faults.base import NORMAL
+from fdd.faults.base import NORMAL, UNKNOWN
 from fdd.faults.schedule import EPS
-from fdd.learn.novelty import UNKNOWN
 
 
 def classification_metrics(

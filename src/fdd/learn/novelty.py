@@ -7,7 +7,7 @@ selected features, robustly standardised, each class with a Ledoit-Wolf shrunk c
 (50 features and a few hundred windows a class: the sample covariance would be singular or
 nearly so). The decision layer (``fdd.learn.alarms``) turns scores into conformal p-values
 against held-out training windows and accumulates them in a CUSUM, so a run of windows unlike
-everything it was trained on raises an alarm of class ``UNKNOWN``.
+everything it was trained on raises an alarm of class Unknown (``fdd.faults.base.UNKNOWN``).
 """
 
 from __future__ import annotations
@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-UNKNOWN = "Unknown"
 MIN_WINDOWS = 5  # a class with fewer training windows gets no shape of its own
 
 

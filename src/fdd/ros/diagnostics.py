@@ -22,8 +22,8 @@ from rosbags.rosbag2 import Reader, Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 
 from fdd.config.topics import TopicConfig
+from fdd.faults.base import UNKNOWN
 from fdd.faults.catalog import FAULT_TYPES, NORMAL
-from fdd.learn.novelty import UNKNOWN
 from fdd.ros.messages import STREAM, header, typestore
 from fdd.ros.to_bag import BAG_VERSION, STORAGES
 
