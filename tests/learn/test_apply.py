@@ -66,31 +66,6 @@ def test_a_dataset_of_unknown_classes_is_refused_in_one_line(exp_copy, tmp_path)
     assert "\n" not in line and "Accel_Bias" in line and "was not trained on" in line
 
 
-def test_a_diagnoser_trained_without_a_fault_scores_it_as_unknown(demo_raw, tmp_path):
-    """Leave one fault out: train without G_Noise's runs, then score them as runs of a class
-    the diagnoser never saw, at the alarm level."""
-    from tests.helpers import run_train
-
-    campaign = demo_raw.parent
-    artifacts = tmp_path / "artifacts"
-    trained = run_train(campaign, "--models", "xgboost", "--without", "G_Noise", "--exp",
-                        "lofo", "--artifacts", str(artifacts))  # fmt: skip
-    assert trained.exit_code == 0, trained.output
-    exp = read_experiment(artifacts / "lofo")
-    assert exp.config["left_out"] == ["G_Noise"] and "G_Noise" not in exp.metrics["classes"]
-    assert all(r["class"] != "G_Noise" for r in exp.dataset["runs"])
-    refused = evaluate(artifacts / "lofo", demo_raw)
-    assert refused.exit_code == 2 and "--unknown-classes" in refused.output
-    result = evaluate(artifacts / "lofo", demo_raw, "--unknown-classes", "--name", "all")
-    assert result.exit_code == 0, result.output
-    (ev,) = evaluations(read_experiment(artifacts / "lofo"))
-    assert ev.dataset["unknown_classes"] == ["G_Noise"]
-    noise = ev.metrics["models"]["xgboost"]["alarms"]["per_class"]["G_Noise"]
-    assert noise["episodes"] == 4 and 0 <= noise["unknown"] <= noise["raised"] <= 4
-    per_class = ev.metrics["models"]["xgboost"]["per_class"]
-    assert "G_Noise" not in per_class  # window metrics: the classes it knows
-
-
 def test_without_names_fault_classes(demo_raw):
     from tests.helpers import run_train
 

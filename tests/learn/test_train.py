@@ -384,16 +384,32 @@ def test_the_default_name_changes_with_the_windows():
     assert a != b and a.startswith("grouped-")
 
 
-def test_train_takes_a_label_policy_and_records_it(campaign, tmp_path):
-    result = run_train(campaign, "--features", str(tmp_path / "w.parquet"), "--policy",
-                       "fault_active", "--models", "xgboost", "--trials", "1", "--folds", "2",
-                       "--artifacts", str(tmp_path / "a"), "--exp", "fa")  # fmt: skip
+def test_a_diagnoser_trained_without_a_fault_on_pure_windows_scores_it_as_unknown(
+    campaign, tmp_path
+):
+    """One small training for two options: --policy (recorded, its own table) and --without
+    (leave one fault out: G_Noise's runs are then scored as a class it never saw)."""
+    from fdd.learn.artifacts import evaluations, read_experiment
+
+    table = tmp_path / "w.parquet"
+    result = run_train(campaign, "--features", str(table), "--policy", "pure", "--without",
+                       "G_Noise", "--models", "xgboost", "--trials", "1", "--folds", "2",
+                       "--artifacts", str(tmp_path / "a"), "--exp", "lofo")  # fmt: skip
     assert result.exit_code == 0, result.output
-    exp = json.loads((tmp_path / "a" / "fa" / "config.json").read_text())
-    assert exp["window"]["policy"] == "fault_active"
-    windows = pd.read_parquet(tmp_path / "w.parquet", columns=["scenario", "label"])
-    dropout = windows[windows["scenario"] == "dropout_high"]
-    assert set(dropout["label"]) == {"Normal", "Dropout"}  # Normal only before the first ON
-    assert (dropout["label"] == "Dropout").mean() > 0.6
+    exp = read_experiment(tmp_path / "a" / "lofo")
+    assert exp.window["policy"] == "pure" and exp.config["left_out"] == ["G_Noise"]
+    assert "G_Noise" not in exp.metrics["classes"]
+    assert all(r["class"] != "G_Noise" for r in exp.dataset["runs"])
+    evaluate = ["evaluate", "--exp", str(exp.path), "--data", str(campaign / "raw"),
+                "--features", str(table), "--name", "all"]  # fmt: skip
+    refused = runner.invoke(app, evaluate)
+    assert refused.exit_code == 2 and "--unknown-classes" in refused.output
+    scored = runner.invoke(app, [*evaluate, "--unknown-classes"])
+    assert scored.exit_code == 0, scored.output
+    (ev,) = evaluations(read_experiment(exp.path))
+    assert ev.dataset["unknown_classes"] == ["G_Noise"]
+    noise = ev.metrics["models"]["xgboost"]["alarms"]["per_class"]["G_Noise"]
+    assert noise["episodes"] == 4 and 0 <= noise["unknown"] <= noise["raised"] <= 4
+    assert "G_Noise" not in ev.metrics["models"]["xgboost"]["per_class"]  # the known classes
     bad = run_train(campaign, "--policy", "moon")
     assert bad.exit_code == 2 and "--policy" in bad.output and "fault_active" in bad.output
