@@ -23,8 +23,9 @@ known fault is raised, and cleared when it returns to zero or a known fault is r
 Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, the robot) and
 a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
 The parameters are fitted on training runs only (``fit_layer``): the temperature and the
-transitions from them, and ``raise_at`` as the most sensitive threshold whose alarms on the
-training part's Normal runs (the folds' held-out predictions) stay within the budget.
+transitions from them, ``raise_at`` as the most sensitive threshold whose alarms on the
+training part's Normal runs (the folds' held-out predictions) stay within the budget, and
+``unknown_at`` likewise within what that leaves.
 """
 
 from __future__ import annotations
@@ -98,8 +99,8 @@ class DecisionLayer:
 
 class ForwardFilter:
     """The forward recursion over classes; ``posterior`` after each window. In probabilities,
-    not logs: with six classes, numpy's small-array overhead is the cost, and every state is
-    fed by the transitions each step, so nothing underflows."""
+    not logs: on six classes a log-sum-exp's call overhead would be the cost (14 times this
+    recursion's), and every state is fed by the transitions each step, so nothing underflows."""
 
     def __init__(self, layer: DecisionLayer):
         self.layer = layer
