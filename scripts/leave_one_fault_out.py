@@ -29,7 +29,7 @@ from fdd.learn.train import train_dataset
 def row(cls: str, own: dict, normal: dict) -> str:
     a = own["per_class"][cls]
     n = a["episodes"]
-    known = n - a["unknown"] - (n - a["raised"])
+    known = a["raised"] - a["unknown"]  # episodes raised, none as Unknown
     cells = [cls, str(n), f"{a['raised']} ({a['raised'] / n:.0%})",
              f"{a['unknown']} ({a['unknown'] / n:.0%})", str(known),
              f"{n - a['raised']}", alarm_rate(normal)]  # fmt: skip

@@ -161,7 +161,7 @@ def train(
     test_runs = groups[test_idx]
     episodes = fault_episodes(table.runs, test_runs, t_end[test_idx])
     test_scenario = df["scenario"].to_numpy(dtype=object)[test_idx]
-    cv_frame = pd.concat(predictions) if predictions else None
+    cv_frame = pd.concat(predictions)  # every fold's held-out windows
     test_metrics, selected, finals, decisions, novelties = {}, {}, {}, {}, {}
     for name, (model, keep, result) in fitted["final"].items():
         s = model.scores(X[test_idx][:, keep])
@@ -176,22 +176,20 @@ def train(
         )  # fmt: skip
         m["best_params"], m["trials"] = result.params, result.n_trials
         frame = _prediction_frame(df, test_idx, name, "test", -1, pred, s, classes)
-        if cv_frame is not None:
-            layer = fit_from_predictions(
-                cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,
-                normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
-                clear_at=cfg.alarms.clear_at, novelty_drift=cfg.alarms.novelty_drift,
-            )  # fmt: skip
-            decisions[name] = layer
-            decision, fault, raised = alarms_by_run(layer, s, test_runs, t_end[test_idx], novel)
-            m["alarms"] = alarm_metrics(
-                raised, decision, run_id=test_runs, t_end=t_end[test_idx],
-                scenario=test_scenario, episodes=episodes, stride_s=stride_s,
-                window_s=stride_s * window.size / window.stride, seed=seed,
-            )  # fmt: skip
-            m["calibration"] = calibration_summary(s, y[test_idx], layer.temperature)
-            frame["alarm"], frame["p_fault"] = decision, fault
-        frame["novelty"] = novel
+        layer = fit_from_predictions(
+            cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,
+            normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
+            clear_at=cfg.alarms.clear_at, novelty_drift=cfg.alarms.novelty_drift,
+        )  # fmt: skip
+        decisions[name] = layer
+        decision, fault, raised = alarms_by_run(layer, s, test_runs, t_end[test_idx], novel)
+        m["alarms"] = alarm_metrics(
+            raised, decision, run_id=test_runs, t_end=t_end[test_idx],
+            scenario=test_scenario, episodes=episodes, stride_s=stride_s,
+            window_s=stride_s * window.size / window.stride, seed=seed,
+        )  # fmt: skip
+        m["calibration"] = calibration_summary(s, y[test_idx], layer.temperature)
+        frame["alarm"], frame["p_fault"], frame["novelty"] = decision, fault, novel
         test_metrics[name] = m
         selected[name] = [f for f, kept in zip(features, keep, strict=True) if kept]
         finals[name] = model

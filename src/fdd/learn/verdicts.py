@@ -149,9 +149,9 @@ def agreement(frame: pd.DataFrame, cols: dict[str, np.ndarray], alarms: list[dic
     hit = frame["predicted"] == frame["label"]
     per_class = {str(k): float(v) for k, v in hit.groupby(frame["label"]).mean().items()}
     truth = _labelled_episodes(cols)
-    end = float(cols["t"][-1])
+    end, span = float(cols["t"][-1]), _window_s(frame)
     caught = sum(
-        any(e["class"] == cls and e["raised_s"] <= b + _window_s(frame)
+        any(e["class"] == cls and e["raised_s"] <= b + span
             and (e["cleared_s"] if e["cleared_s"] is not None else end) >= a for e in alarms)
         for cls, a, b in truth
     )  # fmt: skip

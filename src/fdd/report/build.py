@@ -68,7 +68,7 @@ def build_report(
         ("protocol", "Protocol", _protocol(exp)),
         ("per-class", "Per-class scores (Table III)", _per_class(exp, primary)),
         ("models", "Classifiers (Table IV)", _models(exp)),
-        ("evaluations", "On other datasets (fdd evaluate)", _evaluations(exp, figs)),
+        ("evaluations", "On other datasets (fdd evaluate)", _evaluations(exp)),
         ("confusion", "Confusion matrix", _confusion(exp, primary, figs)),
         ("roc", "ROC curves", _roc(exp, primary, figs)),
         ("shap", "SHAP explanations", _shap(exp, figs)),
@@ -348,7 +348,7 @@ def _models(exp: Experiment) -> str:
     )
 
 
-def _evaluations(exp: Experiment, figs: _Figures) -> str:
+def _evaluations(exp: Experiment) -> str:
     """Every ``fdd evaluate`` of this experiment: the final models on another dataset."""
     evals = evaluations(exp)
     if not evals:

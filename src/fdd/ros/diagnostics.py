@@ -33,10 +33,12 @@ SENSOR_OF = {"scan": "LiDAR", "odometry": "odometry"}  # FaultType.acts_on -> st
 DIAGNOSER = "diagnoser"  # the status of faults whose sensor is unknown
 
 
+_SENSORS = {t.label: SENSOR_OF[t.acts_on] for t in FAULT_TYPES.values()}
+
+
 def sensor(cls: str) -> str:
     """The status an alarm of class ``cls`` shows on."""
-    kinds = {t.label: SENSOR_OF[t.acts_on] for t in FAULT_TYPES.values()}
-    return kinds.get(cls, DIAGNOSER)
+    return _SENSORS.get(cls, DIAGNOSER)
 
 
 def diagnostic_arrays(
