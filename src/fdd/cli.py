@@ -352,6 +352,15 @@ def train(
             "never saw them: score them with `fdd evaluate --unknown-classes`).",
         ),
     ] = None,
+    alarm_data: Annotated[
+        Path | None,
+        typer.Option(
+            exists=True,
+            file_okay=False,
+            help="Folder of Normal runs from another campaign seed (normal_calibration.yaml) "
+            "whose hours set the alarm thresholds (default: the folds' held-out Normal runs).",
+        ),
+    ] = None,
 ) -> None:
     """Nested cross-validation of Optuna-tuned classifiers, then one score on held-out runs.
 
@@ -396,6 +405,7 @@ def train(
                 workers=workers,
                 policy=policy,
                 without=without.split(",") if without else None,
+                alarm_data=alarm_data,
                 on_features=lambda k, n: progress.update(feats, completed=k, total=n),
                 on_step=lambda s: progress.update(task, advance=1, description=s),
             )

@@ -9,6 +9,7 @@ from scipy.special import softmax
 from fdd.learn.alarms import (
     Alarm,
     DecisionLayer,
+    Driving,
     Hysteresis,
     alarms_by_run,
     fit_layer,
@@ -151,6 +152,16 @@ def test_the_raise_threshold_keeps_the_training_normal_runs_within_the_budget():
     lenient = fit_layer(scores, labels, runs, t, scenario, records, list(CLASSES),
                         **kw | {"budget_per_hour": 100.0})  # fmt: skip
     assert lenient.raise_at < fitted.raise_at  # a larger budget, a more sensitive threshold
+    # An hour of calm driving besides the odd run: the budget now allows its one alarm.
+    hour = np.arange(1, 1201) * 3.0 + 3.0
+    driving = [Driving(hour, np.tile(calm[0], (1200, 1))), Driving(t[runs == "n1"], odd)]
+    resolved = fit_layer(scores, labels, runs, t, scenario, records, list(CLASSES),
+                         **kw | {"driving": driving})  # fmt: skip
+    assert resolved.fitted["normal_source"] == "alarm data"
+    assert resolved.fitted["normal_hours"] == pytest.approx((1200 + n) * 3.0 / 3600)
+    assert resolved.fitted["alarms_at_raise"] == 1 and resolved.fitted["budget_met"]
+    assert resolved.raise_at < fitted.raise_at
+    assert fitted.fitted["normal_source"] == "held-out folds"
 
 
 def test_alarm_metrics_of_hand_made_alarms():
@@ -202,15 +213,24 @@ def test_novelty_is_small_for_training_classes_and_large_away_from_them():
     from fdd.learn.novelty import Novelty
 
     rng = np.random.default_rng(1)
-    a = rng.normal(0.0, 1.0, size=(300, 4))
-    b = rng.normal(6.0, 1.0, size=(300, 4))
-    model = Novelty.fit(np.vstack([a, b]), np.r_[np.zeros(300), np.ones(300)].astype(int))
+    runs = np.repeat(np.arange(20), 30)  # 20 runs of 30 windows; runs 0-9 class 0
+    y = (runs >= 10).astype(int)
+    X = rng.normal(0.0, 1.0, size=(600, 4)) + 6.0 * y[:, None]
+    X[:, 0] += rng.normal(0.0, 3.0, size=20)[runs]  # feature 0 moves with the run (a room)
+    model = Novelty.fit(X, y, runs, ["room", "a", "b", "c"])
+    assert model.features == ("room", "a", "b", "c")
     near = model.score(rng.normal(6.0, 1.0, size=(200, 4)))
-    far = model.score(np.full((1, 4), 20.0))
-    between = model.score(np.full((1, 4), 3.0))  # half way: unlike either class
-    assert np.median(near) < 2.0 < between[0] < far[0]
+    far, between = model.score(np.full((1, 4), 20.0)), model.score(np.full((1, 4), 3.0))
+    assert np.median(near) < 0.5 < between[0] < far[0]
+    # Four sigmas off in the feature that moves from run to run is a new room; in a steady
+    # one it is something new.
+    roomy, steady = np.zeros((1, 4)), np.zeros((1, 4))
+    roomy[0, 0], steady[0, 1] = 4.0, 4.0
+    assert model.score(roomy)[0] < 1.0 < model.score(steady)[0]
     x = np.array([[np.nan, 6.0, 6.0, 6.0]])  # a missing value reads as the training median
     assert np.isfinite(model.score(x)).all()
+    chunked = model.score(np.tile(X, (2, 1)))  # more windows than one chunk
+    np.testing.assert_array_equal(chunked[:600], model.score(X))
 
 
 def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():

@@ -133,7 +133,7 @@ def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
 
     layer = read_experiment(experiment).decision("xgboost")
     assert layer.unknown_at is not None and diag.novelty is not None
-    novelty = diag.novelty.score(x)
+    novelty = diag.novelty.score(np.column_stack([batch[f] for f in diag.novelty.features]))
     _, _, alarms = run_alarms(layer, np.asarray(batch["t_end"]), diag.model.scores(x),
                               novelty=novelty)  # fmt: skip
 
@@ -387,17 +387,30 @@ def test_the_default_name_changes_with_the_windows():
 def test_a_diagnoser_trained_without_a_fault_on_pure_windows_scores_it_as_unknown(
     campaign, tmp_path
 ):
-    """One small training for two options: --policy (recorded, its own table) and --without
-    (leave one fault out: G_Noise's runs are then scored as a class it never saw)."""
+    """One small training for three options: --policy (recorded, its own table), --without
+    (leave one fault out: G_Noise's runs are then scored as a class it never saw) and
+    --alarm-data (Normal driving from another seed sets the alarm thresholds)."""
     from fdd.learn.artifacts import evaluations, read_experiment
 
+    drive = tmp_path / "drive" / "raw"
+    simulated = runner.invoke(app, ["simulate", "--fault", "normal", "--runs", "2", "--duration",
+                                    "30", "--seed", "7000", "--out", str(drive)])  # fmt: skip
+    assert simulated.exit_code == 0, simulated.output
+    for data, needle in ((campaign / "raw", "Normal runs only"), (tmp_path, "no run files")):
+        refused = run_train(campaign, "--alarm-data", str(data))
+        assert refused.exit_code == 2 and needle in refused.output
     table = tmp_path / "w.parquet"
     result = run_train(campaign, "--features", str(table), "--policy", "pure", "--without",
                        "G_Noise", "--models", "xgboost", "--trials", "1", "--folds", "2",
-                       "--artifacts", str(tmp_path / "a"), "--exp", "lofo")  # fmt: skip
+                       "--alarm-data", str(drive), "--artifacts", str(tmp_path / "a"),
+                       "--exp", "lofo")  # fmt: skip
     assert result.exit_code == 0, result.output
     exp = read_experiment(tmp_path / "a" / "lofo")
     assert exp.window["policy"] == "pure" and exp.config["left_out"] == ["G_Noise"]
+    assert len(exp.config["alarm_data"]["runs"]) == 2
+    fitted = exp.decision("xgboost").fitted
+    assert fitted["normal_source"] == "alarm data" and fitted["normal_runs"] == 2
+    assert fitted["normal_hours"] == pytest.approx(exp.config["alarm_data"]["windows"] * 3.0 / 3600)
     assert "G_Noise" not in exp.metrics["classes"]
     assert all(r["class"] != "G_Noise" for r in exp.dataset["runs"])
     evaluate = ["evaluate", "--exp", str(exp.path), "--data", str(campaign / "raw"),

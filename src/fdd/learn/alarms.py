@@ -58,6 +58,16 @@ class Alarm:
 
 
 @dataclass(frozen=True)
+class Driving:
+    """One run of Normal driving as a model scores it, its windows in time order: their
+    ends (s), class probabilities (n, k) and novelty scores (None: no Unknown channel)."""
+
+    t_end: np.ndarray
+    scores: np.ndarray
+    novelty: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
 class DecisionLayer:
     """The fitted parameters of the layer, as stored in an experiment (``decision.json``)."""
 
@@ -339,6 +349,7 @@ def fit_layer(
     clear_at: float,
     novelty: np.ndarray | None = None,
     novelty_drift: float,
+    driving: list[Driving] | None = None,
 ) -> DecisionLayer:
     """The layer for a model, from its held-out predictions on training runs (``scores``
     (n, k) of windows of held-out folds, with their ``labels``, ``run_id``, ``t_end``,
@@ -346,10 +357,12 @@ def fit_layer(
     ``novelty`` their novelty scores from the folds' novelty models, for the Unknown channel).
 
     The raise threshold is the lowest candidate (at or above ``clear_at``) whose alarms on
-    the Normal runs among them stay within ``budget_per_hour`` per hour of those runs; the
-    Unknown channel's level then the lowest whose alarms there stay within what the budget
-    leaves. With no Normal run, or when no candidate stays within it, the highest candidate
-    (and ``fitted`` says so)."""
+    Normal driving stay within ``budget_per_hour`` per hour of it; the Unknown channel's
+    level then the lowest whose alarms there stay within what the budget leaves. Normal
+    driving is ``driving`` when given (runs the model never saw, scored by it: hours enough
+    to resolve the budget), else the Normal runs among the held-out predictions. With no
+    Normal driving, or when no candidate stays within it, the highest candidate (and
+    ``fitted`` says so)."""
     y = np.array([classes.index(c) for c in labels])
     temperature = fit_temperature(scores, y, weights)
     # The weighted share of each class, with one average window added to each (a class with
@@ -362,12 +375,15 @@ def fit_layer(
         tuple(classes), temperature, tuple(prior.tolist()),
         tuple(tuple(r) for r in transition.tolist()), stride_s, 0.5, 0.5,
     )  # fmt: skip
-    normal = []  # each Normal run's windows in time order
-    for run in sorted(set(run_id[scenario == "normal"])):
-        mine = np.flatnonzero(run_id == run)
-        normal.append(mine[np.argsort(t_end[mine], kind="stable")])
-    paths = [(t_end[m], run_alarms(base, t_end[m], scores[m])[0]) for m in normal]
-    hours = sum(len(m) for m in normal) * stride_s / 3600.0
+    source = "alarm data"
+    if driving is None:
+        source, held_out = "held-out folds", scenario == "normal"
+        driving = driving_runs(
+            scores[held_out], run_id[held_out], t_end[held_out], _at(novelty, held_out)
+        )
+    normal = driving
+    paths = [(d.t_end, run_alarms(base, d.t_end, d.scores)[0]) for d in normal]
+    hours = sum(len(d.t_end) for d in normal) * stride_s / 3600.0
     allowed = np.floor(budget_per_hour * hours + 1e-9)
     curve = []
     for logit in RAISE_LOGITS[RAISE_LOGITS >= np.log(clear_at / (1.0 - clear_at))]:
@@ -384,6 +400,7 @@ def fit_layer(
     layer = DecisionLayer(**(asdict(base) | {"raise_at": curve[-1]["raise_at"],
                                              "clear_at": clear_at}))  # fmt: skip
     fitted = {
+        "normal_source": source,
         "normal_runs": len(normal),
         "normal_hours": hours,
         "budget_per_hour": budget_per_hour,
@@ -395,19 +412,31 @@ def fit_layer(
     if novelty is not None:
         reference = tuple(np.sort(np.asarray(novelty, dtype=float)).tolist())
         level = _unknown_level(
-            [novelty[m] for m in normal], reference, novelty_drift, allowed - curve[-1]["alarms"]
+            [d.novelty for d in normal], reference, novelty_drift, allowed - curve[-1]["alarms"]
         )
         layer = DecisionLayer(**(asdict(layer) | {"novelty_reference": reference,
                                                   "novelty_drift": novelty_drift,
                                                   "unknown_at": level}))  # fmt: skip
-    total = sum(len(run_alarms(layer, t_end[m], scores[m], novelty=_at(novelty, m))[2])
-                for m in normal)  # fmt: skip
+    total = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty)[2])
+                for d in normal)  # fmt: skip
     fitted |= {"alarms_at_raise": total, "budget_met": bool(hours and total <= allowed)}
     return DecisionLayer(**(asdict(layer) | {"fitted": fitted}))
 
 
 def _at(values: np.ndarray | None, index: np.ndarray) -> np.ndarray | None:
     return None if values is None else values[index]
+
+
+def driving_runs(
+    scores: np.ndarray, run_id: np.ndarray, t_end: np.ndarray, novelty: np.ndarray | None = None
+) -> list[Driving]:
+    """Windows of Normal driving (any order) as one ``Driving`` per run, in run order."""
+    out = []
+    for run in sorted(set(run_id)):
+        mine = np.flatnonzero(run_id == run)
+        mine = mine[np.argsort(t_end[mine], kind="stable")]
+        out.append(Driving(t_end[mine], scores[mine], _at(novelty, mine)))
+    return out
 
 
 def _unknown_level(
@@ -468,10 +497,12 @@ def fit_from_predictions(
     budget_per_hour: float,
     clear_at: float,
     novelty_drift: float,
+    driving: list[Driving] | None = None,
 ) -> DecisionLayer:
     """``fit_layer`` on one model's held-out fold predictions as an experiment stores them
     (``predictions.parquet``, split ``cv``: every window of the training part, scored by the
-    fold model that did not see its run, with its fold's novelty score when it has one)."""
+    fold model that did not see its run, with its fold's novelty score when it has one), and
+    ``driving`` for its thresholds when given."""
     from fdd.learn.models import sample_weights
 
     labels = cv["label"].to_numpy(dtype=object)
@@ -490,4 +521,5 @@ def fit_from_predictions(
         clear_at=clear_at,
         novelty=cv["novelty"].to_numpy(dtype=float) if "novelty" in cv else None,
         novelty_drift=novelty_drift,
+        driving=driving,
     )

@@ -98,6 +98,17 @@ def _magnitude_metrics(exp: Experiment, frame: pd.DataFrame, runs: dict) -> dict
     )  # fmt: skip
 
 
+def _columns(frame: pd.DataFrame, names, reader: str, path: Path) -> np.ndarray:
+    """The feature columns ``reader`` reads, or a one-line error naming those missing."""
+    missing = [f for f in names if f not in frame.columns]
+    if missing:
+        raise DataContractError(
+            f"{path}: lacks features {reader} reads ({', '.join(missing[:5])}); "
+            "extract the features again with this fdd"
+        )
+    return frame[list(names)].to_numpy()
+
+
 def evaluate_dataset(
     exp_dir: Path,
     data: Path,
@@ -149,15 +160,12 @@ def evaluate_dataset(
     metrics, predictions = {}, []
     for name in exp.models:
         saved = exp.final_model(name)
-        missing = [f for f in saved["features"] if f not in frame.columns]
-        if missing:
-            raise DataContractError(
-                f"{path}: lacks features the {name} model reads ({', '.join(missing[:5])}); "
-                "extract the features again with this fdd"
-            )
-        x = frame[saved["features"]].to_numpy()
-        scores = saved["model"].scores(x)
-        novel = None if saved["novelty"] is None else saved["novelty"].score(x)
+        scores = saved["model"].scores(
+            _columns(frame, saved["features"], f"the {name} model", path)
+        )
+        novelty = saved["novelty"]
+        novel = None if novelty is None else novelty.score(
+            _columns(frame, novelty.features, "the novelty model", path))  # fmt: skip
         predicted = np.array([classes[i] for i in scores.argmax(axis=1)], dtype=object)
         scenario = frame["scenario"].to_numpy(dtype=object)
         m = held_out_metrics(

@@ -173,13 +173,18 @@ class Experiment:
 
     def final_model(self, name: str) -> dict:
         """The saved final model ``name``: ``model``, its ``features``, ``classes`` and
-        ``novelty`` (``fdd.learn.novelty.Novelty``; None from an older fdd)."""
+        ``novelty`` (``fdd.learn.novelty.Novelty``; None from an older fdd, whose novelty
+        model read the selected features only and scores no unknown fault it was not
+        trained on: its Unknown channel stays off until it is trained again)."""
         import joblib
 
         path = self.path / model_file(name)
         if not path.exists():
             raise DataContractError(f"{path}: no final {name} model in this experiment")
-        return {"novelty": None} | joblib.load(path)
+        saved = {"novelty": None} | joblib.load(path)
+        if not hasattr(saved["novelty"], "features"):
+            saved["novelty"] = None
+        return saved
 
 
 @dataclass(frozen=True)
@@ -296,11 +301,12 @@ def write_experiment(
     seed: int,
     magnitudes: dict | None = None,
     decisions: dict | None = None,
-    novelties: dict | None = None,
+    novelty=None,
 ) -> Experiment:
     """Write every file of an experiment, each atomically; files an earlier training of the
     same folder left that this one does not write (a model no longer trained, SHAP values of
-    an XGBoost no longer there) are removed."""
+    an XGBoost no longer there) are removed. ``novelty`` (``fdd.learn.novelty.Novelty``, on
+    every candidate feature: one for all models) is saved with each final model."""
     import joblib
 
     exp_dir = Path(exp_dir)
@@ -319,7 +325,7 @@ def write_experiment(
         with atomic_path(exp_dir / model_file(name)) as tmp:
             joblib.dump({"model": model, "features": selected[name],
                          "classes": metrics["classes"],
-                         "novelty": (novelties or {}).get(name)}, tmp)  # fmt: skip
+                         "novelty": novelty}, tmp)  # fmt: skip
     if magnitudes is not None:
         with atomic_path(exp_dir / MAGNITUDE) as tmp:
             joblib.dump(magnitudes, tmp)

@@ -62,6 +62,10 @@ class Diagnoser:
         self.model, self.features, self.classes = model, features, classes
         self.filter = layer.start() if layer is not None else None
         self.novelty = novelty
+        # What each window needs: the model's features, and the novelty model's (every
+        # candidate feature: an unknown fault shows in features no known class needs).
+        extra = [] if novelty is None else [f for f in novelty.features if f not in features]
+        self._computed = [*features, *extra]
         self.magnitudes = magnitudes or {"features": [], "regressors": {}, "units": {}}
         self.size, self.stride = size, stride
         self.start_pose, self.range_max = tuple(start_pose), range_max
@@ -149,11 +153,13 @@ class Diagnoser:
         signals = {n: v[first:] for n, v in signals.items()}
         batch = Batch(signals, scans[first:], rows, self.start_pose, self.range_max, self.scan_map)
         strict = not self.missing
-        values = compute(batch, self.features, strict=strict)
+        values = compute(batch, self._computed, strict=strict)
         x = np.column_stack([values[f] for f in self.features])
         self.undefined |= {f for f in self.features if not np.isfinite(values[f]).all()}
         scores = self.model.scores(x)
-        novel = None if self.novelty is None else self.novelty.score(x)
+        novel = None
+        if self.novelty is not None:
+            novel = self.novelty.score(np.column_stack([values[f] for f in self.novelty.features]))
         picked = scores.argmax(axis=1)
         labels = [self.classes[i] for i in picked]
         sizes: list[float | None] = [None] * len(labels)

@@ -1,13 +1,22 @@
 """How unlike every training class a window is: the basis of "fault, type unknown".
 
 A classifier always answers with one of its classes, so a fault it never saw is called a
-known fault, or Normal. The score here is the Mahalanobis distance (per feature, divided by
-the number of features) from a window to the nearest training class, in the model's own
-selected features, robustly standardised, each class with a Ledoit-Wolf shrunk covariance
-(50 features and a few hundred windows a class: the sample covariance would be singular or
-nearly so). The decision layer (``fdd.learn.alarms``) turns scores into conformal p-values
-against held-out training windows and accumulates them in a CUSUM, so a run of windows unlike
-everything it was trained on raises an alarm of class Unknown (``fdd.faults.base.UNKNOWN``).
+known fault, or Normal. A fault nobody trained on shows in features that separate no known
+class (left out of training, Gaussian noise shows only in the noise estimates, which a
+classifier of the other classes has no reason to select), so the score reads every candidate
+feature, not the model's selection. Per class and feature it compares the window's robust
+distance from the class median with the same distances of the class's windows in runs held
+out of the fit (grouped folds by run: another room, another unit), so a feature that varies
+from run to run counts for little and a steady one for much. Beyond the held-out distances'
+upper tail (their 95th percentile) the excess is measured in the tail's mean excess (peaks
+over threshold with an exponential tail: Pickands 1975, Davison and Smith 1990), which keeps
+growing where an empirical p-value would stop at the last held-out window. A window's score
+for a class is its largest excess over the features, and its novelty the smallest over the
+classes: unlike every class in at least one feature.
+
+The decision layer (``fdd.learn.alarms``) turns scores into conformal p-values against held-out
+training windows and accumulates them in a CUSUM, so a run of windows unlike everything it was
+trained on raises an alarm of class Unknown (``fdd.faults.base.UNKNOWN``).
 """
 
 from __future__ import annotations
@@ -17,45 +26,79 @@ from dataclasses import dataclass
 import numpy as np
 
 MIN_WINDOWS = 5  # a class with fewer training windows gets no shape of its own
+FOLDS = 5  # held-out folds (by run) for the distances of unseen runs
+TAIL = 0.05  # the share of held-out distances beyond the tail threshold
+MIN_EXCESS = 0.1  # the tail's mean excess at least this (robust sigmas): a steady feature
+CHUNK = 1024  # windows scored at once ((chunk, classes, features) floats)
 
 
 @dataclass(frozen=True)
 class Novelty:
+    features: tuple[str, ...]  # the columns it reads, in order
     fill: np.ndarray  # (d,) training median of each feature, for NaN inputs
-    center: np.ndarray  # (d,)
-    scale: np.ndarray  # (d,)
-    means: np.ndarray  # (k, d) per class, standardised
-    precisions: np.ndarray  # (k, d, d)
+    centers: np.ndarray  # (k, d) per class, the median
+    scales: np.ndarray  # (k, d) per class, the robust sigma
+    thresholds: np.ndarray  # (k, d) the held-out distances' tail threshold
+    excess: np.ndarray  # (k, d) their mean excess over it
 
     @classmethod
-    def fit(cls, X: np.ndarray, y: np.ndarray) -> Novelty:
-        """From training windows ``X`` (n, d) and their class indices ``y``."""
-        from sklearn.covariance import LedoitWolf
-
+    def fit(
+        cls, X: np.ndarray, y: np.ndarray, groups: np.ndarray, features: list[str], seed: int = 0
+    ) -> Novelty:
+        """From training windows ``X`` (n, d) of ``features``, their class indices ``y`` and
+        runs ``groups``."""
         X = np.asarray(X, dtype=float)
+        finite = np.isfinite(X)
         with np.errstate(all="ignore"):
-            fill = np.nan_to_num(np.nanmedian(np.where(np.isfinite(X), X, np.nan), axis=0))
-        Z = np.where(np.isfinite(X), X, fill)
-        center = np.median(Z, axis=0)
-        q75, q25 = np.percentile(Z, [75, 25], axis=0)
-        scale = (q75 - q25) / 1.349  # the IQR of a normal distribution is 1.349 sigma
-        spread = Z.std(axis=0)
-        scale = np.where(scale > 0, scale, np.where(spread > 0, spread, 1.0))
-        Z = (Z - center) / scale
-        means, precisions = [], []
+            fill = np.nan_to_num(np.nanmedian(np.where(finite, X, np.nan), axis=0))
+        Z = np.where(finite, X, fill)
+        groups = np.asarray(groups, dtype=object)
+        rng = np.random.default_rng(seed)
+        centers, scales, thresholds, excess = [], [], [], []
         for c in np.unique(y):
-            Zc = Z[y == c]
-            if len(Zc) < MIN_WINDOWS:
+            mine = y == c
+            if mine.sum() < MIN_WINDOWS:
                 continue
-            lw = LedoitWolf().fit(Zc)
-            means.append(lw.location_)
-            precisions.append(lw.precision_)
-        return cls(fill, center, scale, np.array(means), np.array(precisions))
+            center, scale = _robust(Z[mine])
+            runs = np.array(sorted(set(groups[mine])), dtype=object)
+            rng.shuffle(runs)
+            held = [np.abs(Z[mine] - center) / scale]  # one run only: its own distances
+            if len(runs) > 1:
+                held = []
+                for part in np.array_split(runs, min(FOLDS, len(runs))):
+                    out = mine & np.isin(groups, part)
+                    fit_c, fit_s = _robust(Z[mine & ~out])
+                    held.append(np.abs(Z[out] - fit_c) / fit_s)
+            d = np.vstack(held)
+            u = np.quantile(d, 1.0 - TAIL, axis=0)
+            beyond = d > u
+            mean_over = np.where(beyond, d - u, 0.0).sum(axis=0) / np.maximum(beyond.sum(axis=0), 1)
+            centers.append(center)
+            scales.append(scale)
+            thresholds.append(u)
+            excess.append(np.maximum(mean_over, MIN_EXCESS))
+        return cls(tuple(features), fill, *(np.array(a) for a in (centers, scales, thresholds,
+                                                                   excess)))  # fmt: skip
 
     def score(self, X: np.ndarray) -> np.ndarray:
-        """(n,) squared distance to the nearest class per feature; larger is more novel."""
+        """(n,) the smallest over classes of the largest tail excess over features; 0 for a
+        window inside every feature's held-out tail threshold of some class."""
         X = np.asarray(X, dtype=float)
-        Z = (np.where(np.isfinite(X), X, self.fill) - self.center) / self.scale
-        diff = Z[:, None, :] - self.means[None, :, :]  # (n, k, d)
-        d2 = np.einsum("nkd,kde,nke->nk", diff, self.precisions, diff)
-        return d2.min(axis=1) / X.shape[1]
+        Z = np.where(np.isfinite(X), X, self.fill)
+        out = np.empty(len(Z))
+        for start in range(0, len(Z), CHUNK):
+            z = Z[start : start + CHUNK, None, :]
+            d = np.abs(z - self.centers[None]) / self.scales[None]
+            e = np.maximum(d - self.thresholds[None], 0.0) / self.excess[None]
+            out[start : start + CHUNK] = e.max(axis=2).min(axis=1)
+        return out
+
+
+def _robust(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The median and robust sigma (IQR / 1.349; the standard deviation where the IQR is 0,
+    and 1 where that is 0 too) of each column."""
+    center = np.median(Z, axis=0)
+    q75, q25 = np.percentile(Z, [75, 25], axis=0)
+    scale = (q75 - q25) / 1.349  # the IQR of a normal distribution is 1.349 sigma
+    spread = Z.std(axis=0)
+    return center, np.where(scale > 0, scale, np.where(spread > 0, spread, 1.0))

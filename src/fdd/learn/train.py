@@ -20,11 +20,12 @@ import pandas as pd
 from fdd.config.features import WindowConfig
 from fdd.config.train import TrainConfig
 from fdd.errors import DataContractError
+from fdd.faults.base import NORMAL
 from fdd.faults.catalog import CLASSES
 from fdd.features.pool import pool
 from fdd.features.table import FeatureTable
 from fdd.learn import explain, magnitude, split
-from fdd.learn.alarms import alarms_by_run, fit_from_predictions
+from fdd.learn.alarms import alarms_by_run, driving_runs, fit_from_predictions
 from fdd.learn.artifacts import Experiment, study_storage, write_experiment
 from fdd.learn.calibration import calibration_summary
 from fdd.learn.evaluate import (
@@ -62,6 +63,27 @@ def experiment_config(cfg: TrainConfig, table: FeatureTable) -> dict:
     return cfg.model_dump(mode="json") | {"window": table.window, "leaky": cfg.protocol == "paper"}
 
 
+def check_alarm_windows(alarm: FeatureTable, table: FeatureTable, run_ids: list[str]) -> None:
+    """Refuse, in one line, Normal driving for the alarm thresholds that is not: runs of a
+    fault, or runs the experiment trains on (the final model would have seen them)."""
+    if alarm.frame.empty:
+        raise DataContractError("--alarm-data: no windows (runs too short?)")
+    faulty = sorted(r for r, rec in alarm.runs.items() if rec["class"] != NORMAL)
+    if faulty:
+        raise DataContractError(
+            f"--alarm-data must hold Normal runs only; {len(faulty)} are of a fault "
+            f"({', '.join(faulty[:3])})"
+        )
+    hashes = {table.runs[r]["config_hash"] for r in run_ids}
+    seen = sorted(r for r, rec in alarm.runs.items() if rec["config_hash"] in hashes)
+    if seen:
+        raise DataContractError(
+            f"--alarm-data: {len(seen)} runs are training runs too ({', '.join(seen[:3])}); "
+            "simulate Normal driving from another campaign seed "
+            "(configs/campaigns/normal_calibration.yaml)"
+        )
+
+
 def total_steps(cfg: TrainConfig) -> int:
     """Progress steps of a training: every trial and fitted model, the magnitude regressors
     and the SHAP values."""
@@ -79,6 +101,7 @@ def train(
     data_dir: Path | None = None,
     run_ids: list[str] | None = None,
     left_out: list[str] | None = None,
+    alarm_table: FeatureTable | None = None,
     on_step: Callable[[str], None] | None = None,
 ) -> Experiment:
     """Train and evaluate every model of ``cfg`` on the windows of ``table``; write the
@@ -87,6 +110,9 @@ def train(
     ``run_ids`` (default: every run of the table) are the runs the experiment uses,
     including any that gave no window; ``left_out`` names the classes whose runs were left
     out of them, recorded; ``data_dir`` is recorded as where they came from;
+    ``alarm_table`` holds windows of Normal runs the experiment never trains on, the hours
+    its alarm thresholds are set on (``fdd.learn.alarms.fit_layer``; default: the folds'
+    held-out Normal runs);
     ``storage_url`` is Optuna's RDB (default: a journal in the experiment); ``workers``
     processes run the studies (default: one per core; the models do not depend on it).
     """
@@ -108,6 +134,8 @@ def train(
         df = df[df["run_id"].isin(set(run_ids))]
     df = df.reset_index(drop=True)
     classes = check_windows(df, cfg)
+    if alarm_table is not None:
+        check_alarm_windows(alarm_table, table, sorted(set(df["run_id"])))
     known = pool()
     unknown = [f for f in table.features if f not in known]
     if unknown:
@@ -140,11 +168,13 @@ def train(
     fitted = fit_all(parts, plan, workers or os.cpu_count() or 1, step)
     for k, (tr, va) in enumerate(outer):
         rows = train_idx[va]
+        # The fold's novelty model, on every candidate feature: the same for all its models.
+        fold = train_idx[tr]
+        novel = Novelty.fit(X[fold], y[fold], groups[fold], features, seed).score(X[rows])
         for name in cfg.models:
             model, keep, result = fitted[f"fold{k}"][name]
             s = model.scores(X[rows][:, keep])
             pred = s.argmax(axis=1)
-            novel = Novelty.fit(X[train_idx[tr]][:, keep], y[train_idx[tr]])
             m = classification_metrics(
                 [classes[i] for i in y[rows]], [classes[i] for i in pred], s, classes
             )
@@ -152,7 +182,7 @@ def train(
             m["trials"] = result.n_trials
             fold_metrics[name].append(m)
             frame = _prediction_frame(df, rows, name, "cv", k, pred, s, classes)
-            frame["novelty"] = novel.score(X[rows][:, keep])
+            frame["novelty"] = novel
             predictions.append(frame)
 
     window = WindowConfig.model_validate(table.window)
@@ -162,11 +192,11 @@ def train(
     episodes = fault_episodes(table.runs, test_runs, t_end[test_idx])
     test_scenario = df["scenario"].to_numpy(dtype=object)[test_idx]
     cv_frame = pd.concat(predictions)  # every fold's held-out windows
-    test_metrics, selected, finals, decisions, novelties = {}, {}, {}, {}, {}
+    test_metrics, selected, finals, decisions = {}, {}, {}, {}
+    novelty = Novelty.fit(X[train_idx], y[train_idx], groups[train_idx], features, seed)
+    novel = novelty.score(X[test_idx])
     for name, (model, keep, result) in fitted["final"].items():
         s = model.scores(X[test_idx][:, keep])
-        novelties[name] = Novelty.fit(X[train_idx][:, keep], y[train_idx])
-        novel = novelties[name].score(X[test_idx][:, keep])
         pred = s.argmax(axis=1)
         predicted = np.array([classes[i] for i in pred], dtype=object)
         m = held_out_metrics(
@@ -180,6 +210,7 @@ def train(
             cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,
             normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
             clear_at=cfg.alarms.clear_at, novelty_drift=cfg.alarms.novelty_drift,
+            driving=_driving(alarm_table, features, keep, model, novelty),
         )  # fmt: skip
         decisions[name] = layer
         decision, fault, raised = alarms_by_run(layer, s, test_runs, t_end[test_idx], novel)
@@ -244,7 +275,8 @@ def train(
         step(f"{explained} SHAP done")
     return write_experiment(
         Path(exp_dir),
-        config=experiment_config(cfg, table) | {"left_out": left_out or []},
+        config=experiment_config(cfg, table)
+        | {"left_out": left_out or [], "alarm_data": _source(alarm_table)},
         metrics=metrics,
         dataset=_dataset_record(df, table, data_dir, run_ids),
         versions=code | _library_versions(),
@@ -254,7 +286,7 @@ def train(
         if regressors
         else None,
         decisions=decisions,
-        novelties=novelties,
+        novelty=novelty,
         predictions=pd.concat(predictions),
         explanation=explanation,
         seed=seed,
@@ -272,6 +304,23 @@ def _dataset_record(
         "runs": [table.runs[r] for r in used],
         "windows": windows.to_dict(orient="records"),
     }
+
+
+def _driving(alarm: FeatureTable | None, features: list[str], keep, model, novelty: Novelty):
+    """The alarm table's runs as the final model and its novelty model score them."""
+    if alarm is None:
+        return None
+    a = alarm.frame
+    x = a[features].to_numpy(dtype=float)
+    runs, t_end = a["run_id"].to_numpy(dtype=object), a["t_end"].to_numpy(dtype=float)
+    return driving_runs(model.scores(x[:, keep]), runs, t_end, novelty.score(x))
+
+
+def _source(alarm: FeatureTable | None) -> dict | None:
+    """What the alarm thresholds were set on, for the experiment's config."""
+    if alarm is None:
+        return None
+    return {"runs": sorted(alarm.runs), "windows": len(alarm.frame)}
 
 
 def _prediction_frame(df, rows, model, split_name, fold, pred, s, classes) -> pd.DataFrame:
@@ -308,6 +357,7 @@ def train_dataset(
     workers: int | None = None,
     policy: str | None = None,
     without: list[str] | None = None,
+    alarm_data: Path | None = None,
     on_features: Callable[[int, int], None] | None = None,
     on_step: Callable[[str], None] | None = None,
 ) -> Experiment:
@@ -316,7 +366,9 @@ def train_dataset(
     missing or stale; under ``policy`` other than configs/features.yaml's, by default into
     ``windows-<policy>.parquet``, so the default table stays) and the experiment
     ``artifacts/<exp>`` (named from the config and the runs by default). Runs of the classes
-    ``without`` are left out: a diagnoser for which they are unknown faults."""
+    ``without`` are left out: a diagnoser for which they are unknown faults. ``alarm_data``
+    (a folder of Normal runs from another campaign seed; features extracted as for ``data``)
+    sets the alarm thresholds."""
     from fdd.config.features import load_features_config
     from fdd.dataset.batch import campaign_runs
     from fdd.features.extract import default_features_path, ensure_features
@@ -334,6 +386,10 @@ def train_dataset(
     if features is None and window.policy != configured.policy:
         path = path.with_name(f"windows-{window.policy}.parquet")
     table = ensure_features(data, path, window, on_run=on_features)
+    alarm_table = None
+    if alarm_data is not None:
+        alarm_path = default_features_path(alarm_data).with_name(path.name)
+        alarm_table = ensure_features(alarm_data, alarm_path, window, on_run=on_features)
     if without:
         run_ids = [r for r in (run_ids if run_ids is not None else table.runs)
                    if table.runs[r]["class"] not in without]  # fmt: skip
@@ -348,5 +404,6 @@ def train_dataset(
         data_dir=data,
         run_ids=run_ids,
         left_out=sorted(without or []),
+        alarm_table=alarm_table,
         on_step=on_step,
     )
