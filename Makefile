@@ -145,14 +145,17 @@ generalisation: install
 
 # Alarms a robot can live with (docs/protocol.md, README): the diagnoser for a robot, grouped
 # XGBoost on the stretch paper campaign under the default window policy (fault_active), its
-# decision layer fitted on its training runs, scored unchanged on stretch sets it never saw:
-# fresh seeds, mid-run onsets and four hours of Normal driving; the table goes into
-# reports/generalisation.md with the other diagnosers.
+# decision layer fitted on its training runs, its alarm thresholds on four hours of Normal
+# driving from a seed of their own (ALARM_DATA), scored unchanged on stretch sets it never
+# saw: fresh seeds, mid-run onsets and four other hours of Normal driving; the table goes
+# into reports/generalisation.md with the other diagnosers.
 ROBOT := stretch-robot-grouped
+ALARM_DATA := $(GEN)/stretch/calibration/raw
 ALARM_SETS := fresh:paper_fresh onsets:mid_run_onsets long:long_normal
 alarms: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_stretch.yaml --out $(STRETCH_DATA)
-	$(BIN)/fdd train --data $(STRETCH_DATA) --campaign configs/campaigns/paper_stretch.yaml --artifacts artifacts --protocol grouped --models xgboost --exp $(ROBOT)
+	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile stretch --out $(ALARM_DATA)
+	$(BIN)/fdd train --data $(STRETCH_DATA) --campaign configs/campaigns/paper_stretch.yaml --artifacts artifacts --protocol grouped --models xgboost --exp $(ROBOT) --alarm-data $(ALARM_DATA)
 	for s in $(ALARM_SETS); do set -- $$(echo $$s | tr : ' '); \
 	  $(BIN)/fdd simulate --campaign configs/campaigns/$$2.yaml --profile stretch --out $(GEN)/stretch/$$1/raw || exit 1; \
 	  $(BIN)/fdd evaluate --exp $(ROBOT) --data $(GEN)/stretch/$$1/raw --name $$1 || exit 1; done
@@ -166,8 +169,9 @@ LOFO_TRIALS ?= 3  # nine trainings on the 148 runs: about half an hour on 2 core
 unknown-faults: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd simulate --campaign configs/campaigns/long_normal.yaml --profile stretch --out $(GEN)/stretch/long/raw
+	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile stretch --out $(ALARM_DATA)
 	$(BIN)/python scripts/leave_one_fault_out.py --data $(STRETCH_DATA) --campaign configs/campaigns/extended_stretch.yaml \
-	  --normal $(GEN)/stretch/long/raw --trials $(LOFO_TRIALS) --out reports/unknown_faults.md
+	  --normal $(GEN)/stretch/long/raw --alarm-data $(ALARM_DATA) --trials $(LOFO_TRIALS) --out reports/unknown_faults.md
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.
 REPORT ?= demo/report/index.html

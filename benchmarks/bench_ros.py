@@ -8,17 +8,16 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 import pyarrow.parquet as pq
 
 from fdd.config.campaign import load_campaign
-from fdd.config.features import WindowConfig, load_features_config
+from fdd.config.features import load_features_config
 from fdd.config.scenario import load_scenario
 from fdd.config.sim import load_sim_config
 from fdd.dataset.batch import plan, plan_campaign, run_campaign
-from fdd.features.extract import extract_features, run_windows
+from fdd.features.extract import extract_features
 from fdd.features.table import read_table
-from fdd.learn.alarms import run_alarms
+from fdd.learn.diagnose import Diagnoser
 from fdd.learn.models import load_train_config
 from fdd.learn.train import train
 from fdd.learn.verdicts import diagnose_columns, load_diagnoser, load_run
@@ -36,6 +35,13 @@ def _median_seconds(fn) -> float:
         fn(k)
         times.append(time.perf_counter() - start)
     return statistics.median(times)
+
+
+def _without_layer(d: Diagnoser) -> Diagnoser:
+    return Diagnoser(
+        d.model, d.features, d.classes, size=d.size, stride=d.stride, start_pose=d.start_pose,
+        range_max=d.range_max, scan_map=d.scan_map, magnitudes=d.magnitudes, missing=d.missing,
+    )  # fmt: skip
 
 
 def run(machine: str) -> str:
@@ -73,15 +79,13 @@ def run(machine: str) -> str:
             lambda _k: diagnose_columns(load_diagnoser(exp.path, meta, "xgboost"), cols)
         )
         block_rate = windows / whole
-        # The decision layer alone on the same windows: their novelty scores, then the filter.
-        every = WindowConfig.model_validate(exp.window | {"policy": "last"})  # as streamed
-        batch, _ = run_windows(run_file, every)
-        x = np.column_stack([batch[f] for f in blocks.features])
-        scores, t_end = blocks.model.scores(x), np.asarray(batch["t_end"])
-        layer = exp.decision("xgboost")
-        layer_s = _median_seconds(
-            lambda _k: run_alarms(layer, t_end, scores, novelty=blocks.novelty.score(x))
-        )
+        # The same diagnoser without its decision layer (no novelty model, whose features
+        # are every candidate feature, and no filter): what the layer adds is the difference.
+        bare_s = _median_seconds(
+            lambda _k: diagnose_columns(_without_layer(load_diagnoser(exp.path, meta, "xgboost")),
+                                        cols)
+        )  # fmt: skip
+        layer_s = whole - bare_s
         single = load_diagnoser(exp.path, meta, "xgboost")
         samples = pq.read_table(run_file).to_pylist()
         start = time.perf_counter()
@@ -105,9 +109,10 @@ over the same run's {windows} windows.
 | in blocks of 20 windows (`fdd diagnose`, `Diagnoser.push_many`) | {block_rate:.0f} |
 | one sample at a time (`Diagnoser.push`, as on the robot) | {single_rate:.0f} |
 
-The decision layer (the novelty scores, then calibration, the class filter, hysteresis and
-the Unknown CUSUM) takes {1000 * layer_s:.1f} ms of the run's {whole:.3f} s in `fdd diagnose`:
-{100 * layer_s / whole:.1f} % (medians of {REPEATS}; target at most 5 %).
+The decision layer (the novelty model's features, every candidate feature, and its scores,
+then calibration, the class filter, hysteresis and the Unknown CUSUM) takes
+{1000 * layer_s:.1f} ms of the run's {whole:.3f} s in `fdd diagnose`: {100 * layer_s / whole:.1f} %
+(the run diagnosed with and without the layer, medians of {REPEATS}; target at most 5 %).
 
 Target (issue 15): export and import well under a second; diagnose at least 200 windows per
 second. Machine: {machine}.

@@ -25,9 +25,8 @@ magnitude:                  # per-class fault-size regressors (fdd.learn.magnitu
   learning_rate: 0.05
   subsample: 0.8
 alarms:                     # the decision layer from window probabilities to alarms (fdd.learn.alarms), fitted on the folds' held-out predictions of training runs
-  false_alarms_per_hour: 1.0  # budget on the training part's Normal runs: the raise threshold is the most sensitive that keeps it (DESIGN section 7)
+  false_alarms_per_hour: 1.0  # budget on Normal driving (fdd train --alarm-data, else the training part's Normal runs): the raise threshold is the most sensitive that keeps it (DESIGN section 7), then the Unknown CUSUM's drift and level within what it leaves
   clear_at: 0.5             # an alarm clears when P(fault) falls to this, Normal the likelier state again: the decision rule's own midpoint, not tuned
-  novelty_drift: 2.0        # "Unknown": a CUSUM of -log(conformal p-value) of the window's novelty less this per window; -log p of a window like the training ones averages 1, so the CUSUM falls by about 1 a window in Normal driving (an assumption, not tuned)
 shap_windows: 1000          # stratified test windows explained by SHAP (the paper's Fig. 2)
 spaces:                     # [low, high] ints or floats; a third entry "log" samples on a log scale
   xgboost:

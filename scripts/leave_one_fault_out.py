@@ -6,7 +6,8 @@ fault of any class, the share called Unknown, and the false alarms per hour on t
 
     python scripts/leave_one_fault_out.py --data data/stretch/raw \\
         --campaign configs/campaigns/extended_stretch.yaml \\
-        --normal data/gen/stretch/long/raw --out reports/unknown_faults.md
+        --normal data/gen/stretch/long/raw --alarm-data data/gen/stretch/calibration/raw \\
+        --out reports/unknown_faults.md
 """
 
 from __future__ import annotations
@@ -41,6 +42,11 @@ def main() -> None:
     parser.add_argument("--data", type=Path, required=True, help="the campaign's run folder")
     parser.add_argument("--campaign", type=Path, required=True)
     parser.add_argument("--normal", type=Path, required=True, help="an unseen Normal set")
+    parser.add_argument(
+        "--alarm-data",
+        type=Path,
+        help="Normal runs that set the alarm thresholds (fdd train --alarm-data)",
+    )
     parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
     parser.add_argument("--trials", type=int, default=3, help="Optuna trials per study")
     parser.add_argument("--classes", help="comma-separated (default: every fault class)")
@@ -52,10 +58,12 @@ def main() -> None:
         present = {r["class"] for r in runs if r["run_id"] in wanted}
         classes = args.classes.split(",") if args.classes else [
             c for c in CLASSES if c in present and c != NORMAL]  # fmt: skip
+        thresholds = f"`{args.alarm_data}`" if args.alarm_data else "the held-out Normal runs"
         lines = ["# Unknown faults: leave one fault out", "",
                  f"Each row: grouped XGBoost ({args.trials} trials) trained on "
                  f"`{args.campaign}` without that class's runs, scored on every window of "
-                 f"them (labels of the last sample) and on the Normal set `{args.normal}`. "
+                 f"them (labels of the last sample) and on the Normal set `{args.normal}`; "
+                 f"alarm thresholds set on {thresholds}. "
                  "An episode is a fault's scheduled span; raised: any alarm during it; "
                  "Unknown: an alarm of class Unknown; known: its alarms are all of known "
                  "classes. Made by `scripts/leave_one_fault_out.py`.", "",
@@ -66,7 +74,7 @@ def main() -> None:
             start = time.monotonic()
             name = f"lofo-{cls}"
             train_dataset(args.data, artifacts=args.artifacts, campaign=args.campaign,
-                          exp=name, without=[cls],
+                          exp=name, without=[cls], alarm_data=args.alarm_data,
                           overrides={"models": ["xgboost"], "trials": args.trials})  # fmt: skip
             exp = args.artifacts / name
             own = evaluate_dataset(exp, args.data, campaign=args.campaign, policy="last",

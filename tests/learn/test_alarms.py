@@ -140,7 +140,6 @@ def test_the_raise_threshold_keeps_the_training_normal_runs_within_the_budget():
         "weights": np.ones(3 * n),
         "budget_per_hour": 1.0,
         "clear_at": 0.5,
-        "novelty_drift": 2.0,
     }
     fitted = fit_layer(scores, labels, runs, t, scenario, records, list(CLASSES), **kw)
     _, _, odd_alarms = run_alarms(fitted, t[runs == "n1"], odd)
@@ -231,6 +230,22 @@ def test_novelty_is_small_for_training_classes_and_large_away_from_them():
     assert np.isfinite(model.score(x)).all()
     chunked = model.score(np.tile(X, (2, 1)))  # more windows than one chunk
     np.testing.assert_array_equal(chunked[:600], model.score(X))
+
+
+def test_the_unknown_channel_takes_the_drift_that_raises_soonest_within_the_budget():
+    from fdd.learn.alarms import _unknown_channel
+
+    reference = tuple(np.linspace(0.0, 1.0, 999))  # p = 1 / 1000 beyond 1.0
+    # Normal driving with a stretch of moderately novel windows, p = 0.05 (-log p = 3.0):
+    # a drift below 3 adds them up (at 2, about a nat a window), from 3 on not.
+    moderate = reference[int(0.95 * 999)]
+    runs = [np.r_[np.zeros(20), np.full(10, moderate), np.zeros(20)], np.zeros(50)]
+    drift, level, fitted = _unknown_channel(runs, reference, allowed=0)
+    assert (drift, level) == (3.0, 1.0) and fitted["chosen"]["windows"] == 1
+    at_two = next(c for c in fitted["curve"] if c["drift"] == 2.0)
+    assert at_two["level"] == 10.0 and at_two["windows"] == 3  # a peak of 9.8; ceil(10 / 4.9)
+    lenient = _unknown_channel(runs, reference, allowed=1)  # one excursion may raise
+    assert lenient[:2] == (1.0, 1.0)
 
 
 def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():

@@ -51,7 +51,6 @@ class AlarmConfig(Strict):
 
     false_alarms_per_hour: PositiveFloat  # the budget its raise threshold is chosen for
     clear_at: Annotated[float, Field(gt=0, lt=1)]  # P(fault) at or below which an alarm clears
-    novelty_drift: Annotated[float, Field(gt=1)]  # nats a window takes off the Unknown CUSUM
 
 
 class TrainConfig(Strict):

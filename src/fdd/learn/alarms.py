@@ -23,9 +23,11 @@ known fault is raised, and cleared when it returns to zero or a known fault is r
 Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, the robot) and
 a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
 The parameters are fitted on training runs only (``fit_layer``): the temperature and the
-transitions from them, ``raise_at`` as the most sensitive threshold whose alarms on the
-training part's Normal runs (the folds' held-out predictions) stay within the budget, and
-``unknown_at`` likewise within what that leaves.
+transitions from them, ``raise_at`` as the most sensitive threshold whose alarms on Normal
+driving stay within the budget, and the Unknown CUSUM's drift and ``unknown_at`` within what
+that leaves. Normal
+driving is hours of it the final model never saw (``fdd train --alarm-data``) or else the
+training part's Normal runs as the folds' held-out predictions have them.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ from fdd.learn.calibration import FLOOR, fit_temperature
 Size = tuple[str, float, str]  # a window's size estimate: its class, the value, its unit
 RAISE_LOGITS = np.arange(0.0, 30.01, 0.25)  # candidate raise thresholds, as log-odds of a fault
 UNKNOWN_LEVELS = np.arange(1.0, 200.01, 0.5)  # candidate CUSUM levels for "Unknown" (nats)
+UNKNOWN_DRIFTS = np.arange(1.0, 6.01, 0.5)  # candidate nats a window takes off that CUSUM
 
 
 @dataclass(frozen=True)
@@ -348,7 +351,6 @@ def fit_layer(
     budget_per_hour: float,
     clear_at: float,
     novelty: np.ndarray | None = None,
-    novelty_drift: float,
     driving: list[Driving] | None = None,
 ) -> DecisionLayer:
     """The layer for a model, from its held-out predictions on training runs (``scores``
@@ -358,7 +360,9 @@ def fit_layer(
 
     The raise threshold is the lowest candidate (at or above ``clear_at``) whose alarms on
     Normal driving stay within ``budget_per_hour`` per hour of it; the Unknown channel's
-    level then the lowest whose alarms there stay within what the budget leaves. Normal
+    drift and level then the pair, among those whose alarms there stay within what the budget
+    leaves, that raises soonest on windows unlike any reference window (``_unknown_channel``).
+    Normal
     driving is ``driving`` when given (runs the model never saw, scored by it: hours enough
     to resolve the budget), else the Normal runs among the held-out predictions. With no
     Normal driving, or when no candidate stays within it, the highest candidate (and
@@ -411,11 +415,11 @@ def fit_layer(
     }
     if novelty is not None:
         reference = tuple(np.sort(np.asarray(novelty, dtype=float)).tolist())
-        level = _unknown_level(
-            [d.novelty for d in normal], reference, novelty_drift, allowed - curve[-1]["alarms"]
+        drift, level, fitted["unknown"] = _unknown_channel(
+            [d.novelty for d in normal], reference, allowed - curve[-1]["alarms"]
         )
         layer = DecisionLayer(**(asdict(layer) | {"novelty_reference": reference,
-                                                  "novelty_drift": novelty_drift,
+                                                  "novelty_drift": drift,
                                                   "unknown_at": level}))  # fmt: skip
     total = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty)[2])
                 for d in normal)  # fmt: skip
@@ -439,27 +443,37 @@ def driving_runs(
     return out
 
 
-def _unknown_level(
-    runs: list[np.ndarray], reference: tuple[float, ...], drift: float, allowed: float
-) -> float:
-    """The lowest candidate CUSUM level that at most ``allowed`` of the Normal runs' CUSUM
-    excursions (from zero back to zero: one alarm each at most) reach."""
-    peaks = []
-    for scores in runs:
-        c, peak = NoveltyCusum(reference, drift), 0.0
-        for s in scores:
-            g = c.push(float(s))
-            peak = max(peak, g)
-            if g <= 0.0 and peak > 0.0:
+def _unknown_channel(
+    runs: list[np.ndarray], reference: tuple[float, ...], allowed: float
+) -> tuple[float, float, dict]:
+    """The Unknown CUSUM's drift and level: for each candidate drift, the lowest level that at
+    most ``allowed`` of the Normal runs' CUSUM excursions (from zero back to zero: one alarm
+    each at most) reach; of these pairs, the one that raises in the fewest windows of a
+    sequence unlike every reference window (p = 1 / (n + 1) each), the smaller drift on a tie
+    (it also accumulates windows less extreme than that). A larger drift ignores the
+    moderate novelty of Normal driving in rooms never trained in; a smaller one adds up
+    moderate novelty sooner: which wins is the data's, not an assumption's."""
+    ceiling = float(np.log(len(reference) + 1.0))  # -log p of the most novel window
+    curve = []
+    for drift in UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < ceiling]:
+        peaks = []
+        for scores in runs:
+            c, peak = NoveltyCusum(reference, float(drift)), 0.0
+            for s in scores:
+                g = c.push(float(s))
+                peak = max(peak, g)
+                if g <= 0.0 and peak > 0.0:
+                    peaks.append(peak)
+                    peak = 0.0
+            if peak > 0.0:
                 peaks.append(peak)
-                peak = 0.0
-        if peak > 0.0:
-            peaks.append(peak)
-    peaks = np.array(peaks)
-    for level in UNKNOWN_LEVELS:
-        if (peaks >= level).sum() <= max(allowed, 0):
-            return float(level)
-    return float(UNKNOWN_LEVELS[-1])
+        peaks = np.array(peaks)
+        met = [lv for lv in UNKNOWN_LEVELS if (peaks >= lv).sum() <= max(allowed, 0)]
+        level = float(met[0] if met else UNKNOWN_LEVELS[-1])
+        windows = int(np.ceil(level / (ceiling - drift)))
+        curve.append({"drift": float(drift), "level": level, "windows": windows, "met": bool(met)})
+    best = min(curve, key=lambda c: (not c["met"], c["windows"], c["drift"]))
+    return best["drift"], best["level"], {"chosen": best, "curve": curve}
 
 
 def alarms_by_run(
@@ -496,7 +510,6 @@ def fit_from_predictions(
     normal_weight: float,
     budget_per_hour: float,
     clear_at: float,
-    novelty_drift: float,
     driving: list[Driving] | None = None,
 ) -> DecisionLayer:
     """``fit_layer`` on one model's held-out fold predictions as an experiment stores them
@@ -520,6 +533,5 @@ def fit_from_predictions(
         budget_per_hour=budget_per_hour,
         clear_at=clear_at,
         novelty=cv["novelty"].to_numpy(dtype=float) if "novelty" in cv else None,
-        novelty_drift=novelty_drift,
         driving=driving,
     )

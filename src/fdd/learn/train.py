@@ -209,7 +209,7 @@ def train(
         layer = fit_from_predictions(
             cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,
             normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
-            clear_at=cfg.alarms.clear_at, novelty_drift=cfg.alarms.novelty_drift,
+            clear_at=cfg.alarms.clear_at,
             driving=_driving(alarm_table, features, keep, model, novelty),
         )  # fmt: skip
         decisions[name] = layer
