@@ -240,12 +240,15 @@ def test_the_unknown_channel_takes_the_drift_that_raises_soonest_within_the_budg
     # a drift below 3 adds them up (at 2, about a nat a window), from 3 on not.
     moderate = reference[int(0.95 * 999)]
     runs = [np.r_[np.zeros(20), np.full(10, moderate), np.zeros(20)], np.zeros(50)]
+    # A level must be more than one novel window adds (log 1000 - drift): two in a row raise
+    # at best. At 2.5 the stretch peaks at 4.8, under the 5.0 that two novel windows pass:
+    # the smallest drift to raise in two.
     drift, level, fitted = _unknown_channel(runs, reference, allowed=0)
-    assert (drift, level) == (3.0, 1.0) and fitted["chosen"]["windows"] == 1
+    assert (drift, level) == (2.5, 5.0) and fitted["chosen"]["windows"] == 2
     at_two = next(c for c in fitted["curve"] if c["drift"] == 2.0)
     assert at_two["level"] == 10.0 and at_two["windows"] == 3  # a peak of 9.8; ceil(10 / 4.9)
     lenient = _unknown_channel(runs, reference, allowed=1)  # one excursion may raise
-    assert lenient[:2] == (1.0, 1.0)
+    assert lenient[:2] == (1.0, 6.0)
 
 
 def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():
@@ -265,3 +268,9 @@ def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():
     assert list(active[:5]) == [None] * 5 and active[5] == "Unknown"
     _, _, none = run_alarms(calm, t, normal, novelty=novelty)  # no channel: no Unknown
     assert none == []
+    # Windows a known fault explains (its posterior at clear_at or above, on its way to its
+    # own alarm) raise no Unknown, however novel: an onset's windows straddle two states.
+    dropout = np.tile([0.3, 0.6, 0.1], (16, 1))
+    posteriors, _, explained = run_alarms(unknown, t, dropout, novelty=novelty)
+    assert posteriors[5, 1] >= 0.5  # at 18 s, where the CUSUM reaches its level
+    assert [a.cls for a in explained] == ["Dropout"] and explained[0].raised_at == 24.0

@@ -18,7 +18,9 @@ A second, independent channel says "fault, type unknown": each window's novelty 
 (``fdd.learn.novelty``: how unlike every training class it is) becomes a conformal p-value
 against the held-out training windows' scores, and a CUSUM (Page 1954) adds -log p less a drift
 per window; an alarm of class ``Unknown`` is raised when it reaches ``unknown_at`` while no
-known fault is raised, and cleared when it returns to zero or a known fault is raised.
+known fault is raised or likelier than not (a known fault's onset windows straddle two states
+and are novel, but that fault is on its way to its own alarm), and cleared when it returns
+to zero or a known fault is raised.
 
 Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, the robot) and
 a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
@@ -44,6 +46,7 @@ Size = tuple[str, float, str]  # a window's size estimate: its class, the value,
 RAISE_LOGITS = np.arange(0.0, 30.01, 0.25)  # candidate raise thresholds, as log-odds of a fault
 UNKNOWN_LEVELS = np.arange(1.0, 200.01, 0.5)  # candidate CUSUM levels for "Unknown" (nats)
 UNKNOWN_DRIFTS = np.arange(1.0, 6.01, 0.5)  # candidate nats a window takes off that CUSUM
+UNKNOWN_WINDOWS = 2  # novel windows in a row at least, to raise Unknown: one is an odd window
 
 
 @dataclass(frozen=True)
@@ -233,6 +236,8 @@ class AlarmFilter:
             if layer.unknown_at is None
             else NoveltyCusum(layer.novelty_reference, layer.novelty_drift)
         )
+        normal = layer.classes.index(NORMAL)
+        self._faults = np.array([i for i in range(len(layer.classes)) if i != normal])
         self._unknown: list[Alarm] = []
         self._open: tuple[float, float] | None = None  # an Unknown alarm's raise and peak
 
@@ -254,7 +259,13 @@ class AlarmFilter:
             if self._open is not None and (g <= 0.0 or known is not None):
                 self._unknown.append(Alarm(UNKNOWN, self._open[0], t, self._open[1]))
                 self._open = None
-            if self._open is None and known is None and g >= self.layer.unknown_at:
+            explained = self._faults.size and posterior[self._faults].max() >= self.layer.clear_at
+            if (
+                self._open is None
+                and known is None
+                and not explained
+                and g >= self.layer.unknown_at
+            ):
                 self._open = (t, 0.0)
             if self._open is not None:
                 self._open = (self._open[0], max(self._open[1], 1.0 - self.cusum.p))
@@ -456,6 +467,7 @@ def _unknown_channel(
     ceiling = float(np.log(len(reference) + 1.0))  # -log p of the most novel window
     curve = []
     for drift in UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < ceiling]:
+        levels = UNKNOWN_LEVELS[UNKNOWN_LEVELS > (UNKNOWN_WINDOWS - 1) * (ceiling - drift)]
         peaks = []
         for scores in runs:
             c, peak = NoveltyCusum(reference, float(drift)), 0.0
@@ -468,8 +480,8 @@ def _unknown_channel(
             if peak > 0.0:
                 peaks.append(peak)
         peaks = np.array(peaks)
-        met = [lv for lv in UNKNOWN_LEVELS if (peaks >= lv).sum() <= max(allowed, 0)]
-        level = float(met[0] if met else UNKNOWN_LEVELS[-1])
+        met = [lv for lv in levels if (peaks >= lv).sum() <= max(allowed, 0)]
+        level = float(met[0] if met else levels[-1])
         windows = int(np.ceil(level / (ceiling - drift)))
         curve.append({"drift": float(drift), "level": level, "windows": windows, "met": bool(met)})
     best = min(curve, key=lambda c: (not c["met"], c["windows"], c["drift"]))
