@@ -241,14 +241,13 @@ def test_the_unknown_channel_takes_the_drift_that_raises_soonest_within_the_budg
     moderate = reference[int(0.95 * 999)]
     runs = [np.r_[np.zeros(20), np.full(10, moderate), np.zeros(20)], np.zeros(50)]
     # A level must be more than one novel window adds (log 1000 - drift): two in a row raise
-    # at best. At 2.5 the stretch peaks at 4.8, under the 5.0 that two novel windows pass:
-    # the smallest drift to raise in two.
+    # at best. Below 2.5 the stretch forces a level that takes three novel windows or more;
+    # from 2.5 on two do, and the largest drift, deafest to moderate novelty, wins the tie.
     drift, level, fitted = _unknown_channel(runs, reference, allowed=0)
-    assert (drift, level) == (2.5, 5.0) and fitted["chosen"]["windows"] == 2
+    assert (drift, level) == (6.0, 1.0) and fitted["chosen"]["windows"] == 2
     at_two = next(c for c in fitted["curve"] if c["drift"] == 2.0)
     assert at_two["level"] == 10.0 and at_two["windows"] == 3  # a peak of 9.8; ceil(10 / 4.9)
-    lenient = _unknown_channel(runs, reference, allowed=1)  # one excursion may raise
-    assert lenient[:2] == (1.0, 6.0)
+    assert [c["windows"] for c in fitted["curve"] if c["drift"] >= 2.5] == [2] * 8
 
 
 def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():

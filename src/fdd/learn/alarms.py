@@ -457,13 +457,13 @@ def driving_runs(
 def _unknown_channel(
     runs: list[np.ndarray], reference: tuple[float, ...], allowed: float
 ) -> tuple[float, float, dict]:
-    """The Unknown CUSUM's drift and level: for each candidate drift, the lowest level that at
-    most ``allowed`` of the Normal runs' CUSUM excursions (from zero back to zero: one alarm
-    each at most) reach; of these pairs, the one that raises in the fewest windows of a
-    sequence unlike every reference window (p = 1 / (n + 1) each), the smaller drift on a tie
-    (it also accumulates windows less extreme than that). A larger drift ignores the
-    moderate novelty of Normal driving in rooms never trained in; a smaller one adds up
-    moderate novelty sooner: which wins is the data's, not an assumption's."""
+    """The Unknown CUSUM's drift and level: for each candidate drift, the lowest level above
+    what one window can add (``UNKNOWN_WINDOWS`` in a row at least) that at most ``allowed``
+    of the Normal runs' CUSUM excursions (from zero back to zero: one alarm each at most)
+    reach; of these pairs, the one that raises in the fewest windows of a sequence unlike
+    every reference window (p = 1 / (n + 1) each), the larger drift on a tie: it ignores the
+    moderate novelty that Normal driving unlike the training runs (other rooms, longer runs)
+    produces more often than the held-out training runs show."""
     ceiling = float(np.log(len(reference) + 1.0))  # -log p of the most novel window
     curve = []
     for drift in UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < ceiling]:
@@ -484,7 +484,7 @@ def _unknown_channel(
         level = float(met[0] if met else levels[-1])
         windows = int(np.ceil(level / (ceiling - drift)))
         curve.append({"drift": float(drift), "level": level, "windows": windows, "met": bool(met)})
-    best = min(curve, key=lambda c: (not c["met"], c["windows"], c["drift"]))
+    best = min(curve, key=lambda c: (not c["met"], c["windows"], -c["drift"]))
     return best["drift"], best["level"], {"chosen": best, "curve": curve}
 
 

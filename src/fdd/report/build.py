@@ -430,17 +430,27 @@ def _decision(exp: Experiment, model: str, figs: _Figures) -> str:
     fit = layer.fitted
     c = t["calibration"]
     fig = plots.reliability(c, f"{display_name(model)}: test windows")
+    driving = (
+        f"{fit['normal_runs']} Normal runs of its own (`fdd train --alarm-data`)"
+        if fit.get("normal_source") == "alarm data"
+        else f"the training part's {fit['normal_runs']} Normal runs"
+    )
     budget = (
-        f"{fit['alarms_at_raise']} alarm(s) on the training part's {fit['normal_runs']} Normal "
-        f"runs ({fit['normal_hours']:.2f} h) at the raise threshold, for a budget of "
-        f"{fit['budget_per_hour']:g} per hour"
+        f"{fit['alarms_at_raise']} alarm(s) on {driving} ({fit['normal_hours']:.2f} h) at the "
+        f"thresholds, for a budget of {fit['budget_per_hour']:g} per hour"
         + ("" if fit["budget_met"] else ", which no candidate threshold kept")
+    )
+    unknown = (
+        ""
+        if layer.unknown_at is None
+        else f"; Unknown is raised when a CUSUM of novelty p-values less {layer.novelty_drift:g} "
+        f"nats a window reaches {layer.unknown_at:g}"
     )
     text = (
         f"Window probabilities go through a causal filter over the classes (a sticky HMM, "
         f"docs/protocol.md) fitted on the folds' held-out predictions of training runs: "
         f"temperature {layer.temperature:.3g}; an alarm is raised when P(fault) reaches "
-        f"{layer.raise_at:.6g} and cleared at {layer.clear_at:g}; {budget}. Expected "
+        f"{layer.raise_at:.6g} and cleared at {layer.clear_at:g}{unknown}; {budget}. Expected "
         f"calibration error on the test windows {c['ece_before']:.3f} before the temperature, "
         f"{c['ece_after']:.3f} after."
     )
