@@ -79,8 +79,8 @@ def run(machine: str) -> str:
             lambda _k: diagnose_columns(load_diagnoser(exp.path, meta, "xgboost"), cols)
         )
         block_rate = windows / whole
-        # The same diagnoser without its decision layer (no novelty model, whose features
-        # are every candidate feature, and no filter): what the layer adds is the difference.
+        # The same diagnoser without its decision layer (no novelty model, whose features may
+        # be every candidate feature, and no filter): what the layer adds is the difference.
         bare_s = _median_seconds(
             lambda _k: diagnose_columns(_without_layer(load_diagnoser(exp.path, meta, "xgboost")),
                                         cols)
@@ -109,8 +109,8 @@ over the same run's {windows} windows.
 | in blocks of 20 windows (`fdd diagnose`, `Diagnoser.push_many`) | {block_rate:.0f} |
 | one sample at a time (`Diagnoser.push`, as on the robot) | {single_rate:.0f} |
 
-The decision layer (the novelty model's features, every candidate feature, and its scores,
-then calibration, the class filter, hysteresis and the Unknown CUSUM) takes
+The decision layer (the novelty scores, and the features they read beyond the model's, then
+calibration, the class filter, hysteresis and the Unknown CUSUM) takes
 {1000 * layer_s:.1f} ms of the run's {whole:.3f} s in `fdd diagnose`: {100 * layer_s / whole:.1f} %
 (the run diagnosed with and without the layer, medians of {REPEATS}; target at most 5 %).
 

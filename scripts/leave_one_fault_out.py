@@ -82,14 +82,19 @@ def main() -> None:
             normal = evaluate_dataset(exp, args.normal, policy="last", label="normal")
             lines.append(row(cls, own.metrics["models"]["xgboost"]["alarms"],
                              normal.metrics["models"]["xgboost"]["alarms"]))  # fmt: skip
+            write(args.out, lines)  # after each class: an interrupted run keeps its rows
             print(f"{cls}: {time.monotonic() - start:.0f} s", file=sys.stderr)
     except FddError as exc:
         sys.exit(f"error: {exc}")
+    print(write(args.out, lines), end="")
+
+
+def write(out: Path, lines: list[str]) -> str:
     text = "\n".join(lines) + "\n"
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(args.out) as tmp:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out) as tmp:
         tmp.write_text(text)
-    print(text, end="")
+    return text
 
 
 if __name__ == "__main__":

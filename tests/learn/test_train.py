@@ -426,3 +426,13 @@ def test_a_diagnoser_trained_without_a_fault_on_pure_windows_scores_it_as_unknow
     assert "G_Noise" not in ev.metrics["models"]["xgboost"]["per_class"]  # the known classes
     bad = run_train(campaign, "--policy", "moon")
     assert bad.exit_code == 2 and "--policy" in bad.output and "fault_active" in bad.output
+
+
+def test_the_novelty_score_reads_every_candidate_feature_or_the_selection():
+    from fdd.learn.train import _novelty_columns
+
+    cfg = load_train_config()
+    keep = np.array([True, False, True, False])
+    assert cfg.alarms.novelty_features == "selected" and _novelty_columns(cfg, keep) == (0, 2)
+    alarms = cfg.alarms.model_copy(update={"novelty_features": "all"})
+    assert _novelty_columns(cfg.model_copy(update={"alarms": alarms}), keep) == (0, 1, 2, 3)

@@ -300,12 +300,12 @@ def write_experiment(
     seed: int,
     magnitudes: dict | None = None,
     decisions: dict | None = None,
-    novelty=None,
+    novelties: dict | None = None,
 ) -> Experiment:
     """Write every file of an experiment, each atomically; files an earlier training of the
     same folder left that this one does not write (a model no longer trained, SHAP values of
-    an XGBoost no longer there) are removed. ``novelty`` (``fdd.learn.novelty.Novelty``, on
-    every candidate feature: one for all models) is saved with each final model."""
+    an XGBoost no longer there) are removed. ``novelties`` (``fdd.learn.novelty.Novelty`` per
+    model) are saved with the final models."""
     import joblib
 
     exp_dir = Path(exp_dir)
@@ -324,7 +324,7 @@ def write_experiment(
         with atomic_path(exp_dir / model_file(name)) as tmp:
             joblib.dump({"model": model, "features": selected[name],
                          "classes": metrics["classes"],
-                         "novelty": novelty}, tmp)  # fmt: skip
+                         "novelty": (novelties or {}).get(name)}, tmp)  # fmt: skip
     if magnitudes is not None:
         with atomic_path(exp_dir / MAGNITUDE) as tmp:
             joblib.dump(magnitudes, tmp)

@@ -63,7 +63,7 @@ class Diagnoser:
         self.filter = layer.start() if layer is not None else None
         self.novelty = novelty
         # What each window needs: the model's features, and the novelty model's (every
-        # candidate feature: an unknown fault shows in features no known class needs).
+        # candidate feature under alarms.novelty_features "all").
         extra = [] if novelty is None else [f for f in novelty.features if f not in features]
         self._computed = [*features, *extra]
         self.magnitudes = magnitudes or {"features": [], "regressors": {}, "units": {}}

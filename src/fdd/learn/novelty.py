@@ -1,10 +1,11 @@
 """How unlike every training class a window is: the basis of "fault, type unknown".
 
 A classifier always answers with one of its classes, so a fault it never saw is called a
-known fault, or Normal. A fault nobody trained on shows in features that separate no known
-class (left out of training, Gaussian noise shows only in the noise estimates, which a
-classifier of the other classes has no reason to select), so the score reads every candidate
-feature, not the model's selection. Per class and feature it compares the window's robust
+known fault, or Normal. The score reads the columns it is fitted on: the model's selected
+features, or every candidate feature (``alarms.novelty_features``), since a fault nobody
+trained on may show only in features that separate no known class (left out of training,
+Gaussian noise shows only in the noise estimates, which a classifier of the other classes
+has no reason to select). Per class and feature it compares the window's robust
 distance from the class median with the same distances of the class's windows in runs held
 out of the fit (grouped folds by run: another room, another unit), so a feature that varies
 from run to run counts for little and a steady one for much. Beyond the held-out distances'

@@ -167,12 +167,14 @@ def train(
     plan = Plan(features, classes, cfg, Path(exp_dir), storage_url)
     fitted = fit_all(parts, plan, workers or os.cpu_count() or 1, step)
     for k, (tr, va) in enumerate(outer):
-        rows = train_idx[va]
-        # The fold's novelty model, on every candidate feature: the same for all its models.
-        fold = train_idx[tr]
-        novel = Novelty.fit(X[fold], y[fold], groups[fold], features, seed).score(X[rows])
+        rows, fold = train_idx[va], train_idx[tr]
+        scored: dict[tuple[int, ...], np.ndarray] = {}  # novelty by its columns: fitted once
         for name in cfg.models:
             model, keep, result = fitted[f"fold{k}"][name]
+            cols = _novelty_columns(cfg, keep)
+            if cols not in scored:
+                fold_novelty = _fit_novelty(X[fold], y[fold], groups[fold], features, cols, seed)
+                scored[cols] = fold_novelty.score(X[rows][:, cols])
             s = model.scores(X[rows][:, keep])
             pred = s.argmax(axis=1)
             m = classification_metrics(
@@ -182,7 +184,7 @@ def train(
             m["trials"] = result.n_trials
             fold_metrics[name].append(m)
             frame = _prediction_frame(df, rows, name, "cv", k, pred, s, classes)
-            frame["novelty"] = novel
+            frame["novelty"] = scored[cols]
             predictions.append(frame)
 
     window = WindowConfig.model_validate(table.window)
@@ -192,11 +194,16 @@ def train(
     episodes = fault_episodes(table.runs, test_runs, t_end[test_idx])
     test_scenario = df["scenario"].to_numpy(dtype=object)[test_idx]
     cv_frame = pd.concat(predictions)  # every fold's held-out windows
-    test_metrics, selected, finals, decisions = {}, {}, {}, {}
-    novelty = Novelty.fit(X[train_idx], y[train_idx], groups[train_idx], features, seed)
-    novel = novelty.score(X[test_idx])
+    test_metrics, selected, finals, decisions, novelties = {}, {}, {}, {}, {}
+    by_columns: dict[tuple[int, ...], Novelty] = {}  # one novelty model per set of columns
     for name, (model, keep, result) in fitted["final"].items():
         s = model.scores(X[test_idx][:, keep])
+        cols = _novelty_columns(cfg, keep)
+        if cols not in by_columns:
+            part = (X[train_idx], y[train_idx], groups[train_idx])
+            by_columns[cols] = _fit_novelty(*part, features, cols, seed)
+        novelties[name] = by_columns[cols]
+        novel = novelties[name].score(X[test_idx][:, cols])
         pred = s.argmax(axis=1)
         predicted = np.array([classes[i] for i in pred], dtype=object)
         m = held_out_metrics(
@@ -210,7 +217,7 @@ def train(
             cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,
             normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
             clear_at=cfg.alarms.clear_at,
-            driving=_driving(alarm_table, features, keep, model, novelty),
+            driving=_driving(alarm_table, features, keep, model, novelties[name]),
         )  # fmt: skip
         decisions[name] = layer
         decision, fault, raised = alarms_by_run(layer, s, test_runs, t_end[test_idx], novel)
@@ -286,7 +293,7 @@ def train(
         if regressors
         else None,
         decisions=decisions,
-        novelty=novelty,
+        novelties=novelties,
         predictions=pd.concat(predictions),
         explanation=explanation,
         seed=seed,
@@ -306,14 +313,25 @@ def _dataset_record(
     }
 
 
+def _novelty_columns(cfg: TrainConfig, keep: np.ndarray) -> tuple[int, ...]:
+    """The candidate features' columns a model's novelty score reads: every one, or the
+    model's selection (``alarms.novelty_features``)."""
+    every = cfg.alarms.novelty_features == "all"
+    return tuple(int(i) for i in np.flatnonzero(np.ones_like(keep) if every else keep))
+
+
+def _fit_novelty(X, y, groups, features: list[str], cols: tuple[int, ...], seed: int) -> Novelty:
+    return Novelty.fit(X[:, cols], y, groups, [features[i] for i in cols], seed)
+
+
 def _driving(alarm: FeatureTable | None, features: list[str], keep, model, novelty: Novelty):
     """The alarm table's runs as the final model and its novelty model score them."""
     if alarm is None:
         return None
     a = alarm.frame
-    x = a[features].to_numpy(dtype=float)
     runs, t_end = a["run_id"].to_numpy(dtype=object), a["t_end"].to_numpy(dtype=float)
-    return driving_runs(model.scores(x[:, keep]), runs, t_end, novelty.score(x))
+    scores = model.scores(a[features].to_numpy(dtype=float)[:, keep])
+    return driving_runs(scores, runs, t_end, novelty.score(a[list(novelty.features)].to_numpy()))
 
 
 def _source(alarm: FeatureTable | None) -> dict | None:
