@@ -8,15 +8,18 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 import pyarrow.parquet as pq
 
 from fdd.config.campaign import load_campaign
-from fdd.config.features import load_features_config
+from fdd.config.features import WindowConfig, load_features_config
 from fdd.config.scenario import load_scenario
 from fdd.config.sim import load_sim_config
 from fdd.dataset.batch import plan, plan_campaign, run_campaign
-from fdd.features.extract import extract_features
+from fdd.features.extract import extract_features, run_batch, run_windows
+from fdd.features.pool import compute
 from fdd.features.table import read_table
+from fdd.learn.alarms import run_alarms
 from fdd.learn.diagnose import Diagnoser
 from fdd.learn.models import load_train_config
 from fdd.learn.train import train
@@ -37,11 +40,30 @@ def _median_seconds(fn) -> float:
     return statistics.median(times)
 
 
-def _without_layer(d: Diagnoser) -> Diagnoser:
-    return Diagnoser(
-        d.model, d.features, d.classes, size=d.size, stride=d.stride, start_pose=d.start_pose,
-        range_max=d.range_max, scan_map=d.scan_map, magnitudes=d.magnitudes, missing=d.missing,
-    )  # fmt: skip
+def _layer_seconds(exp, blocks: Diagnoser, run_file: Path) -> float:
+    """What the decision layer adds to diagnosing the run: the novelty scores, calibration,
+    the class filter, hysteresis and the Unknown CUSUM on the run's windows, plus computing
+    the features the novelty model reads beyond the model's own (none unless
+    ``alarms.novelty_features`` is ``all``: then timed as the difference of computing the
+    model's features with and without them)."""
+    every = WindowConfig.model_validate(exp.window | {"policy": "last"})  # as streamed
+    batch, _ = run_windows(run_file, every)
+    x = np.column_stack([batch[f] for f in blocks.features])
+    scores, t_end = blocks.model.scores(x), np.asarray(batch["t_end"])
+    novelty, layer = blocks.novelty, exp.decision("xgboost")
+    xn = np.column_stack([batch[f] for f in novelty.features])
+    seconds = _median_seconds(
+        lambda _k: run_alarms(layer, t_end, scores, novelty=novelty.score(xn))
+    )
+    extra = [f for f in novelty.features if f not in blocks.features]
+    if extra:
+
+        def features(names):
+            return lambda _k: compute(run_batch(run_file, every)[1], names)
+
+        with_extra = _median_seconds(features([*blocks.features, *extra]))
+        seconds += with_extra - _median_seconds(features(blocks.features))
+    return seconds
 
 
 def run(machine: str) -> str:
@@ -79,13 +101,7 @@ def run(machine: str) -> str:
             lambda _k: diagnose_columns(load_diagnoser(exp.path, meta, "xgboost"), cols)
         )
         block_rate = windows / whole
-        # The same diagnoser without its decision layer (no novelty model, whose features may
-        # be every candidate feature, and no filter): what the layer adds is the difference.
-        bare_s = _median_seconds(
-            lambda _k: diagnose_columns(_without_layer(load_diagnoser(exp.path, meta, "xgboost")),
-                                        cols)
-        )  # fmt: skip
-        layer_s = whole - bare_s
+        layer_s = _layer_seconds(exp, blocks, run_file)
         single = load_diagnoser(exp.path, meta, "xgboost")
         samples = pq.read_table(run_file).to_pylist()
         start = time.perf_counter()
@@ -112,7 +128,7 @@ over the same run's {windows} windows.
 The decision layer (the novelty scores, and the features they read beyond the model's, then
 calibration, the class filter, hysteresis and the Unknown CUSUM) takes
 {1000 * layer_s:.1f} ms of the run's {whole:.3f} s in `fdd diagnose`: {100 * layer_s / whole:.1f} %
-(the run diagnosed with and without the layer, medians of {REPEATS}; target at most 5 %).
+(medians of {REPEATS}; target at most 5 %).
 
 Target (issue 15): export and import well under a second; diagnose at least 200 windows per
 second. Machine: {machine}.
