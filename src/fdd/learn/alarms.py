@@ -27,9 +27,9 @@ a recording at once (``run_alarms``) give the same alarms: the second is the fir
 The parameters are fitted on training runs only (``fit_layer``): the temperature and the
 transitions from them, ``raise_at`` as the most sensitive threshold whose alarms on Normal
 driving stay within the budget, and the Unknown CUSUM's drift and ``unknown_at`` within what
-that leaves. Normal
-driving is hours of it the final model never saw (``fdd train --alarm-data``) or else the
-training part's Normal runs as the folds' held-out predictions have them.
+that leaves. Normal driving is hours of it the final model never saw (``fdd train
+--alarm-data``) or else the training part's Normal runs as the folds' held-out predictions
+have them.
 """
 
 from __future__ import annotations
@@ -373,10 +373,9 @@ def fit_layer(
     Normal driving stay within ``budget_per_hour`` per hour of it; the Unknown channel's
     drift and level then the pair, among those whose alarms there stay within what the budget
     leaves, that raises soonest on windows unlike any reference window (``_unknown_channel``).
-    Normal
-    driving is ``driving`` when given (runs the model never saw, scored by it: hours enough
-    to resolve the budget), else the Normal runs among the held-out predictions. With no
-    Normal driving, or when no candidate stays within it, the highest candidate (and
+    Normal driving is ``driving`` when given (runs the model never saw, scored by it: hours
+    enough to resolve the budget), else the Normal runs among the held-out predictions. With
+    no Normal driving, or when no candidate stays within it, the highest candidate (and
     ``fitted`` says so)."""
     y = np.array([classes.index(c) for c in labels])
     temperature = fit_temperature(scores, y, weights)
