@@ -395,9 +395,8 @@ def fit_layer(
         driving = driving_runs(
             scores[held_out], run_id[held_out], t_end[held_out], _at(novelty, held_out)
         )
-    normal = driving
-    paths = [(d.t_end, run_alarms(base, d.t_end, d.scores)[0]) for d in normal]
-    hours = sum(len(d.t_end) for d in normal) * stride_s / 3600.0
+    paths = [(d.t_end, run_alarms(base, d.t_end, d.scores)[0]) for d in driving]
+    hours = sum(len(d.t_end) for d in driving) * stride_s / 3600.0
     allowed = np.floor(budget_per_hour * hours + 1e-9)
     curve = []
     for logit in RAISE_LOGITS[RAISE_LOGITS >= np.log(clear_at / (1.0 - clear_at))]:
@@ -415,7 +414,7 @@ def fit_layer(
                                              "clear_at": clear_at}))  # fmt: skip
     fitted = {
         "normal_source": source,
-        "normal_runs": len(normal),
+        "normal_runs": len(driving),
         "normal_hours": hours,
         "budget_per_hour": budget_per_hour,
         "known_alarms": curve[-1]["alarms"],
@@ -426,13 +425,13 @@ def fit_layer(
     if novelty is not None:
         reference = tuple(np.sort(np.asarray(novelty, dtype=float)).tolist())
         drift, level, fitted["unknown"] = _unknown_channel(
-            [d.novelty for d in normal], reference, allowed - curve[-1]["alarms"]
+            [d.novelty for d in driving], reference, allowed - curve[-1]["alarms"]
         )
         layer = DecisionLayer(**(asdict(layer) | {"novelty_reference": reference,
                                                   "novelty_drift": drift,
                                                   "unknown_at": level}))  # fmt: skip
     total = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty)[2])
-                for d in normal)  # fmt: skip
+                for d in driving)  # fmt: skip
     fitted |= {"alarms_at_raise": total, "budget_met": bool(hours and total <= allowed)}
     return DecisionLayer(**(asdict(layer) | {"fitted": fitted}))
 
