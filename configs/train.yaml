@@ -3,7 +3,7 @@ protocol: grouped           # grouped: held-out runs, folds by run (the headline
 folds: 5                    # outer cross-validation folds
 trials: 40                  # Optuna TPE trials per study
 models: [xgboost, adaboost, svm, mlp]
-families: [lidar, pose, residual, temporal, map]  # feature families selection chooses from (docs/features.md); drop one for an ablation
+families: [lidar, pose, residual, temporal, map, redundancy]  # feature families selection chooses from (docs/features.md); drop one for an ablation
 seed: 0
 test_fraction: 0.2          # share of runs (grouped; stratified by scenario) or windows (paper) held out as the test set
 validation_fraction: 0.2    # inner split of each training part, for Optuna

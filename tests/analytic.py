@@ -43,3 +43,25 @@ def cast_scene(origin, dirs, boxes, circles) -> np.ndarray:
     for center, radius in circles:
         dist = np.minimum(dist, cast_circle(origin, dirs, center, radius))
     return dist
+
+
+ROOM = (6.0, 8.0)  # m, an axis-aligned room [0, W] x [0, H]
+ROOM_BOXES = [((2.0, 5.5), (0.4, 0.3), 0.3), ((4.5, 2.0), (0.3, 0.5), 0.0)]
+ROOM_CIRCLES = [((1.5, 2.0), 0.3)]
+
+
+def inside_room(origin, dirs) -> np.ndarray:
+    """Distance from inside ``ROOM`` to its walls along unit rays (N, 2)."""
+    with np.errstate(divide="ignore"):
+        t = np.where(dirs > 0, (np.array(ROOM) - origin) / dirs, -np.asarray(origin) / dirs)
+    return np.where(dirs == 0, np.inf, t).min(axis=1)
+
+
+def room_scan(pose, angles, range_max) -> np.ndarray:
+    """The ranges of a laser at ``pose`` (x, y, yaw) in ``ROOM`` with its obstacles, capped at
+    ``range_max`` (no return)."""
+    a = np.asarray(angles) + pose[2]
+    dirs = np.stack([np.cos(a), np.sin(a)], axis=1)
+    hit = cast_scene(pose[:2], dirs, ROOM_BOXES, ROOM_CIRCLES)
+    r = np.minimum(inside_room(pose[:2], dirs), hit)
+    return np.where(r < range_max, r, range_max)

@@ -15,6 +15,7 @@ import numpy as np
 
 from fdd.config.scenario import ScenarioConfig
 from fdd.faults.base import NORMAL, FaultModel, NoFault
+from fdd.faults.catalog import fault_specs
 from fdd.faults.injector import ScenarioFaults
 from fdd.faults.registry import FaultContext
 from fdd.localization.amcl import Amcl
@@ -78,7 +79,7 @@ def run_episode(
     rngs = run_streams(seed)
     errors = OdometryErrors.draw(cfg.odometry, cfg.robot.max_wheel_speed, rngs["odometry"])
     sim = Simulator(world, errors, rngs["odometry"])
-    ctx = FaultContext(cfg.lidar.r_inf, sim.handles.wheel_separation)
+    ctx = FaultContext(cfg.lidar.r_inf, sim.handles.wheel_separation, fault_specs(cfg))
     fault = fault_model(scenario, rngs["faults"], ctx)
     sim.reset()
     sim.lidar.reset(rngs["lidar_bias"])

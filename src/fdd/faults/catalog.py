@@ -30,3 +30,13 @@ def fault_type(name: str) -> FaultType:
         raise ValueError(
             f"fault type must be one of {', '.join(FAULT_TYPES)}; got {name!r}"
         ) from None
+
+
+def fault_specs(cfg) -> dict[str, float]:
+    """Each fault type's specification under the sim config ``cfg``, by its ``spec`` path."""
+    out = {}
+    for t in FAULT_TYPES.values():
+        if t.spec:
+            section, name = t.spec.split(".")
+            out[t.spec] = float(getattr(getattr(cfg, section), name))
+    return out

@@ -106,6 +106,15 @@ class ScenarioFaults:
                 "magnitude": f.magnitude,
                 "fixed": not isinstance(magnitude_of(f.spec), UniformRange),
                 "phases": [list(p) for p in schedule.on_phases(end, **f.timing)],
+                **self._spec(f),
             }
             for f in self.faults
         ]
+
+    def _spec(self, f: BoundFault) -> dict:
+        """The magnitude as a multiple of the profile's specification for it, when it has one
+        (``spec``: its config path, ``spec_value``, ``spec_multiple``)."""
+        value = (self.ctx.specs or {}).get(f.kind.spec) if f.kind.spec else None
+        if not value:
+            return {}
+        return {"spec": f.kind.spec, "spec_value": value, "spec_multiple": f.magnitude / value}

@@ -6,6 +6,13 @@ The paper's drift puts 0.5 a t^2 along the *current* heading, so it swings sidew
 robot turns (docs/faults.md). The physical faults integrate their error along the path: the
 published pose never jumps, and its speed stays the robot's plus the error's growth rate.
 Each ON phase starts from zero error, as a filter reset at the fault's onset would.
+
+An IMU bias reaches the published pose only where a filter fuses the IMU into it
+(``fused: true``, the default and these faults' first model). Stretch's driver publishes the
+wheels' odometry alone (stretch_core's stretch_driver, from stretch_body's base), so with
+``fused: false`` the bias is in the IMU's readings only, and only a cross-check against the
+other sensors finds it (``fdd.features.redundancy``). Magnitudes are also recorded as
+multiples of the profile's specification for them (``FaultType.spec``).
 """
 
 from __future__ import annotations
@@ -115,11 +122,13 @@ def reintegrate(
 class AccelBias(FaultSpec):
     type: Literal["accel_bias"]
     bias: Magnitude  # m/s^2 along base_link x
+    fused: bool = True  # the published odometry dead-reckons it; False: the IMU's reading only
 
 
 class GyroBias(FaultSpec):
     type: Literal["gyro_bias"]
     bias: Magnitude  # rad/s about base_link z
+    fused: bool = True  # the published heading integrates it; False: the IMU's reading only
 
 
 class EncoderScale(FaultSpec):
@@ -137,20 +146,25 @@ PAPER_TYPES = (
 PHYSICAL_TYPES = (
     FaultType(
         AccelBias, "Accel_Bias", "bias", "m/s^2", "odometry",
-        lambda pose, t, f, c: accel_bias(pose, t, f.magnitude, f.state),
+        lambda pose, t, f, c: accel_bias(pose, t, f.magnitude, f.state) if f.spec.fused else pose,
         new_state=DeadReckoning,
         imu=lambda acc, gyro, f: (acc + np.array([f.magnitude, 0.0, 0.0]), gyro),
+        spec="imu.acc_bias_std",
     ),
     FaultType(
         GyroBias, "Gyro_Bias", "bias", "rad/s", "odometry",
-        lambda pose, t, f, c: reintegrate(pose, t, f.state, yaw_rate=f.magnitude),
+        lambda pose, t, f, c: (
+            reintegrate(pose, t, f.state, yaw_rate=f.magnitude) if f.spec.fused else pose
+        ),
         new_state=DeadReckoning,
         imu=lambda acc, gyro, f: (acc, gyro + np.array([0.0, 0.0, f.magnitude])),
+        spec="imu.gyro_bias_std",
     ),
     FaultType(
         EncoderScale, "Encoder_Scale", "scale", "", "odometry",
         lambda pose, t, f, c: reintegrate(pose, t, f.state, right_scale=f.magnitude,
                                           wheelbase=c.wheelbase),
         new_state=DeadReckoning,
+        spec="odometry.wheel_ratio_std",
     ),
 )  # fmt: skip

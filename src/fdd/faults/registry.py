@@ -24,6 +24,7 @@ class FaultContext:
 
     r_inf: float  # m, stored for no return
     wheelbase: float  # m, between the wheels' contact points
+    specs: dict[str, float] | None = None  # profile value per ``FaultType.spec`` path ("imu.x")
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,9 @@ class FaultType:
     apply: Callable[..., Any]
     new_state: Callable[[], Any] = lambda: None  # per-run mutable state, e.g. a held block
     imu: Callable[..., Any] | None = None
+    # The profile value the magnitude is a multiple of, as "section.field" of the sim config
+    # (the sensor's specification: an IMU's turn-on bias spread, the wheels' systematic error).
+    spec: str | None = None
 
     @property
     def name(self) -> str:

@@ -1,6 +1,7 @@
 """The feature pool: every family imported, so every feature registered, in a fixed order.
 
-The order is the families' (``registry.FAMILIES``: lidar, pose, residual, temporal, map) and,
+The order is the families' (``registry.FAMILIES``: lidar, pose, residual, temporal, map,
+redundancy) and,
 inside each, the order of registration; it is the column order of the features table.
 ``docs/features.md`` is generated from it (``python -m fdd.features.pool``).
 """
@@ -9,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fdd.features import lidar, map, pose, residual, temporal  # noqa: F401 (they register)
+from fdd.features import lidar, map, pose, redundancy, residual, temporal  # noqa: F401
 from fdd.features.base import Batch
 from fdd.features.registry import FAMILIES, FEATURES, Feature
 

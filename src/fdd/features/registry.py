@@ -22,6 +22,7 @@ FAMILIES = {
     "residual": "Sensor disagreement, residuals and drift",
     "temporal": "Command-response consistency and temporal diagnostics",
     "map": "Scan against the map",
+    "redundancy": "Cross-checks between the sensors' estimates of the motion",
 }
 
 

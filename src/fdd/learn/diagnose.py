@@ -20,6 +20,7 @@ from fdd.dataset.schema import SIGNALS
 from fdd.faults.base import NORMAL
 from fdd.features.base import Batch
 from fdd.features.extract import RECOVERY_MODES
+from fdd.features.motion import MotionState, with_motion
 from fdd.features.pool import compute
 from fdd.features.scan_map import ScanMap
 from fdd.learn.alarms import Alarm, DecisionLayer
@@ -74,6 +75,7 @@ class Diagnoser:
         self.undefined: set[str] = set()  # selected features that came out NaN so far
         self._signals: dict[str, np.ndarray] | None = None  # the last size - 1 samples
         self._scans: np.ndarray | None = None
+        self._motion = MotionState()  # the sensors' motion estimates carried across pushes
         self._pending: list[Mapping] = []  # samples pushed one at a time, not yet in a batch
         self.seen = 0
 
@@ -134,6 +136,9 @@ class Diagnoser:
         signals["nav_recovery"] = np.isin(np.asarray(block["nav_state"]), RECOVERY_MODES)
         scans = np.asarray(block["ranges"], dtype=np.float32)
         k = len(scans)
+        signals, self._motion = with_motion(
+            signals, scans, self.scan_map, self.range_max, self._motion
+        )
         if self._signals is not None:
             signals = {n: np.concatenate([self._signals[n], v]) for n, v in signals.items()}
             scans = np.concatenate([self._scans, scans])

@@ -1,0 +1,8 @@
+description: "A gyro bias about base_link z in the IMU's readings only (not fused: Stretch's driver publishes the wheels' odometry alone), 10x the sensor's specification (0.054 rad/s), from the start of the run."
+class: Gyro_Bias
+runs: 4
+duration: 250.0
+faults:
+  - type: gyro_bias
+    bias: 0.054  # 10 x 0.0054 rad/s: the stretch profile's imu.gyro_bias_std (the FXAS21002C's turn-on spread left after calibration)
+    fused: false

@@ -1,0 +1,129 @@
+"""The base's motion as each sensor sees it, row by row, and what the sensors disagree on.
+
+Independent estimates of one motion (reference/redundancy.md): the published odometry (the
+wheel encoders: Stretch's driver publishes odom -> base_link from the base's wheel odometry,
+stretch_core's stretch_driver), the gyro, the accelerometer, and LiDAR odometry (consecutive
+scans matched, ``scan_match``). Row i's values describe the interval from row i - 1 to row i:
+
+    yaw rate      odometry  (tf_yaw_i - tf_yaw_(i-1)) / dt
+                  gyro      (g_(i-1) + g_i) / 2, the interval's mean of two samples
+                  LiDAR     the matched rotation / dt
+    speed         odometry  TF displacement along the interval's mid heading / dt
+                  LiDAR     the matched base translation along x / dt
+    acceleration  IMU       a_x at row i - 1, the middle of two speed intervals
+                  others    (v_i - v_(i-1)) / dt
+
+The residuals are the differences of ``RESIDUALS``. Each also carries its *run baseline*: the
+mean of its values over all rows before row i (a recursive estimate, running sums from the
+start of the run). A window's residual against its run baseline sees a
+change against the unit's own calibration; a run-constant offset (a unit's turn-on bias, its
+wheel-diameter mismatch) moves window and baseline alike and cancels.
+
+Rows are processed in blocks with the state carried between them (``MotionState``), so a
+``Diagnoser`` pushed one sample at a time computes the same values as extraction over the run
+file: every sum is a sequential running sum, continued across blocks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fdd.features.scan_match import base_motion, scan_motion
+from fdd.se2 import wrap_angle
+
+RESIDUALS = {  # name: (estimate, estimate) of one quantity, first minus second
+    "yaw_gyro_lidar": ("gyro", "lidar"),
+    "yaw_odom_lidar": ("odom", "lidar"),
+    "yaw_odom_gyro": ("odom", "gyro"),
+    "speed_odom_lidar": ("odom", "lidar"),
+    "accel_imu_lidar": ("imu", "lidar"),
+    "accel_imu_odom": ("imu", "odom"),
+}
+INPUTS = ("t", "tf_x", "tf_y", "tf_yaw", "imu_gyro_z", "imu_acc_x")
+
+
+def baseline_columns(name: str) -> tuple[str, str]:
+    """The run-baseline columns of residual ``name``: count and mean of the earlier rows."""
+    return f"{name}_base_n", f"{name}_base_mean"
+
+
+@dataclass
+class MotionState:
+    """What the next block needs of the rows before it: the last row's inputs, scan and
+    speeds, and the running count and sum of each residual, the sum taken about its first
+    value (its ``anchor``), so a long run's sum of a steady residual loses no digits."""
+
+    last: dict[str, float] | None = None
+    scan: np.ndarray | None = None
+    speeds: tuple[float, float] = (np.nan, np.nan)  # odometry, LiDAR (m/s) of the last row
+    sums: np.ndarray = field(default_factory=lambda: np.zeros((len(RESIDUALS), 2)))
+    anchors: np.ndarray = field(default_factory=lambda: np.full(len(RESIDUALS), np.nan))
+
+
+def motion_signals(
+    signals, scans: np.ndarray, angles: np.ndarray, laser, range_max: float, state: MotionState
+) -> tuple[dict[str, np.ndarray], MotionState]:
+    """Per-row residuals, LiDAR odometry's validity and run baselines of a block of
+    consecutive rows (``signals``: the run columns, ``scans`` (n, B) m), continuing ``state``."""
+    cols = {k: np.asarray(signals[k], dtype=np.float64) for k in INPUTS}
+    if not len(cols["t"]):
+        raise ValueError("motion_signals needs at least one row")
+    if state.last is not None:  # the row before the block, so row 0 has its interval too
+        cols = {k: np.concatenate([[state.last[k]], v]) for k, v in cols.items()}
+        scans = np.concatenate([state.scan[None], scans])
+    m = len(cols["t"]) - 1  # intervals
+    dt = np.diff(cols["t"])
+    lidar = base_motion(scan_motion(scans[:-1], scans[1:], angles, range_max), laser)
+    heading = cols["tf_yaw"][:-1] + 0.5 * np.diff(cols["tf_yaw"])
+    forward = np.cos(heading) * np.diff(cols["tf_x"]) + np.sin(heading) * np.diff(cols["tf_y"])
+    ok = lidar.valid
+    yaw = {
+        "odom": np.diff(cols["tf_yaw"]) / dt,
+        "gyro": 0.5 * (cols["imu_gyro_z"][1:] + cols["imu_gyro_z"][:-1]),
+        "lidar": np.where(ok, wrap_angle(lidar.yaw) / dt, np.nan),
+    }
+    speed = {"odom": forward / dt, "lidar": np.where(ok, lidar.x / dt, np.nan)}
+    # Each interval's predecessor's speeds: the carried last row's for the block's first.
+    prev_odom = np.concatenate([[state.speeds[0]], speed["odom"][:-1]])
+    prev_lidar = np.concatenate([[state.speeds[1]], speed["lidar"][:-1]])
+    accel = {
+        "imu": cols["imu_acc_x"][:-1],
+        "odom": (speed["odom"] - prev_odom) / dt,
+        "lidar": (speed["lidar"] - prev_lidar) / dt,
+    }
+    quantity = {"yaw": yaw, "speed": speed, "accel": accel}
+    residuals = {}
+    for name, (a, b) in RESIDUALS.items():
+        q = quantity[name.split("_", 1)[0]]
+        residuals[name] = q[a] - q[b]
+    if state.last is None:  # the run's first row has no interval
+        residuals = {k: np.concatenate([[np.nan], v]) for k, v in residuals.items()}
+        ok = np.concatenate([[False], ok])
+    out: dict[str, np.ndarray] = {"lidar_odometry_valid": ok.astype(np.float64)}
+    sums, anchors = state.sums.copy(), state.anchors.copy()
+    for k, (name, r) in enumerate(residuals.items()):
+        good = np.isfinite(r)
+        if np.isnan(anchors[k]) and good.any():
+            anchors[k] = r[good][0]
+        parts = np.column_stack([good, np.where(good, r - anchors[k], 0.0)])
+        # Running sums of the rows before each row: the carried totals, then each row added.
+        run = np.cumsum(np.vstack([sums[k], parts]), axis=0)
+        before_row, sums[k] = run[:-1], run[-1]
+        count, total = before_row.T
+        mean = np.where(count > 0, np.nan_to_num(anchors[k]) + total / np.maximum(count, 1.0), 0.0)
+        n_col, mean_col = baseline_columns(name)
+        out[name], out[n_col], out[mean_col] = r, count, mean
+    last = {k: float(v[-1]) for k, v in cols.items()}
+    speeds = (float(speed["odom"][-1]), float(speed["lidar"][-1])) if m else state.speeds
+    return out, MotionState(last, np.array(scans[-1]), speeds, sums, anchors)
+
+
+def with_motion(signals: dict, scans: np.ndarray, scan_map, range_max: float, state: MotionState):
+    """``signals`` with the block's motion columns added, and the state after it; unchanged
+    without a ``scan_map`` (the laser's angles and mount), which LiDAR odometry needs."""
+    if scan_map is None or not len(scans):
+        return signals, state
+    cols, state = motion_signals(signals, scans, scan_map.angles, scan_map.laser, range_max, state)
+    return signals | cols, state

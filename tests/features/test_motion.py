@@ -1,0 +1,119 @@
+"""The sensors' motion estimates and their residuals, on a hand-made drive in an analytic room."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fdd.features.base import Batch
+from fdd.features.motion import RESIDUALS, MotionState, baseline_columns, motion_signals
+from fdd.features.pool import compute, pool
+from fdd.sim.lidar import beam_angles, logged_indices
+from tests.analytic import room_scan
+
+ANGLES = beam_angles(2000)[logged_indices(2000, 350)]
+RANGE_MAX = 12.0
+LASER = (0.05, -0.02, 0.1)  # m, m, rad in base_link
+DT = 0.1
+V, W = 0.2, 0.3  # m/s, rad/s: an arc of radius 0.67 m about (3, 4.67)
+
+
+def drive(n=300, gyro_bias=0.0, acc_bias=0.0, gyro_step_at=None, step=0.0, noise=0.0):
+    """A base on a circular arc at 10 Hz from (3, 4, 0): its TF (the odom frame is the start
+    pose), IMU readings with the given biases (and gyro ``noise``, rad/s), and the scans its
+    laser sees."""
+    t = np.arange(n) * DT
+    yaw = W * t
+    x, y = 3.0 + V / W * np.sin(yaw), 4.0 + V / W * (1 - np.cos(yaw))
+    gyro = W + gyro_bias + np.random.default_rng(0).normal(0.0, noise, n)
+    if gyro_step_at is not None:
+        gyro[gyro_step_at:] += step
+    signals = {
+        "t": t, "tf_x": x - 3.0, "tf_y": y - 4.0, "tf_yaw": yaw,
+        "imu_gyro_z": gyro, "imu_acc_x": np.full(n, acc_bias),
+    }  # fmt: skip
+    c, s = np.cos(yaw), np.sin(yaw)
+    laser = np.stack([x + c * LASER[0] - s * LASER[1], y + s * LASER[0] + c * LASER[1],
+                      yaw + LASER[2]], axis=1)  # fmt: skip
+    scans = np.stack([room_scan(p, ANGLES, RANGE_MAX) for p in laser]).astype(np.float32)
+    return signals, scans
+
+
+def run(signals, scans):
+    return motion_signals(signals, scans, ANGLES, LASER, RANGE_MAX, MotionState())[0]
+
+
+@pytest.fixture(scope="module")
+def biased():
+    return run(*drive(gyro_bias=0.004, acc_bias=0.03))
+
+
+def test_each_residual_sees_its_sensor_error(biased):
+    mean = {k: np.nanmean(biased[k][2:]) for k in RESIDUALS}
+    assert mean["yaw_gyro_lidar"] == pytest.approx(0.004, abs=1e-3)
+    assert mean["yaw_odom_gyro"] == pytest.approx(-0.004, abs=1e-9)
+    assert mean["yaw_odom_lidar"] == pytest.approx(0.0, abs=1e-3)
+    assert mean["speed_odom_lidar"] == pytest.approx(0.0, abs=2e-3)
+    assert mean["accel_imu_odom"] == pytest.approx(0.03, abs=1e-6)
+    assert mean["accel_imu_lidar"] == pytest.approx(0.03, abs=1e-2)
+    assert biased["lidar_odometry_valid"][1:].all() and not biased["lidar_odometry_valid"][0]
+
+
+def test_the_first_row_has_no_interval(biased):
+    for k in RESIDUALS:
+        assert np.isnan(biased[k][0])
+
+
+def test_baselines_are_the_earlier_rows(biased):
+    for k in RESIDUALS:
+        n, mean = (biased[c] for c in baseline_columns(k))
+        r = biased[k]
+        for i in (0, 1, 2, 57, 299):
+            earlier = r[:i][np.isfinite(r[:i])]
+            assert n[i] == len(earlier)
+            if len(earlier):
+                assert mean[i] == pytest.approx(earlier.mean(), rel=1e-9, abs=1e-12)
+
+
+def test_blocks_give_the_same_bytes_as_one_pass():
+    signals, scans = drive(n=120, gyro_bias=0.002)
+    whole = run(signals, scans)
+    state, parts = MotionState(), []
+    for lo, hi in ((0, 1), (1, 2), (2, 37), (37, 38), (38, 120)):
+        block = {k: v[lo:hi] for k, v in signals.items()}
+        out, state = motion_signals(block, scans[lo:hi], ANGLES, LASER, RANGE_MAX, state)
+        parts.append(out)
+    for k, v in whole.items():
+        np.testing.assert_array_equal(np.concatenate([p[k] for p in parts]), v, err_msg=k)
+
+
+def _features(signals, scans, names):
+    cols = signals | run(signals, scans)
+    rows = np.arange(0, len(scans) - 59, 30)[:, None] + np.arange(60)
+    return compute(Batch(cols, scans, rows, (3.0, 4.0, 0.0), RANGE_MAX), names)
+
+
+def test_a_change_stands_out_and_a_constant_offset_does_not():
+    names = ["yaw_gyro_lidar_shift", "yaw_odom_gyro_shift", "yaw_odom_lidar_shift"]
+    noise = 0.0035  # rad/s, the stretch profile's gyro
+    healthy = _features(*drive(noise=noise), names)
+    constant = _features(*drive(gyro_bias=0.02, noise=noise), names)
+    stepped = _features(*drive(gyro_step_at=180, step=0.02, noise=noise), names)
+    for name in names:  # a bias there from the start moves window and baseline alike
+        np.testing.assert_allclose(constant[name], healthy[name], atol=1e-6, err_msg=name)
+    # Windows 6-8 start at rows 180-240: after the step, against a baseline mostly before it.
+    np.testing.assert_array_equal(stepped["yaw_odom_lidar_shift"], healthy["yaw_odom_lidar_shift"])
+    assert np.abs(stepped["yaw_odom_gyro_shift"][:5]).max() < 4  # window 5 straddles the step
+    assert (stepped["yaw_odom_gyro_shift"][6:] < -10).all()
+    assert (stepped["yaw_gyro_lidar_shift"][6:] > 4).all()
+
+
+def test_too_little_history_gives_no_shift():
+    f = _features(*drive(n=200, gyro_step_at=0, step=0.02, noise=0.0035), ["yaw_odom_gyro_shift"])
+    assert f["yaw_odom_gyro_shift"][:4].tolist() == [0.0] * 4  # window 3 starts at row 90
+
+
+def test_every_redundancy_feature_is_finite_on_a_drive():
+    names = [n for n, f in pool().items() if f.family == "redundancy"]
+    values = _features(*drive(n=200), names)
+    assert all(np.isfinite(v).all() for v in values.values())

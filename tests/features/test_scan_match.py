@@ -1,0 +1,86 @@
+"""LiDAR odometry against known motions in an analytic room."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fdd.features.scan_match import base_motion, scan_motion
+from fdd.sim.lidar import beam_angles, logged_indices
+from tests.analytic import room_scan
+
+ANGLES = beam_angles(2000)[logged_indices(2000, 350)]
+RANGE_MAX = 12.0
+
+
+def scan(pose) -> np.ndarray:
+    return room_scan(pose, ANGLES, RANGE_MAX)
+
+
+def relative(a, b) -> np.ndarray:
+    """Pose b in the frame of pose a."""
+    c, s = np.cos(a[2]), np.sin(a[2])
+    d = np.asarray(b[:2]) - a[:2]
+    return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], b[2] - a[2]])
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.floats(2.5, 3.5), st.floats(3.0, 4.5), st.floats(-np.pi, np.pi),
+    st.floats(-0.04, 0.04), st.floats(-0.01, 0.01), st.floats(-0.08, 0.08),
+)  # fmt: skip
+def test_recovers_a_known_motion(x, y, yaw, forward, side, turn):
+    start = np.array([x, y, yaw])
+    c, s = np.cos(yaw), np.sin(yaw)
+    end = start + np.array([forward * c - side * s, forward * s + side * c, turn])
+    m = scan_motion(scan(start)[None], scan(end)[None], ANGLES, RANGE_MAX)
+    truth = relative(start, end)
+    assert m.valid[0]
+    # Straight walls sampled every 1 deg: the estimate is exact to the point sampling.
+    np.testing.assert_allclose([m.x[0], m.y[0]], truth[:2], atol=2e-3)
+    assert abs(m.yaw[0] - truth[2]) < 1e-3
+
+
+def test_noisy_scans_stay_within_their_noise():
+    rng = np.random.default_rng(0)
+    start, end = np.array([3.0, 4.0, 0.5]), np.array([3.03, 4.01, 0.55])
+    prev = scan(start) + rng.normal(0, 0.003, (200, len(ANGLES)))
+    curr = scan(end) + rng.normal(0, 0.003, (200, len(ANGLES)))
+    m = scan_motion(prev, curr, ANGLES, RANGE_MAX)
+    truth = relative(start, end)
+    assert m.valid.all()
+    assert abs(np.mean(m.yaw) - truth[2]) < 2e-4 and np.std(m.yaw) < 2e-3
+    assert abs(np.mean(m.x) - truth[0]) < 1e-3 and np.std(m.x) < 3e-3
+
+
+def test_a_corridor_is_not_trusted():
+    """Two parallel walls only: nothing fixes the motion along them."""
+    a = ANGLES
+    dirs = np.stack([np.cos(a), np.sin(a)], axis=1)
+    with np.errstate(divide="ignore"):
+        r = np.where(dirs[:, 1] > 0, 1.0 / dirs[:, 1], -1.0 / dirs[:, 1])
+    r = np.where(np.abs(dirs[:, 1]) > 0, np.minimum(r, RANGE_MAX), RANGE_MAX)
+    m = scan_motion(r[None], r[None], ANGLES, RANGE_MAX)
+    assert not m.valid[0]
+
+
+def test_too_few_returns_are_not_trusted():
+    empty = np.full((1, len(ANGLES)), RANGE_MAX)
+    assert not scan_motion(empty, empty, ANGLES, RANGE_MAX).valid[0]
+
+
+@pytest.mark.parametrize("mount", [(0.0, 0.0, 0.0), (-0.05, 0.1, np.pi / 2), (0.2, 0.0, -2.0)])
+def test_base_motion_undoes_the_mount(mount):
+    base_start, base_end = np.array([3.0, 4.0, 0.2]), np.array([3.02, 4.01, 0.26])
+
+    def laser(b):
+        c, s = np.cos(b[2]), np.sin(b[2])
+        return np.array([b[0] + c * mount[0] - s * mount[1], b[1] + s * mount[0] + c * mount[1],
+                         b[2] + mount[2]])  # fmt: skip
+
+    m = scan_motion(scan(laser(base_start))[None], scan(laser(base_end))[None], ANGLES, RANGE_MAX)
+    b = base_motion(m, mount)
+    truth = relative(base_start, base_end)
+    np.testing.assert_allclose([b.x[0], b.y[0], b.yaw[0]], truth, atol=2e-3)
