@@ -75,7 +75,8 @@ def test_pool_size_and_predecessor_names():
     features = pool()
     assert len(features) >= 240
     assert sum(f.predecessor for f in features.values()) == 49
-    assert {f.family for f in features.values()} == {"lidar", "pose", "residual", "temporal", "map"}
+    families = {f.family for f in features.values()}
+    assert families == {"lidar", "pose", "residual", "temporal", "map", "redundancy"}
 
 
 def test_features_doc_matches_the_registry():

@@ -84,3 +84,19 @@ def test_base_motion_undoes_the_mount(mount):
     b = base_motion(m, mount)
     truth = relative(base_start, base_end)
     np.testing.assert_allclose([b.x[0], b.y[0], b.yaw[0]], truth, atol=2e-3)
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    st.lists(st.floats(-3, 3), min_size=9, max_size=9),
+    st.lists(st.floats(-1, 1), min_size=3, max_size=3),
+)
+def test_the_closed_forms_agree_with_lapack(entries, rhs):
+    from fdd.features.scan_match import _smallest_eigenvalue, _solve3
+
+    m = np.array(entries).reshape(3, 3)
+    a = m @ m.T + 0.1 * np.eye(3)  # symmetric positive definite, as a normal matrix is
+    np.testing.assert_allclose(
+        _solve3(a, np.array(rhs)), np.linalg.solve(a + 1e-9 * np.eye(3), rhs), rtol=1e-6, atol=1e-9
+    )
+    assert _smallest_eigenvalue(a) == pytest.approx(np.linalg.eigvalsh(a)[0], rel=1e-6, abs=1e-9)

@@ -17,6 +17,7 @@ import numpy as np
 
 from fdd.errors import DataContractError
 from fdd.features import order
+from fdd.features.motion import MotionState, motion_signals
 from fdd.features.scan_map import Residuals, ScanMap, residuals
 from fdd.se2 import wrap_angle
 
@@ -123,10 +124,24 @@ class Batch:
         self._cache: dict[str, np.ndarray] = {}
 
     def __getitem__(self, name: str) -> np.ndarray:
-        """A run column gathered into windows, (W, T)."""
+        """A run column gathered into windows, (W, T); the motion columns (``motion``) are
+        computed here when the signals lack them, as for a whole run from its first row."""
         if name not in self._cache:
-            self._cache[name] = np.asarray(self._signals[name], dtype=np.float64)[self.rows]
+            source = self._signals
+            if name not in source and name in self._motion:
+                source = self._motion
+            self._cache[name] = np.asarray(source[name], dtype=np.float64)[self.rows]
         return self._cache[name]
+
+    @cached_property
+    def _motion(self) -> dict[str, np.ndarray]:
+        """The sensors' motion estimates over the signals from their first row, if the batch
+        can have them (a scan map for LiDAR odometry); else none, and features needing them
+        say so."""
+        if self.scan_map is None:
+            return {}
+        return motion_signals(self._signals, self._ranges, self.scan_map.angles,
+                              self.scan_map.laser, self.range_max, MotionState())[0]  # fmt: skip
 
     @property
     def t(self) -> np.ndarray:

@@ -27,7 +27,6 @@ from fdd.dataset.schema import SIGNALS, RunMetadata, canonical_json
 from fdd.dataset.store import read_metadata, read_run, run_files
 from fdd.errors import ConfigError, DataContractError
 from fdd.features.base import Batch
-from fdd.features.motion import MotionState, with_motion
 from fdd.features.pool import compute, pool
 from fdd.features.scan_map import ScanMap
 from fdd.features.table import (
@@ -138,9 +137,7 @@ def run_batch(path: Path, window: WindowConfig) -> tuple[dict, Batch | None, Run
         return out, None, meta
     ranges = table.column("ranges").combine_chunks()
     scans = ranges.values.to_numpy().reshape(len(table), -1)
-    scan_map = scan_map_of(meta)
-    cols, _ = with_motion(cols, scans, scan_map, meta.range_max, MotionState())
-    batch = Batch(cols, scans, ws.rows(size), meta.start_pose, meta.range_max, scan_map)
+    batch = Batch(cols, scans, ws.rows(size), meta.start_pose, meta.range_max, scan_map_of(meta))
     return out, batch, meta
 
 

@@ -116,12 +116,54 @@ def _match(prev, curr, angles, range_max, gates, out):  # pragma: no cover (comp
             a[1, 0], a[2, 0], a[2, 1] = a[0, 1], a[0, 2], a[1, 2]
             if count < MIN_PAIRS:
                 break
-            step = np.linalg.solve(a + 1e-9 * np.eye(3), g)
-            tx, ty, th = tx - step[0], ty - step[1], th - step[2]
-            if it >= len(gates) and np.abs(step).max() < CONVERGED:
+            s0, s1, s2 = _solve3(a, g)
+            tx, ty, th = tx - s0, ty - s1, th - s2
+            if it >= len(gates) and max(abs(s0), abs(s1), abs(s2)) < CONVERGED:
                 break
         out[p, 0], out[p, 1], out[p, 2], out[p, 3] = tx, ty, th, count
-        out[p, 4] = np.linalg.eigvalsh(a)[0] / max(count, 1) if count >= MIN_PAIRS else 0.0
+        out[p, 4] = _smallest_eigenvalue(a) / max(count, 1) if count >= MIN_PAIRS else 0.0
+
+
+# Closed forms for 3 x 3 symmetric matrices, not LAPACK: plain arithmetic in a fixed order is
+# the same on every CPU, where a LAPACK build may pick its kernels by the machine.
+
+
+@numba.njit(cache=True)
+def _solve3(a, g):  # pragma: no cover (compiled)
+    """x with (a + 1e-9 I) x = g, a symmetric positive semi-definite: by Cholesky."""
+    l00 = np.sqrt(a[0, 0] + 1e-9)
+    l10 = a[1, 0] / l00
+    l20 = a[2, 0] / l00
+    l11 = np.sqrt(max(a[1, 1] + 1e-9 - l10 * l10, 1e-18))
+    l21 = (a[2, 1] - l20 * l10) / l11
+    l22 = np.sqrt(max(a[2, 2] + 1e-9 - l20 * l20 - l21 * l21, 1e-18))
+    y0 = g[0] / l00
+    y1 = (g[1] - l10 * y0) / l11
+    y2 = (g[2] - l20 * y0 - l21 * y1) / l22
+    x2 = y2 / l22
+    x1 = (y1 - l21 * x2) / l11
+    x0 = (y0 - l10 * x1 - l20 * x2) / l00
+    return x0, x1, x2
+
+
+@numba.njit(cache=True)
+def _smallest_eigenvalue(a):  # pragma: no cover (compiled)
+    """The smallest eigenvalue of the symmetric a, by the trigonometric closed form."""
+    off = a[0, 1] ** 2 + a[0, 2] ** 2 + a[1, 2] ** 2
+    q = (a[0, 0] + a[1, 1] + a[2, 2]) / 3
+    d0, d1, d2 = a[0, 0] - q, a[1, 1] - q, a[2, 2] - q
+    p = np.sqrt((d0 * d0 + d1 * d1 + d2 * d2 + 2 * off) / 6)
+    if p < 1e-300:
+        return q
+    b00, b11, b22 = d0 / p, d1 / p, d2 / p
+    b01, b02, b12 = a[0, 1] / p, a[0, 2] / p, a[1, 2] / p
+    det = (
+        b00 * (b11 * b22 - b12 * b12)
+        - b01 * (b01 * b22 - b12 * b02)
+        + b02 * (b01 * b12 - b11 * b02)
+    )
+    phi = np.arccos(min(max(det / 2, -1.0), 1.0)) / 3
+    return q + 2 * p * np.cos(phi + 2 * np.pi / 3)
 
 
 def base_motion(m: Motion, laser: tuple[float, float, float]) -> Motion:
