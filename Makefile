@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 LOCK := requirements-lock.txt
 
-.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults report-png fault-figures realism-figures clean
+.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults detectability report-png fault-figures realism-figures clean
 
 install: $(STAMP)
 
@@ -64,7 +64,11 @@ PAPER_FEATURES := data/paper/features/windows-pure.parquet
 # fault_active, is for a diagnoser on a robot: `make alarms`). So do the targets whose README
 # tables compare with the paper (sensitivity, realism, generalisation).
 PURE := --policy pure
-TRAIN_PAPER := $(BIN)/fdd train --data $(PAPER_DATA) --features $(PAPER_FEATURES) --artifacts artifacts $(PURE)
+# The feature families of the tables README reports for these targets, measured before the
+# redundancy family existed (configs/train.yaml's default adds it): so a rerun reproduces them.
+# `make detectability` measures what the redundancy family adds.
+FIVE := --families lidar,pose,residual,temporal,map
+TRAIN_PAPER := $(BIN)/fdd train --data $(PAPER_DATA) --features $(PAPER_FEATURES) --artifacts artifacts $(PURE) $(FIVE)
 paper: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper.yaml --out $(PAPER_DATA)
 	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES) $(PURE)
@@ -94,7 +98,7 @@ sensitivity: install
 # each paper-campaign diagnoser evaluated on the other world's runs (`fdd evaluate`).
 STRETCH_DATA := data/stretch/raw
 STRETCH_FEATURES := data/stretch/features/windows-pure.parquet
-TRAIN_STRETCH := $(BIN)/fdd train --data $(STRETCH_DATA) --features $(STRETCH_FEATURES) --artifacts artifacts --protocol grouped --models xgboost $(PURE)
+TRAIN_STRETCH := $(BIN)/fdd train --data $(STRETCH_DATA) --features $(STRETCH_FEATURES) --artifacts artifacts --protocol grouped --models xgboost $(PURE) $(FIVE)
 realism: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
@@ -128,9 +132,9 @@ generalisation: install
 	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES) $(PURE)
 	test -f artifacts/paper-grouped/metrics.json || $(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol grouped --models xgboost --exp paper-grouped
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_per_run.yaml --out $(GEN)/per_run/raw
-	$(BIN)/fdd train --data $(GEN)/per_run/raw --artifacts artifacts --protocol grouped --models xgboost --exp paper-perrun-grouped $(PURE)
+	$(BIN)/fdd train --data $(GEN)/per_run/raw --artifacts artifacts --protocol grouped --models xgboost --exp paper-perrun-grouped $(PURE) $(FIVE)
 	$(BIN)/fdd simulate --campaign configs/campaigns/magnitudes.yaml --out $(GEN)/magnitudes-train/raw
-	$(BIN)/fdd train --data $(GEN)/magnitudes-train/raw --artifacts artifacts --protocol grouped --models xgboost --exp magnitudes-grouped $(PURE)
+	$(BIN)/fdd train --data $(GEN)/magnitudes-train/raw --artifacts artifacts --protocol grouped --models xgboost --exp magnitudes-grouped $(PURE) $(FIVE)
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd features --data $(STRETCH_DATA) --out $(STRETCH_FEATURES) $(PURE)
 	test -f artifacts/stretch-paper-grouped/metrics.json || $(TRAIN_STRETCH) --campaign configs/campaigns/paper_stretch.yaml --exp stretch-paper-grouped
@@ -155,7 +159,7 @@ ALARM_SETS := fresh:paper_fresh onsets:mid_run_onsets long:long_normal
 alarms: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile stretch --out $(ALARM_DATA)
-	$(BIN)/fdd train --data $(STRETCH_DATA) --campaign configs/campaigns/paper_stretch.yaml --artifacts artifacts --protocol grouped --models xgboost --exp $(ROBOT) --alarm-data $(ALARM_DATA)
+	$(BIN)/fdd train --data $(STRETCH_DATA) --campaign configs/campaigns/paper_stretch.yaml --artifacts artifacts --protocol grouped --models xgboost --exp $(ROBOT) --alarm-data $(ALARM_DATA) $(FIVE)
 	for s in $(ALARM_SETS); do set -- $$(echo $$s | tr : ' '); \
 	  $(BIN)/fdd simulate --campaign configs/campaigns/$$2.yaml --profile stretch --out $(GEN)/stretch/$$1/raw || exit 1; \
 	  $(BIN)/fdd evaluate --exp $(ROBOT) --data $(GEN)/stretch/$$1/raw --name $$1 || exit 1; done
@@ -171,7 +175,25 @@ unknown-faults: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/long_normal.yaml --profile stretch --out $(GEN)/stretch/long/raw
 	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile stretch --out $(ALARM_DATA)
 	$(BIN)/python scripts/leave_one_fault_out.py --data $(STRETCH_DATA) --campaign configs/campaigns/extended_stretch.yaml \
-	  --normal $(GEN)/stretch/long/raw --alarm-data $(ALARM_DATA) --trials $(LOFO_TRIALS) --out reports/unknown_faults.md
+	  --normal $(GEN)/stretch/long/raw --alarm-data $(ALARM_DATA) --trials $(LOFO_TRIALS) --families lidar,pose,residual,temporal,map --out reports/unknown_faults.md
+
+# Detectability of the physical faults (issue 27, README "Faults found by cross-checking"): the
+# physical campaign (gyro and accelerometer bias in the IMU's readings, one wheel's encoder
+# scale, at 1x, 3x and 10x the sensors' specifications, mid-run onsets and from the start), grouped
+# XGBoost with and without the redundancy family; F1 against size from every run's held-out
+# predictions, with run-bootstrap intervals (scripts/detectability.py).
+PHYS_DATA := data/physical/raw
+PHYS_FEATURES := data/physical/features/windows.parquet
+DETECT_TRIALS ?= 10
+TRAIN_PHYS := $(BIN)/fdd train --data $(PHYS_DATA) --features $(PHYS_FEATURES) --artifacts artifacts --protocol grouped --models xgboost --trials $(DETECT_TRIALS)
+detectability: install
+	$(BIN)/fdd simulate --campaign configs/campaigns/physical.yaml --out $(PHYS_DATA)
+	$(BIN)/fdd features --data $(PHYS_DATA) --out $(PHYS_FEATURES)
+	$(TRAIN_PHYS) --campaign configs/campaigns/physical.yaml --exp physical-grouped
+	$(TRAIN_PHYS) --campaign configs/campaigns/physical.yaml --exp physical-five-grouped $(FIVE)
+	mkdir -p reports
+	$(BIN)/python scripts/detectability.py artifacts/physical-grouped $(PHYS_FEATURES) --figure docs/figures/detectability.png --table reports/detectability.md
+	$(BIN)/python scripts/detectability.py artifacts/physical-five-grouped $(PHYS_FEATURES) --figure docs/figures/detectability-five.png --table reports/detectability-five.md
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.
 REPORT ?= demo/report/index.html

@@ -50,6 +50,8 @@ def main() -> None:
     parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
     parser.add_argument("--trials", type=int, default=3, help="Optuna trials per study")
     parser.add_argument("--classes", help="comma-separated (default: every fault class)")
+    parser.add_argument("--families", help="comma-separated feature families (default: the "
+                        "train config's)")  # fmt: skip
     parser.add_argument("--out", type=Path, default=Path("reports/unknown_faults.md"))
     args = parser.parse_args()
     try:
@@ -73,9 +75,12 @@ def main() -> None:
         for cls in classes:
             start = time.monotonic()
             name = f"lofo-{cls}"
+            overrides = {"models": ["xgboost"], "trials": args.trials}
+            if args.families:
+                overrides["families"] = args.families.split(",")
             train_dataset(args.data, artifacts=args.artifacts, campaign=args.campaign,
                           exp=name, without=[cls], alarm_data=args.alarm_data,
-                          overrides={"models": ["xgboost"], "trials": args.trials})  # fmt: skip
+                          overrides=overrides)  # fmt: skip
             exp = args.artifacts / name
             own = evaluate_dataset(exp, args.data, campaign=args.campaign, policy="last",
                                    label="campaign", unknown_classes=True)  # fmt: skip

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fdd.features.base import Batch
-from fdd.features.motion import RESIDUALS, MotionState, baseline_columns, motion_signals
+from fdd.features.motion import RESIDUALS, MotionState, baseline_columns, column, motion_signals
 from fdd.features.pool import compute, pool
 from fdd.sim.lidar import beam_angles, logged_indices
 from tests.analytic import room_scan
@@ -49,25 +49,26 @@ def biased():
 
 
 def test_each_residual_sees_its_sensor_error(biased):
-    mean = {k: np.nanmean(biased[k][2:]) for k in RESIDUALS}
+    mean = {k: np.nanmean(biased[column(k)][2:]) for k in RESIDUALS}
     assert mean["yaw_gyro_lidar"] == pytest.approx(0.004, abs=1e-3)
     assert mean["yaw_odom_gyro"] == pytest.approx(-0.004, abs=1e-9)
     assert mean["yaw_odom_lidar"] == pytest.approx(0.0, abs=1e-3)
     assert mean["speed_odom_lidar"] == pytest.approx(0.0, abs=2e-3)
     assert mean["accel_imu_odom"] == pytest.approx(0.03, abs=1e-6)
     assert mean["accel_imu_lidar"] == pytest.approx(0.03, abs=1e-2)
-    assert biased["lidar_odometry_valid"][1:].all() and not biased["lidar_odometry_valid"][0]
+    valid = biased[column("valid")]
+    assert valid[1:].all() and not valid[0]
 
 
 def test_the_first_row_has_no_interval(biased):
     for k in RESIDUALS:
-        assert np.isnan(biased[k][0])
+        assert np.isnan(biased[column(k)][0])
 
 
 def test_baselines_are_the_earlier_rows(biased):
     for k in RESIDUALS:
-        n, mean = (biased[c] for c in baseline_columns(k))
-        r = biased[k]
+        n, mean = (biased[c] for c in baseline_columns(k)[:2])
+        r = biased[column(k)]
         for i in (0, 1, 2, 57, 299):
             earlier = r[:i][np.isfinite(r[:i])]
             assert n[i] == len(earlier)
@@ -106,6 +107,22 @@ def test_a_change_stands_out_and_a_constant_offset_does_not():
     assert np.abs(stepped["yaw_odom_gyro_shift"][:5]).max() < 4  # window 5 straddles the step
     assert (stepped["yaw_odom_gyro_shift"][6:] < -10).all()
     assert (stepped["yaw_gyro_lidar_shift"][6:] > 4).all()
+
+
+def test_the_run_cusum_grows_after_a_change_only():
+    names = ["yaw_odom_gyro_cusum_down", "yaw_odom_gyro_cusum_up", "yaw_odom_lidar_cusum_down"]
+    noise = 0.0035
+    healthy = _features(*drive(noise=noise), names)
+    constant = _features(*drive(gyro_bias=0.02, noise=noise), names)
+    stepped = _features(*drive(gyro_step_at=180, step=0.02, noise=noise), names)
+    for name in names:  # an offset from the start moves the baseline with it
+        np.testing.assert_allclose(constant[name], healthy[name], atol=1e-6, err_msg=name)
+    down = stepped["yaw_odom_gyro_cusum_down"]
+    # 0.02 rad/s is about 6 row noises: the CUSUM gains about 5.5 a row after the step.
+    assert down[:5].max() < 5 and down[6] > 100 and (np.diff(down[6:]) > 100).all()
+    assert stepped["yaw_odom_gyro_cusum_up"].max() < 5
+    np.testing.assert_array_equal(stepped["yaw_odom_lidar_cusum_down"],
+                                  healthy["yaw_odom_lidar_cusum_down"])  # fmt: skip
 
 
 def test_too_little_history_gives_no_shift():

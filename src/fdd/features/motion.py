@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from fdd.features.scan_match import base_motion, scan_motion
@@ -44,22 +45,35 @@ RESIDUALS = {  # name: (estimate, estimate) of one quantity, first minus second
 INPUTS = ("t", "tf_x", "tf_y", "tf_yaw", "imu_gyro_z", "imu_acc_x")
 
 
-def baseline_columns(name: str) -> tuple[str, str]:
-    """The run-baseline columns of residual ``name``: count and mean of the earlier rows."""
-    return f"{name}_base_n", f"{name}_base_mean"
+MIN_HISTORY = 100  # valid rows (10 s) before a baseline's CUSUM starts
+CUSUM_SLACK = 0.5  # per row, in the residual's row noise: a drift below half of it is ignored
+NOISE_PER_DIFF = float(
+    np.sqrt(np.pi) / 2
+)  # white noise s: mean |first difference| = 2 s / sqrt(pi)
+
+
+def column(name: str) -> str:
+    """The per-row column of residual ``name`` (or ``valid``): prefixed, as no run file's is."""
+    return f"motion:{name}"
+
+
+def baseline_columns(name: str) -> tuple[str, str, str, str]:
+    """The run-baseline columns of residual ``name``: count and mean of the earlier rows, and
+    the CUSUMs up and down of the rows against them."""
+    return tuple(column(f"{name}:{part}") for part in ("base_n", "base_mean", "up", "down"))
 
 
 @dataclass
 class MotionState:
     """What the next block needs of the rows before it: the last row's inputs, scan and
-    speeds, and the running count and sum of each residual, the sum taken about its first
-    value (its ``anchor``), so a long run's sum of a steady residual loses no digits."""
+    speeds, and each residual's history (``_baseline``): running count and sum (taken about
+    its first value, so a long run's sum of a steady residual loses no digits), the running
+    mean of its first differences (its noise), its last value and its two CUSUMs."""
 
     last: dict[str, float] | None = None
     scan: np.ndarray | None = None
     speeds: tuple[float, float] = (np.nan, np.nan)  # odometry, LiDAR (m/s) of the last row
-    sums: np.ndarray = field(default_factory=lambda: np.zeros((len(RESIDUALS), 2)))
-    anchors: np.ndarray = field(default_factory=lambda: np.full(len(RESIDUALS), np.nan))
+    history: np.ndarray = field(default_factory=lambda: np.zeros((len(RESIDUALS), 8)))
 
 
 def motion_signals(
@@ -101,23 +115,45 @@ def motion_signals(
     if state.last is None:  # the run's first row has no interval
         residuals = {k: np.concatenate([[np.nan], v]) for k, v in residuals.items()}
         ok = np.concatenate([[False], ok])
-    out: dict[str, np.ndarray] = {"lidar_odometry_valid": ok.astype(np.float64)}
-    sums, anchors = state.sums.copy(), state.anchors.copy()
+    out: dict[str, np.ndarray] = {column("valid"): ok.astype(np.float64)}
+    history = state.history.copy()
     for k, (name, r) in enumerate(residuals.items()):
-        good = np.isfinite(r)
-        if np.isnan(anchors[k]) and good.any():
-            anchors[k] = r[good][0]
-        parts = np.column_stack([good, np.where(good, r - anchors[k], 0.0)])
-        # Running sums of the rows before each row: the carried totals, then each row added.
-        run = np.cumsum(np.vstack([sums[k], parts]), axis=0)
-        before_row, sums[k] = run[:-1], run[-1]
-        count, total = before_row.T
-        mean = np.where(count > 0, np.nan_to_num(anchors[k]) + total / np.maximum(count, 1.0), 0.0)
-        n_col, mean_col = baseline_columns(name)
-        out[name], out[n_col], out[mean_col] = r, count, mean
+        per_row = np.zeros((len(r), 4))
+        _baseline(np.ascontiguousarray(r), history[k], MIN_HISTORY, CUSUM_SLACK, per_row)
+        out[column(name)] = r
+        for col, values in zip(baseline_columns(name), per_row.T, strict=True):
+            out[col] = values
     last = {k: float(v[-1]) for k, v in cols.items()}
     speeds = (float(speed["odom"][-1]), float(speed["lidar"][-1])) if m else state.speeds
-    return out, MotionState(last, np.array(scans[-1]), speeds, sums, anchors)
+    return out, MotionState(last, np.array(scans[-1]), speeds, history)
+
+
+@numba.njit(cache=True)
+def _baseline(r, h, min_history, slack, out):  # pragma: no cover (compiled)
+    """Row by row, in order: each row's baseline (count and mean of the valid rows before it)
+    and the two-sided CUSUM after it, continuing the history ``h`` (updated in place):
+    count, sum about the anchor, anchor, sum and count of |first differences|, last value,
+    CUSUM up, CUSUM down."""
+    for i in range(len(r)):
+        n, mean = h[0], h[2] + h[1] / h[0] if h[0] > 0 else 0.0
+        out[i, 0], out[i, 1] = n, mean
+        x = r[i]
+        if np.isfinite(x):
+            if n >= min_history and h[4] > 0:
+                # Noise from first differences: a level shift moves one difference only.
+                scale = NOISE_PER_DIFF * h[3] / h[4]
+                z = (x - mean) / max(scale, 1e-12)
+                h[6] = max(0.0, h[6] + z - slack)
+                h[7] = max(0.0, h[7] - z - slack)
+            if h[0] == 0:
+                h[2] = x
+            else:
+                h[3] += abs(x - h[5])
+                h[4] += 1
+            h[0] += 1
+            h[1] += x - h[2]
+            h[5] = x
+        out[i, 2], out[i, 3] = h[6], h[7]
 
 
 def with_motion(signals: dict, scans: np.ndarray, scan_map, range_max: float, state: MotionState):

@@ -7,7 +7,8 @@ gyro - LiDAR and odometry - gyro but not odometry - LiDAR; a wheel's scale error
 odometry residuals and not gyro - LiDAR; an accelerometer bias moves the two acceleration
 residuals. No feature here holds a residual's level itself: a run-constant offset only
 identifies a unit (its turn-on bias, its wheels). A level enters only as the change against the
-run's own history (``_shift``); trends and spreads do not see an offset at all.
+run's own history (``_shift``, and the run's CUSUMs against it); trends and spreads do not
+see an offset at all.
 """
 
 from __future__ import annotations
@@ -16,12 +17,11 @@ import numpy as np
 
 from fdd.errors import DataContractError
 from fdd.features.base import EPS, Batch
-from fdd.features.motion import RESIDUALS, baseline_columns
+from fdd.features.motion import MIN_HISTORY, RESIDUALS, baseline_columns, column
 from fdd.features.registry import feature, register
 
 F = "redundancy"
 MIN_ROWS = 10  # valid rows a window needs for a statistic; fewer give 0
-MIN_HISTORY = 100  # rows (10 s) of run history before a baseline counts; less gives 0
 SE_FLOOR = 1e-6  # of a window mean, in the residual's unit: far below any sensor's noise
 
 
@@ -37,7 +37,7 @@ def _column(b: Batch, name: str) -> np.ndarray:
 
 def _masked(b: Batch, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A residual's values (W, T) with 0 where undefined, the mask, and valid rows per window."""
-    r = _column(b, name)
+    r = _column(b, column(name))
     w = np.isfinite(r)
     return np.where(w, r, 0.0), w, w.sum(axis=1)
 
@@ -50,10 +50,16 @@ def shift(b: Batch, name: str) -> np.ndarray:
     baseline holds some of it, and its spread would grow with the very change it measures."""
     r, _, n = _masked(b, name)
     mean = r.sum(axis=1) / np.maximum(n, 1)
-    count, base = (_column(b, c)[:, 0] for c in baseline_columns(name))
+    count, base = (_column(b, c)[:, 0] for c in baseline_columns(name)[:2])
     error = spread(b, name) / np.sqrt(np.maximum(n, 1))
     z = (mean - base) / np.maximum(error, SE_FLOOR)
     return np.where((n >= MIN_ROWS) & (count >= MIN_HISTORY), z, 0.0)
+
+
+def cusum(b: Batch, name: str, direction: int) -> np.ndarray:
+    """The run's CUSUM of the residual against its baseline (``motion._baseline``), up (2) or
+    down (3), at the window's last row: evidence of a change accumulated since it began."""
+    return _column(b, baseline_columns(name)[direction])[:, -1]
 
 
 def slope(b: Batch, name: str) -> np.ndarray:
@@ -80,8 +86,17 @@ _TEXT = {
     "shift": "(mean over the window - mean of the run's earlier rows) / (std / sqrt(n)) of {r}",
     "slope": "Slope_t of {r} over the window's valid rows",
     "std": "std of {r} over the window's valid rows",
+    "cusum_up": "the run's one-sided CUSUM up of {r} against the mean of earlier rows, in its "
+    "row noise (mean |first difference| sqrt(pi) / 2), slack 0.5, at the window's last row",
+    "cusum_down": "the same CUSUM down of {r}",
 }
-_STATS = {"shift": shift, "slope": slope, "std": spread}
+_STATS = {
+    "shift": shift,
+    "slope": slope,
+    "std": spread,
+    "cusum_up": lambda b, name: cusum(b, name, 2),
+    "cusum_down": lambda b, name: cusum(b, name, 3),
+}
 
 for _name, (_a, _b) in RESIDUALS.items():
     _quantity = {"yaw": "yaw rate (rad/s)", "speed": "forward speed (m/s)",
@@ -96,4 +111,4 @@ for _name, (_a, _b) in RESIDUALS.items():
 
 @feature("lidar_odometry_valid", F, "share of the window's scan pairs LiDAR odometry trusts")
 def lidar_odometry_valid(b: Batch) -> np.ndarray:
-    return _column(b, "lidar_odometry_valid").mean(axis=1)
+    return _column(b, column("valid")).mean(axis=1)
