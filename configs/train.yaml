@@ -4,6 +4,7 @@ folds: 5                    # outer cross-validation folds
 trials: 40                  # Optuna TPE trials per study
 models: [xgboost, adaboost, svm, mlp]
 families: [lidar, pose, residual, temporal, map, redundancy]  # feature families selection chooses from (docs/features.md); drop one for an ablation
+exclude: []                 # feature names or fnmatch patterns ('tf_speed_*') no family may offer: an ablation of single features
 seed: 0
 test_fraction: 0.2          # share of runs (grouped; stratified by scenario) or windows (paper) held out as the test set
 validation_fraction: 0.2    # inner split of each training part, for Optuna

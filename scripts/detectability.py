@@ -37,11 +37,14 @@ SPREAD = 2.0  # spec multiples: a from-start bias within this is a unit's calibr
 
 
 def size_of(record: dict) -> tuple[str, str, float, str]:
-    """A fault run's class, timing, size and the size's unit."""
+    """A fault run's class, timing, size and the size's unit; a size drawn per run counts as
+    its scenario's (the unit names the scenario, the size is the runs' mean)."""
     (fault,) = record["faults"]
     timing = "onset" if fault["phases"] and fault["phases"][0][0] > 0 else "from start"
     if "spec_multiple" in fault:
         return fault["class"], timing, round(fault["spec_multiple"], 6), "x spec"
+    if not fault["fixed"]:
+        return fault["class"], timing, np.nan, record["scenario"]
     return fault["class"], timing, round(fault["magnitude"], 6), fault["type"]
 
 
@@ -57,12 +60,18 @@ def held_out(exp_dir: Path, model: str) -> pd.DataFrame:
 def table(pred: pd.DataFrame, runs: dict[str, dict]) -> pd.DataFrame:
     normal = [r for r, m in runs.items() if m["class"] == NORMAL and r in set(pred["run_id"])]
     groups: dict[tuple, list[str]] = {}
+    sizes: dict[tuple, list[float]] = {}
     for run_id, meta in runs.items():
         if meta["class"] != NORMAL and len(meta["faults"]) == 1:
-            groups.setdefault(size_of(meta), []).append(run_id)
+            cls, timing, size, unit = size_of(meta)
+            key = (cls, timing, unit, 0.0 if np.isnan(size) else size)
+            groups.setdefault(key, []).append(run_id)
+            sizes.setdefault(key, []).append(meta["faults"][0]["magnitude"])
     classes = sorted(set(pred["label"]) | set(pred["predicted"]))
     rows = []
-    for (cls, timing, size, unit), ids in sorted(groups.items()):
+    for key, ids in sorted(groups.items()):
+        cls, timing, unit, size = key
+        size = size if unit == "x spec" or size else float(np.mean(sizes[key]))
         part = pred[pred["run_id"].isin(ids + normal)]
         if part.empty:
             continue
@@ -84,10 +93,10 @@ def smallest_found(t: pd.DataFrame) -> pd.DataFrame:
     """Per class and timing, the smallest size with F1 >= FOUND (None when none is)."""
     out = []
     for (cls, timing), g in t.groupby(["class", "timing"]):
-        found = g[g["f1"] >= FOUND]["size"]
+        found = g[(g["f1"] >= FOUND) & ~g["undetectable"]]["size"]
         unit = g["unit"].iloc[0]
         out.append({"class": cls, "timing": timing, "unit": unit,
-                    "smallest": float(found.min()) if len(found) else None})  # fmt: skip
+                    "smallest": float(found.min()) if len(found) else np.nan})  # fmt: skip
     return pd.DataFrame(out)
 
 
@@ -95,14 +104,14 @@ def markdown(t: pd.DataFrame, found: pd.DataFrame) -> str:
     lines = ["| fault | timing | size | runs | F1 [95 % run bootstrap] | fault windows called it |",
              "|---|---|---|---|---|---|"]  # fmt: skip
     for r in t.itertuples():
-        size = f"{r.size:g} {r.unit}" if r.unit == "x spec" else f"{r.size:g} ({r.unit})"
+        size = f"{r.size:g} {r.unit}" if r.unit == "x spec" else f"{r.size:.3g} ({r.unit})"
         f1 = f"{r.f1:.2f} [{r.low:.2f}, {r.high:.2f}]"
         if r.undetectable:
             f1 += " (inside the units' turn-on spread: undetectable in principle)"
         lines.append(f"| {r._1} | {r.timing} | {size} | {r.runs} | {f1} | {r.recall:.0%} |")
     lines += ["", f"| fault | timing | smallest size with F1 >= {FOUND} |", "|---|---|---|"]
     for r in found.itertuples():
-        size = "none of those run" if r.smallest is None else f"{r.smallest:g} {r.unit}"
+        size = "none of the sizes run" if np.isnan(r.smallest) else f"{r.smallest:g} {r.unit}"
         lines.append(f"| {r._1} | {r.timing} | {size} |")
     return "\n".join(lines)
 

@@ -324,7 +324,15 @@ def train(
         str | None,
         typer.Option(
             help="Comma-separated feature families selection may use (default: the train "
-            "config's, all of lidar,pose,residual,temporal,map); drop one for an ablation."
+            "config's, all of lidar,pose,residual,temporal,map,redundancy); drop one for an "
+            "ablation."
+        ),
+    ] = None,
+    exclude: Annotated[
+        str | None,
+        typer.Option(
+            help="Comma-separated feature names or fnmatch patterns ('tf_speed_*') left out of "
+            "every family (an ablation)."
         ),
     ] = None,
     exp: Annotated[
@@ -384,6 +392,7 @@ def train(
             "seed": seed,
             "models": models.split(",") if models else None,
             "families": families.split(",") if families else None,
+            "exclude": exclude.split(",") if exclude else None,
         }.items()
         if v is not None
     }

@@ -137,3 +137,33 @@ def test_in_closed_loop_the_published_pose_moves_at_most_robot_speed_plus_drift_
     # The double integral of a bias that turns with the robot: at most 0.5 b t^2 (straight on).
     bound = 0.5 * 0.01 * t[-1] * (t[-1] + 0.05)
     assert 0.2 * bound < drift[-1] <= bound + 1e-9
+
+
+def test_sizes_are_recorded_in_the_sensors_specs():
+    from fdd.faults.catalog import fault_specs
+
+    stretch = fault_specs(load_sim_config(profile="stretch"))
+    assert stretch == {"imu.gyro_bias_std": 0.0054, "imu.acc_bias_std": 0.05,
+                       "odometry.wheel_ratio_std": 0.002}  # fmt: skip
+    ctx = FaultContext(12.0, B, stretch)
+    faults = load_scenario("gyro_bias_3x_onset").faults
+    (episode,) = ScenarioFaults(faults, np.random.default_rng(0), ctx).episodes(250.0)
+    assert episode["spec"] == "imu.gyro_bias_std"
+    assert episode["spec_multiple"] == pytest.approx(3.0)
+    assert episode["phases"] == [[100.0, 250.0]]
+    # The ideal profile's IMU has no turn-on spread: no multiple to state.
+    ideal = FaultContext(12.0, B, fault_specs(load_sim_config()))
+    (plain,) = ScenarioFaults(faults, np.random.default_rng(0), ideal).episodes(250.0)
+    assert "spec_multiple" not in plain
+
+
+@pytest.mark.parametrize("scenario", ["gyro_bias_3x", "accel_bias_3x"])
+def test_an_unfused_imu_bias_is_in_the_readings_only(scenario):
+    faults = ScenarioFaults(load_scenario(scenario).faults, np.random.default_rng(0),
+                            FaultContext(12.0, B))  # fmt: skip
+    pose = np.array([1.0, 2.0, 0.3])
+    for k in range(40):
+        np.testing.assert_array_equal(faults.odometry(pose + k * 0.01, k * DT), pose + k * 0.01)
+    acc, gyro = faults.imu(np.zeros(3), np.zeros(3), 1.0)
+    accel = scenario == "accel_bias_3x"
+    assert (acc[0], gyro[2]) == pytest.approx((0.15, 0.0) if accel else (0.0, 0.0162))

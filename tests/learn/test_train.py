@@ -169,6 +169,7 @@ def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
     [
         (["--models", "xgboost,forest"], "models"),
         (["--protocol", "random"], "protocol"),
+        (["--exclude", "tf_speed_max,no_such_*"], "exclude"),
     ],
 )
 def test_bad_inputs_exit_2(campaign, extra, needle):

@@ -60,6 +60,7 @@ class TrainConfig(Strict):
     trials: Annotated[int, Field(ge=1)]
     models: Annotated[list[str], Field(min_length=1)]
     families: Annotated[list[str], Field(min_length=1)]  # feature families selection may use
+    exclude: list[str]  # feature names (fnmatch patterns) left out of every family: an ablation
     seed: Annotated[int, Field(ge=0)]
     test_fraction: Annotated[float, Field(gt=0, lt=1)]
     validation_fraction: Annotated[float, Field(gt=0, lt=1)]

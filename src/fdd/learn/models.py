@@ -12,6 +12,7 @@ a model is built, so reading the registry stays instant.
 
 from __future__ import annotations
 
+import fnmatch
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +22,7 @@ import numpy as np
 
 from fdd.errors import ConfigError
 from fdd.faults.base import NORMAL
+from fdd.features.pool import pool
 from fdd.features.registry import FAMILIES
 
 if TYPE_CHECKING:
@@ -217,6 +219,13 @@ def check_models(cfg: TrainConfig, source: str) -> TrainConfig:
     unknown = [f for f in cfg.families if f not in FAMILIES]
     if unknown:
         raise ConfigError(f"{source}: families: must be among {', '.join(FAMILIES)}; got {unknown}")
+    names = list(pool())
+    unmatched = [p for p in cfg.exclude if not fnmatch.filter(names, p)]
+    if unmatched:
+        raise ConfigError(
+            f"{source}: exclude: each pattern must match a feature of the pool (docs/features.md, "
+            f"e.g. tf_speed_max or 'tf_speed_*'); got {unmatched}"
+        )
     keys = {k.space for k in MODELS.values()}
     for field in ("spaces", "fixed"):
         extra = [k for k in getattr(cfg, field) if k not in keys]

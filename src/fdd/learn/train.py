@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from fnmatch import fnmatch
 from pathlib import Path
 
 import numpy as np
@@ -143,7 +144,11 @@ def train(
             f"the features table has {len(unknown)} features this fdd does not compute "
             f"({', '.join(unknown[:3])}); extract features again"
         )
-    features = [f for f in table.features if known[f].family in cfg.families]
+    features = [
+        f
+        for f in table.features
+        if known[f].family in cfg.families and not any(fnmatch(f, p) for p in cfg.exclude)
+    ]
     X = df[features].to_numpy(dtype=float)
     labels = df["label"].to_numpy(dtype=object)
     y = np.array([classes.index(c) for c in labels])
