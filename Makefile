@@ -177,23 +177,29 @@ unknown-faults: install
 	$(BIN)/python scripts/leave_one_fault_out.py --data $(STRETCH_DATA) --campaign configs/campaigns/extended_stretch.yaml \
 	  --normal $(GEN)/stretch/long/raw --alarm-data $(ALARM_DATA) --trials $(LOFO_TRIALS) --families lidar,pose,residual,temporal,map --out reports/unknown_faults.md
 
-# Detectability of the physical faults (issue 27, README "Faults found by cross-checking"): the
+# Detectability of the physical faults (README "Faults found by cross-checking the sensors"): the
 # physical campaign (gyro and accelerometer bias in the IMU's readings, one wheel's encoder
-# scale, at 1x, 3x and 10x the sensors' specifications, mid-run onsets and from the start), grouped
-# XGBoost with and without the redundancy family; F1 against size from every run's held-out
-# predictions, with run-bootstrap intervals (scripts/detectability.py).
+# scale, at 1x, 3x and 10x the sensors' specifications with mid-run onsets, at 3x and 10x from
+# the start), grouped XGBoost with and without the redundancy family, each also scoring the
+# 1x biases from the start (inside the units' spread); F1 against size from every run's
+# held-out predictions, with run-bootstrap intervals (scripts/detectability.py).
 PHYS_DATA := data/physical/raw
 PHYS_FEATURES := data/physical/features/windows.parquet
+INSIDE_DATA := data/physical/inside/raw
+INSIDE_FEATURES := data/physical/inside/features/windows.parquet
 DETECT_TRIALS ?= 10
 TRAIN_PHYS := $(BIN)/fdd train --data $(PHYS_DATA) --features $(PHYS_FEATURES) --artifacts artifacts --protocol grouped --models xgboost --trials $(DETECT_TRIALS)
 detectability: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/physical.yaml --out $(PHYS_DATA)
+	$(BIN)/fdd simulate --campaign configs/campaigns/physical_inside_spread.yaml --out $(INSIDE_DATA)
 	$(BIN)/fdd features --data $(PHYS_DATA) --out $(PHYS_FEATURES)
-	$(TRAIN_PHYS) --campaign configs/campaigns/physical.yaml --exp physical-grouped
-	$(TRAIN_PHYS) --campaign configs/campaigns/physical.yaml --exp physical-five-grouped $(FIVE)
+	$(BIN)/fdd features --data $(INSIDE_DATA) --out $(INSIDE_FEATURES)
 	mkdir -p reports
-	$(BIN)/python scripts/detectability.py artifacts/physical-grouped $(PHYS_FEATURES) --figure docs/figures/detectability.png --table reports/detectability.md
-	$(BIN)/python scripts/detectability.py artifacts/physical-five-grouped $(PHYS_FEATURES) --figure docs/figures/detectability-five.png --table reports/detectability-five.md
+	for e in physical-grouped:"" physical-five-grouped:"$(FIVE)"; do set -- $$(echo $$e | tr : ' '); \
+	  $(TRAIN_PHYS) --campaign configs/campaigns/physical.yaml --exp $$1 $$2 || exit 1; \
+	  $(BIN)/fdd evaluate --exp $$1 --data $(INSIDE_DATA) --features $(INSIDE_FEATURES) --name inside || exit 1; \
+	  $(BIN)/python scripts/detectability.py artifacts/$$1 $(PHYS_FEATURES) $(INSIDE_FEATURES) --evaluation inside \
+	    --figure docs/figures/detectability-$$1.png --table reports/detectability-$$1.md || exit 1; done
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.
 REPORT ?= demo/report/index.html

@@ -1,16 +1,19 @@
 """Detectability: each fault's F1 against its size, from an experiment's held-out predictions.
 
-Usage: python scripts/detectability.py EXP_DIR FEATURES [--model xgboost] [--figure PNG]
-       [--table MD]
+Usage: python scripts/detectability.py EXP_DIR FEATURES... [--evaluation NAME]... [--model xgboost]
+       [--figure PNG] [--table MD]
 
 Every run is scored once by a model that never saw it: training runs by their cross-validation
-fold's model, test runs by the final model (grouped protocol). For each fault class, timing
-(from the start, or a mid-run onset) and size (a multiple of the sensor's specification where
-the fault type has one, else its magnitude in its own unit), F1 of that class over the windows
-of its runs and of every Normal run (whose windows it may wrongly claim), with a 95 % interval
-from resampling whole runs. A bias present from the start at most twice the units' own
-turn-on spread is inside what a unit's calibration can be: no cross-check can tell it from
-a healthy unit, and it is marked so rather than counted as a miss.
+fold's model, test runs and the runs of each ``--evaluation`` (``fdd evaluate --name NAME``) by
+the final model (grouped protocol). FEATURES: the windows files holding those runs.
+
+For each fault class, timing (from the start, or a mid-run onset) and size (a multiple of the
+sensor's specification where the fault type has one, else its magnitude in its own unit), F1
+of that class over the windows of its runs and of every Normal run (whose windows it may
+wrongly claim), with a 95 % interval from resampling whole runs. A bias present from the
+start at most twice the units' own turn-on spread is inside what a unit's calibration can
+be: no cross-check can tell it from a healthy unit, and it is marked so rather than counted
+as a miss.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from sklearn.metrics import f1_score
 
 from fdd.faults.base import NORMAL
 from fdd.features.table import read_header
-from fdd.learn.artifacts import read_experiment
+from fdd.learn.artifacts import EVAL_DIR, read_evaluation, read_experiment
 from fdd.learn.evaluate import run_bootstrap
 from fdd.report import plots
 
@@ -48,10 +51,13 @@ def size_of(record: dict) -> tuple[str, str, float, str]:
     return fault["class"], timing, round(fault["magnitude"], 6), fault["type"]
 
 
-def held_out(exp_dir: Path, model: str) -> pd.DataFrame:
+def held_out(exp_dir: Path, model: str, names: list[str]) -> pd.DataFrame:
     """Every run's windows, each predicted by a model that did not see the run."""
     p = read_experiment(exp_dir).predictions
-    p = p[(p["model"] == model) & p["split"].isin(["cv", "test"])]
+    parts = [p[p["split"].isin(["cv", "test"])]]
+    parts += [read_evaluation(exp_dir / EVAL_DIR / name).predictions for name in names]
+    p = pd.concat(parts)
+    p = p[p["model"] == model]
     if p.empty:
         raise SystemExit(f"{exp_dir}: no held-out predictions of {model}")
     return p
@@ -146,13 +152,16 @@ def figure(t: pd.DataFrame, path: Path) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("exp", type=Path)
-    ap.add_argument("features", type=Path)
+    ap.add_argument("features", type=Path, nargs="+")
+    ap.add_argument("--evaluation", action="append", default=[], help="an fdd evaluate --name")
     ap.add_argument("--model", default="xgboost")
     ap.add_argument("--figure", type=Path)
     ap.add_argument("--table", type=Path)
     args = ap.parse_args()
-    _, runs, _ = read_header(args.features)
-    t = table(held_out(args.exp, args.model), runs)
+    runs = {}
+    for path in args.features:
+        runs |= read_header(path)[1]
+    t = table(held_out(args.exp, args.model, args.evaluation), runs)
     text = markdown(t, smallest_found(t))
     print(text)
     if args.table:
