@@ -198,7 +198,7 @@ detectability: install
 	for e in physical-grouped:"" physical-five-grouped:"$(FIVE)"; do set -- $$(echo $$e | tr : ' '); \
 	  $(TRAIN_PHYS) --campaign configs/campaigns/physical.yaml --exp $$1 $$2 || exit 1; \
 	  $(BIN)/fdd evaluate --exp $$1 --data $(INSIDE_DATA) --features $(INSIDE_FEATURES) --name inside || exit 1; \
-	  $(BIN)/python scripts/detectability.py artifacts/$$1 $(PHYS_FEATURES) $(INSIDE_FEATURES) --evaluation inside \
+	  $(BIN)/python scripts/detectability.py artifacts/$$1 --evaluation inside \
 	    --figure docs/figures/detectability-$$1.png --table reports/detectability-$$1.md || exit 1; done
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.

@@ -74,6 +74,7 @@ def build_report(
         ("shap", "SHAP explanations", _shap(exp, figs)),
         ("alarms", "Calibration and alarms", _decision(exp, primary, figs)),
         ("delays", "Detection delay and false alarms", _delays(exp, primary, figs)),
+        ("detectability", "Detectability against size", _detectability(exp, primary, figs)),
         ("timelines", "Run timelines", _timelines(exp, primary, figs)),
         ("provenance", "Provenance", _provenance(exp)),
     ]
@@ -550,6 +551,31 @@ def _delays(exp: Experiment, model: str, figs: _Figures) -> str:
     else:
         out += html.para("No Normal-scenario run in the test set: no false-alarm rate.", "note")
     return out
+
+
+def _detectability(exp: Experiment, model: str, figs: _Figures) -> str:
+    from fdd.learn.detectability import SPEC, detectability, smallest_found
+    from fdd.report import plots
+
+    p = exp.predictions
+    p = p[(p["model"] == model) & p["split"].isin(["cv", "test"])]
+    t = detectability(p, exp.runs)
+    if t.empty or t.groupby(["class", "timing"]).size().max() < 2:
+        return html.para("No fault was run at more than one size: no detectability curve "
+                         "(configs/campaigns/physical.yaml runs three).", "note")  # fmt: skip
+    out = figs.add(
+        "detectability",
+        plots.detectability(t, display_name(model)),
+        "F1 of each fault class against its size, over its runs and every Normal run, each "
+        "window scored by a model that never saw its run (cross-validation folds, and the "
+        "final model on test runs); bars: 95 % run bootstrap. Circled: a bias from the start "
+        "inside the units' own turn-on spread, undetectable in principle.",
+    )
+    found = smallest_found(t)
+    rows = [[r._1, r.timing, "none of the sizes run" if np.isnan(r.smallest) else
+             f"{r.smallest:g} {r.unit}" if r.unit == SPEC else f"{r.smallest:.3g}"]
+            for r in found.itertuples()]  # fmt: skip
+    return out + html.table(["fault", "timing", "smallest size with F1 >= 0.9"], rows)
 
 
 def _timelines(exp: Experiment, model: str, figs: _Figures) -> str:

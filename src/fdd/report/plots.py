@@ -258,3 +258,31 @@ def timeline(
     fig.legend(handles, [*classes, "no scored window"], ncol=len(handles), fontsize=8,
                loc="lower center", frameon=False)  # fmt: skip
     return fig
+
+
+def detectability(t: pd.DataFrame, title: str) -> Figure:
+    """F1 against size per fault class (``fdd.learn.detectability``), onsets and from-start
+    runs apart, with run-bootstrap intervals; rows undetectable in principle circled."""
+    classes = list(dict.fromkeys(t["class"]))
+    fig, axes = plt.subplots(1, len(classes), figsize=(3.6 * len(classes), 3.2), squeeze=False)
+    for ax, cls in zip(axes[0], classes, strict=True):
+        for timing, style in (("onset", "-o"), ("from start", "--s")):
+            g = t[(t["class"] == cls) & (t["timing"] == timing)].sort_values("size")
+            if g.empty:
+                continue
+            err = [g["f1"] - g["low"], g["high"] - g["f1"]]
+            ax.errorbar(g["size"], g["f1"], yerr=err, fmt=style, capsize=3, label=timing)
+            hidden = g[g["undetectable"]]
+            ax.scatter(hidden["size"], hidden["f1"], s=120, facecolors="none",
+                       edgecolors="grey", zorder=3)  # fmt: skip
+        ax.axhline(0.9, color="grey", lw=0.8, ls=":")
+        ax.set_xscale("log")
+        ax.set_ylim(-0.02, 1.02)
+        unit = t[t["class"] == cls]["unit"].iloc[0]
+        ax.set_xlabel("size (x the sensor's spec)" if unit == "x spec" else f"size ({unit})")
+        ax.set_title(cls)
+        ax.legend(fontsize=7, loc="lower right")
+    axes[0][0].set_ylabel("F1, runs the model never saw")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig

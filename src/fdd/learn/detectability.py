@@ -1,0 +1,96 @@
+"""Detectability: each fault's F1 against its size, from predictions of runs the model never saw.
+
+For each fault class, timing (from the start, or a mid-run onset) and size (a multiple of the
+sensor's specification where the fault type has one, ``FaultType.spec``; else its magnitude in
+its own unit, a size drawn per run counting as its scenario's), F1 of that class over the
+windows of its runs and of every Normal run (whose windows it may wrongly claim), with a 95 %
+interval from resampling whole runs. A bias present from the start at most ``SPREAD`` times
+the units' own turn-on spread is what a healthy unit's calibration can be: no cross-check can
+tell it from one, and it is marked undetectable in principle rather than counted as a miss.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from sklearn.metrics import f1_score
+
+from fdd.faults.base import NORMAL
+from fdd.learn.evaluate import run_bootstrap
+
+FOUND = 0.9  # F1 at which a fault counts as found
+SPREAD = 2.0  # spec multiples: a from-start bias within this is a unit's calibration
+SPEC = "x spec"
+
+
+def size_of(record: dict) -> tuple[str, str, float, str]:
+    """A single-fault run's class, timing, size and the size's unit (``SPEC``, the fault type's
+    name, or for a size drawn per run its scenario's, with NaN for the size)."""
+    (fault,) = record["faults"]
+    timing = "onset" if fault["phases"] and fault["phases"][0][0] > 0 else "from start"
+    if "spec_multiple" in fault:
+        return fault["class"], timing, round(fault["spec_multiple"], 6), SPEC
+    if not fault["fixed"]:
+        return fault["class"], timing, np.nan, record["scenario"]
+    return fault["class"], timing, round(fault["magnitude"], 6), fault["type"]
+
+
+def detectability(pred: pd.DataFrame, runs: dict[str, dict]) -> pd.DataFrame:
+    """One row per class, timing and size: runs, F1 with its run-bootstrap interval, the share
+    of the fault's windows called it, and whether it is undetectable in principle. ``pred``:
+    windows (run_id, label, predicted) each scored by a model that never saw its run."""
+    seen = set(pred["run_id"])
+    normal = [r for r, m in runs.items() if m["class"] == NORMAL and r in seen]
+    groups: dict[tuple, list[str]] = {}
+    magnitudes: dict[tuple, list[float]] = {}
+    for run_id, meta in runs.items():
+        if run_id in seen and meta["class"] != NORMAL and len(meta["faults"]) == 1:
+            cls, timing, size, unit = size_of(meta)
+            key = (cls, timing, unit, 0.0 if np.isnan(size) else size)
+            groups.setdefault(key, []).append(run_id)
+            magnitudes.setdefault(key, []).append(meta["faults"][0]["magnitude"])
+    classes = sorted(set(pred["label"]) | set(pred["predicted"]))
+    rows = []
+    for key, ids in sorted(groups.items()):
+        cls, timing, unit, size = key
+        if unit != SPEC and not size:
+            size = float(np.mean(magnitudes[key]))
+        part = pred[pred["run_id"].isin(ids + normal)]
+        y, p = part["label"].to_numpy(), part["predicted"].to_numpy()
+        band = run_bootstrap(y, p, part["run_id"].to_numpy(), classes)["per_class"].get(cls)
+        faulty = y == cls
+        rows.append({
+            "class": cls, "timing": timing, "size": size, "unit": unit, "runs": len(ids),
+            "f1": f1_score(y, p, labels=[cls], average="macro", zero_division=0.0),
+            "low": band[0] if band else np.nan, "high": band[1] if band else np.nan,
+            "recall": float((p[faulty] == cls).mean()) if faulty.any() else np.nan,
+            "undetectable": timing == "from start" and unit == SPEC and size <= SPREAD,
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def smallest_found(t: pd.DataFrame) -> pd.DataFrame:
+    """Per class and timing, the smallest size with F1 >= ``FOUND`` (NaN when none is)."""
+    out = []
+    for (cls, timing), g in t.groupby(["class", "timing"]):
+        found = g[(g["f1"] >= FOUND) & ~g["undetectable"]]["size"]
+        out.append({"class": cls, "timing": timing, "unit": g["unit"].iloc[0],
+                    "smallest": float(found.min()) if len(found) else np.nan})  # fmt: skip
+    return pd.DataFrame(out)
+
+
+def markdown(t: pd.DataFrame) -> str:
+    """The table and the smallest sizes found, as markdown."""
+    lines = ["| fault | timing | size | runs | F1 [95 % run bootstrap] | fault windows called it |",
+             "|---|---|---|---|---|---|"]  # fmt: skip
+    for r in t.itertuples():
+        size = f"{r.size:g} {r.unit}" if r.unit == SPEC else f"{r.size:.3g} ({r.unit})"
+        f1 = f"{r.f1:.2f} [{r.low:.2f}, {r.high:.2f}]"
+        if r.undetectable:
+            f1 += " (inside the units' turn-on spread: undetectable in principle)"
+        lines.append(f"| {r._1} | {r.timing} | {size} | {r.runs} | {f1} | {r.recall:.0%} |")
+    lines += ["", f"| fault | timing | smallest size with F1 >= {FOUND} |", "|---|---|---|"]
+    for r in smallest_found(t).itertuples():
+        size = "none of the sizes run" if np.isnan(r.smallest) else f"{r.smallest:g} {r.unit}"
+        lines.append(f"| {r._1} | {r.timing} | {size} |")
+    return "\n".join(lines)
