@@ -28,10 +28,13 @@ def case():
     runs = dict([
         record("n0", "Normal"), record("n1", "Normal"), record("g1", "Gyro_Bias", 1.0),
         record("g3", "Gyro_Bias", 3.0), record("g3o", "Gyro_Bias", 3.0, onset=100.0),
+        record("stuck", "Gyro_Bias", 3.0, onset=100.0),
     ])  # fmt: skip
+    runs["stuck"]["faults"][0]["phases"] = []  # the run ended before the onset
     pred = pd.concat([
         windows("n0", ["Normal"] * 10, ["Normal"] * 9 + ["Gyro_Bias"]),
         windows("n1", ["Normal"] * 10, ["Normal"] * 10),
+        windows("stuck", ["Normal"] * 10, ["Gyro_Bias"] * 10),
         windows("g1", ["Gyro_Bias"] * 10, ["Normal"] * 10),
         windows("g3", ["Gyro_Bias"] * 10, ["Gyro_Bias"] * 10),
         windows("g3o", ["Normal"] * 4 + ["Gyro_Bias"] * 6,
@@ -55,4 +58,5 @@ def test_a_bias_inside_the_spread_is_marked_and_never_the_smallest_found(case):
     found = smallest_found(case).set_index("timing")["smallest"]
     assert found["from start"] == 3.0 and np.isnan(found["onset"])
     text = markdown(case)
+    assert case["runs"].sum() == 3
     assert "undetectable in principle" in text and "none of the sizes run" in text

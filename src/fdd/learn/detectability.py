@@ -25,9 +25,10 @@ SPEC = "x spec"
 
 def size_of(record: dict) -> tuple[str, str, float, str]:
     """A single-fault run's class, timing, size and the size's unit (``SPEC``, the fault type's
-    name, or for a size drawn per run its scenario's, with NaN for the size)."""
+    name, or for a size drawn per run its scenario's, with NaN for the size); the run's fault
+    has at least one ON phase."""
     (fault,) = record["faults"]
-    timing = "onset" if fault["phases"] and fault["phases"][0][0] > 0 else "from start"
+    timing = "onset" if fault["phases"][0][0] > 0 else "from start"
     if "spec_multiple" in fault:
         return fault["class"], timing, round(fault["spec_multiple"], 6), SPEC
     if not fault["fixed"]:
@@ -44,7 +45,9 @@ def detectability(pred: pd.DataFrame, runs: dict[str, dict]) -> pd.DataFrame:
     groups: dict[tuple, list[str]] = {}
     magnitudes: dict[tuple, list[float]] = {}
     for run_id, meta in runs.items():
-        if run_id in seen and meta["class"] != NORMAL and len(meta["faults"]) == 1:
+        active = len(meta["faults"]) == 1 and meta["faults"][0]["phases"]
+        # A run that ended before its fault's onset never had it: not one of its sizes.
+        if run_id in seen and meta["class"] != NORMAL and active:
             cls, timing, size, unit = size_of(meta)
             key = (cls, timing, unit, 0.0 if np.isnan(size) else size)
             groups.setdefault(key, []).append(run_id)
