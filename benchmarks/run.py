@@ -28,6 +28,7 @@ BENCHMARKS = {
     "amcl": "bench_amcl",
     "campaign": "bench_campaign",
     "features": "bench_features",
+    "scan_match": "bench_scan_match",
     "train": "bench_train",
     "ros": "bench_ros",
     "scale": "bench_scale",
