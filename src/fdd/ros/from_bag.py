@@ -590,7 +590,10 @@ def _occupancy(streams: dict, threshold: int) -> OccupancyGrid | None:
         )
     cells = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
     data = np.where(cells >= threshold, OCCUPIED, FREE).astype(np.uint8)
-    return OccupancyGrid(data, (float(o.position.x), float(o.position.y)), float(info.resolution))
+    # The message's float32 resolution read back as the shortest decimal it holds (the map
+    # yaml's 0.05, not 0.0500000007): every distance on the map scales with it.
+    resolution = float(str(np.float32(info.resolution)))
+    return OccupancyGrid(data, (float(o.position.x), float(o.position.y)), resolution)
 
 
 def _columns(streams, key, rows, cols, names: tuple[str, ...], paths: tuple[str, ...]):
