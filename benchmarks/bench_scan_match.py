@@ -3,7 +3,9 @@ point-to-line ICP on scipy's cKDTree, on a stretch Normal run; and the other est
 
 The cKDTree variant is this benchmark's own comparison: nearest neighbours in the older scan's
 points, the line through the nearest two, the same gates, Gauss-Newton steps and validity
-rule, one scan pair at a time (a tree per scan). Both start at rest.
+rule, one scan pair at a time (a tree per scan). Both start at rest. Where the ``kiss-icp``
+package is installed (it is not one of fdd's dependencies), KISS-ICP (scan to local map, its
+defaults but the ranges, one thread) runs over the same scans as 3D points at z = 0.
 """
 
 from __future__ import annotations
@@ -69,6 +71,33 @@ def _kdtree_pair(prev, curr, angles, range_max):
     return est, np.linalg.eigvalsh(a)[0] / len(j) > scan_match.MIN_EIGEN
 
 
+def _kiss_icp(scans, angles, range_max, voxel: float):
+    """Per pair (x, y, yaw) of the laser from KISS-ICP's consecutive poses, and seconds per
+    scan; None when the package is absent."""
+    try:
+        from kiss_icp.config import KISSConfig
+        from kiss_icp.kiss_icp import KissICP
+    except ImportError:
+        return None
+    cfg = KISSConfig()
+    cfg.data.max_range, cfg.data.min_range, cfg.data.deskew = range_max, 0.15, False
+    cfg.mapping.voxel_size = voxel
+    cfg.registration.max_num_threads = 1
+    odo, poses = KissICP(cfg), []
+    t0 = time.perf_counter()
+    for s in scans:
+        ok = (s > 0) & (s < range_max)
+        r, a = s[ok], angles[ok]
+        odo.register_frame(np.stack([r * np.cos(a), r * np.sin(a), 0 * r], 1), np.zeros(len(r)))
+        poses.append(odo.last_pose.copy())
+    seconds = (time.perf_counter() - t0) / len(scans)
+    p = np.array(poses)
+    rot = np.einsum("kji,kjl->kil", p[:-1, :3, :3], p[1:, :3, :3])
+    step = np.einsum("kji,kj->ki", p[:-1, :3, :3], p[1:, :3, 3] - p[:-1, :3, 3])
+    yaw = np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
+    return scan_match.Motion(step[:, 0], step[:, 1], yaw, np.ones(len(yaw), bool)), seconds
+
+
 def _errors(est: tuple[np.ndarray, ...], truth, valid) -> str:
     out = []
     for e, t in zip(est, truth, strict=True):
@@ -116,6 +145,15 @@ def run(machine: str) -> str:
         f"{kd_ok.mean():.1%} | {kd_s / KD_PAIRS * 1e6:.0f} us |",
         f"| fdd's on the same {KD_PAIRS} pairs | {same} | {m.valid[:KD_PAIRS].mean():.1%} | |",
     ]
+    for voxel in (0.05, 0.1):
+        kiss = _kiss_icp(scans, angles, cfg.lidar.range_max, voxel)
+        if kiss is None:
+            rows.append("| KISS-ICP | not installed: `pip install kiss-icp` adds it | | | | |")
+            break
+        k = base_motion(kiss[0], laser)
+        rows.append(f"| KISS-ICP {voxel:g} m voxels, scan to map | "
+                    f"{_errors((k.x, k.y, k.yaw), truth, k.valid)} | (none marked) | "
+                    f"{kiss[1] * 1e6:.0f} us |")  # fmt: skip
     table = "\n".join(rows)
 
     def rms(x):
