@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 LOCK := requirements-lock.txt
 
-.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults detectability report-png fault-figures realism-figures clean
+.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults detectability tell report-png fault-figures realism-figures clean
 
 install: $(STAMP)
 
@@ -200,6 +200,21 @@ detectability: install
 	  $(BIN)/fdd evaluate --exp $$1 --data $(INSIDE_DATA) --features $(INSIDE_FEATURES) --name inside || exit 1; \
 	  $(BIN)/python scripts/detectability.py artifacts/$$1 --evaluation inside \
 	    --figure docs/figures/detectability-$$1.png --table reports/detectability-$$1.md || exit 1; done
+
+# How much of ACC_Fault is the paper's tell (README): the extended stretch campaign (every
+# window, the default policy), grouped XGBoost with every feature and without those of the
+# published pose's own speed and acceleration, which only Eq. 7-8's sideways swing makes
+# exceed what the wheels can do; per class F1 from every run's held-out predictions.
+TELL := tf_speed_*,tf_accel_*,tf_amcl_speed_diff_*,tf_cmd_speed_*,cmd_speed_tf_speed_corr,tf_ax_cmd_accel_corr,sensor_delta_mean,speed_odom_lidar_*,accel_imu_odom_*
+EXT_FEATURES := data/stretch/features/windows.parquet
+TRAIN_EXT := $(BIN)/fdd train --data $(STRETCH_DATA) --features $(EXT_FEATURES) --campaign configs/campaigns/extended_stretch.yaml --artifacts artifacts --protocol grouped --models xgboost --trials $(DETECT_TRIALS)
+tell: install
+	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
+	$(BIN)/fdd features --data $(STRETCH_DATA) --out $(EXT_FEATURES)
+	$(TRAIN_EXT) --exp extended-grouped
+	$(TRAIN_EXT) --exp extended-notell-grouped --exclude '$(TELL)'
+	mkdir -p reports
+	for e in extended-grouped extended-notell-grouped; do $(BIN)/python scripts/detectability.py artifacts/$$e --table reports/tell-$$e.md || exit 1; done
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.
 REPORT ?= demo/report/index.html

@@ -23,17 +23,16 @@ SPREAD = 2.0  # spec multiples: a from-start bias within this is a unit's calibr
 SPEC = "x spec"
 
 
-def size_of(record: dict) -> tuple[str, str, float, str]:
-    """A single-fault run's class, timing, size and the size's unit (``SPEC``, the fault type's
-    name, or for a size drawn per run its scenario's, with NaN for the size); the run's fault
-    has at least one ON phase."""
+def size_of(record: dict) -> tuple[str, str, float, str, str]:
+    """A single-fault run's class, timing, size, the size's unit (``SPEC`` or the fault type's
+    name) and its group: the size, or for a size drawn per run the scenario (whose runs' mean
+    size the table shows). The run's fault has at least one ON phase."""
     (fault,) = record["faults"]
     timing = "onset" if fault["phases"][0][0] > 0 else "from start"
-    if "spec_multiple" in fault:
-        return fault["class"], timing, round(fault["spec_multiple"], 6), SPEC
-    if not fault["fixed"]:
-        return fault["class"], timing, np.nan, record["scenario"]
-    return fault["class"], timing, round(fault["magnitude"], 6), fault["type"]
+    spec = "spec_multiple" in fault
+    size = round(fault["spec_multiple"] if spec else fault["magnitude"], 6)
+    group = f"{size:g}" if fault["fixed"] else record["scenario"]
+    return fault["class"], timing, size, SPEC if spec else fault["type"], group
 
 
 def detectability(pred: pd.DataFrame, runs: dict[str, dict]) -> pd.DataFrame:
@@ -43,21 +42,20 @@ def detectability(pred: pd.DataFrame, runs: dict[str, dict]) -> pd.DataFrame:
     seen = set(pred["run_id"])
     normal = [r for r, m in runs.items() if m["class"] == NORMAL and r in seen]
     groups: dict[tuple, list[str]] = {}
-    magnitudes: dict[tuple, list[float]] = {}
+    sizes: dict[tuple, list[float]] = {}
     for run_id, meta in runs.items():
         active = len(meta["faults"]) == 1 and meta["faults"][0]["phases"]
         # A run that ended before its fault's onset never had it: not one of its sizes.
         if run_id in seen and meta["class"] != NORMAL and active:
-            cls, timing, size, unit = size_of(meta)
-            key = (cls, timing, unit, 0.0 if np.isnan(size) else size)
+            cls, timing, size, unit, group = size_of(meta)
+            key = (cls, timing, unit, group)
             groups.setdefault(key, []).append(run_id)
-            magnitudes.setdefault(key, []).append(meta["faults"][0]["magnitude"])
+            sizes.setdefault(key, []).append(size)
     classes = sorted(set(pred["label"]) | set(pred["predicted"]))
     rows = []
-    for key, ids in sorted(groups.items()):
-        cls, timing, unit, size = key
-        if unit != SPEC and not size:
-            size = float(np.mean(magnitudes[key]))
+    for key, ids in sorted(groups.items(), key=lambda kv: (*kv[0][:3], np.mean(sizes[kv[0]]))):
+        cls, timing, unit, _ = key
+        size = float(np.mean(sizes[key]))
         part = pred[pred["run_id"].isin(ids + normal)]
         y, p = part["label"].to_numpy(), part["predicted"].to_numpy()
         band = run_bootstrap(y, p, part["run_id"].to_numpy(), classes)["per_class"].get(cls)
