@@ -88,7 +88,9 @@ def demo_experiment(demo_raw, tmp_path_factory):
         tmp_path_factory, "demo-experiment", lambda folder: _train_demo(folder, demo_raw)
     )
     for item in shared.iterdir():
-        if item.name not in ("raw", ".built"):
+        if item.name == "artifacts":  # other tests may have made the folder already
+            shutil.copytree(item, demo_raw.parent / item.name, dirs_exist_ok=True)
+        elif item.name not in ("raw", ".built"):
             copy = shutil.copytree if item.is_dir() else shutil.copy2
             copy(item, demo_raw.parent / item.name)
     return demo_raw.parent / "artifacts" / "e1"
