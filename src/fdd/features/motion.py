@@ -28,10 +28,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 
-from fdd.features.scan_match import base_motion, scan_motion
 from fdd.se2 import wrap_angle
 
 RESIDUALS = {  # name: (estimate, estimate) of one quantity, first minus second
@@ -47,9 +45,6 @@ INPUTS = ("t", "tf_x", "tf_y", "tf_yaw", "imu_gyro_z", "imu_acc_x")
 
 MIN_HISTORY = 100  # valid rows (10 s) before a baseline's CUSUM starts
 CUSUM_SLACK = 0.5  # per row, in the residual's row noise: a drift below half of it is ignored
-NOISE_PER_DIFF = float(
-    np.sqrt(np.pi) / 2
-)  # white noise s: mean |first difference| = 2 s / sqrt(pi)
 
 
 def column(name: str) -> str:
@@ -66,9 +61,10 @@ def baseline_columns(name: str) -> tuple[str, str, str, str]:
 @dataclass
 class MotionState:
     """What the next block needs of the rows before it: the last row's inputs, scan and
-    speeds, and each residual's history (``_baseline``): running count and sum (taken about
-    its first value, so a long run's sum of a steady residual loses no digits), the running
-    mean of its first differences (its noise), its last value and its two CUSUMs."""
+    speeds, and each residual's history (``run_baseline.baseline_pass``): running count and
+    sum (taken about its first value, so a long run's sum of a steady residual loses no
+    digits), the running mean of its first differences (its noise), its last value and its
+    two CUSUMs."""
 
     last: dict[str, float] | None = None
     scan: np.ndarray | None = None
@@ -89,6 +85,11 @@ def motion_signals(
         scans = np.concatenate([state.scan[None], scans])
     m = len(cols["t"]) - 1  # intervals
     dt = np.diff(cols["t"])
+    # The compiled kernels are imported here, not with the module: numba takes 0.4 s to import,
+    # which every process reading the feature pool (training workers, reports) would pay.
+    from fdd.features.run_baseline import baseline_pass
+    from fdd.features.scan_match import base_motion, scan_motion
+
     lidar = base_motion(scan_motion(scans[:-1], scans[1:], angles, range_max), laser)
     heading = cols["tf_yaw"][:-1] + 0.5 * np.diff(cols["tf_yaw"])
     forward = np.cos(heading) * np.diff(cols["tf_x"]) + np.sin(heading) * np.diff(cols["tf_y"])
@@ -119,41 +120,13 @@ def motion_signals(
     history = state.history.copy()
     for k, (name, r) in enumerate(residuals.items()):
         per_row = np.zeros((len(r), 4))
-        _baseline(np.ascontiguousarray(r), history[k], MIN_HISTORY, CUSUM_SLACK, per_row)
+        baseline_pass(np.ascontiguousarray(r), history[k], MIN_HISTORY, CUSUM_SLACK, per_row)
         out[column(name)] = r
         for col, values in zip(baseline_columns(name), per_row.T, strict=True):
             out[col] = values
     last = {k: float(v[-1]) for k, v in cols.items()}
     speeds = (float(speed["odom"][-1]), float(speed["lidar"][-1])) if m else state.speeds
     return out, MotionState(last, np.array(scans[-1]), speeds, history)
-
-
-@numba.njit(cache=True)
-def _baseline(r, h, min_history, slack, out):  # pragma: no cover (compiled)
-    """Row by row, in order: each row's baseline (count and mean of the valid rows before it)
-    and the two-sided CUSUM after it, continuing the history ``h`` (updated in place):
-    count, sum about the anchor, anchor, sum and count of |first differences|, last value,
-    CUSUM up, CUSUM down."""
-    for i in range(len(r)):
-        n, mean = h[0], h[2] + h[1] / h[0] if h[0] > 0 else 0.0
-        out[i, 0], out[i, 1] = n, mean
-        x = r[i]
-        if np.isfinite(x):
-            if n >= min_history and h[4] > 0:
-                # Noise from first differences: a level shift moves one difference only.
-                scale = NOISE_PER_DIFF * h[3] / h[4]
-                z = (x - mean) / max(scale, 1e-12)
-                h[6] = max(0.0, h[6] + z - slack)
-                h[7] = max(0.0, h[7] - z - slack)
-            if h[0] == 0:
-                h[2] = x
-            else:
-                h[3] += abs(x - h[5])
-                h[4] += 1
-            h[0] += 1
-            h[1] += x - h[2]
-            h[5] = x
-        out[i, 2], out[i, 3] = h[6], h[7]
 
 
 def with_motion(signals: dict, scans: np.ndarray, scan_map, range_max: float, state: MotionState):

@@ -57,8 +57,9 @@ def shift(b: Batch, name: str) -> np.ndarray:
 
 
 def cusum(b: Batch, name: str, direction: int) -> np.ndarray:
-    """The run's CUSUM of the residual against its baseline (``motion._baseline``), up (2) or
-    down (3), at the window's last row: evidence of a change accumulated since it began."""
+    """The run's CUSUM of the residual against its baseline (``run_baseline.baseline_pass``),
+    up (2) or down (3), at the window's last row: evidence of a change accumulated since it
+    began."""
     return _column(b, baseline_columns(name)[direction])[:, -1]
 
 
