@@ -17,7 +17,7 @@ import numpy as np
 
 from fdd.errors import DataContractError
 from fdd.features import order
-from fdd.features.motion import MotionState, motion_signals
+from fdd.features.motion import MotionState, is_motion_column, motion_signals
 from fdd.features.scan_map import Residuals, ScanMap, residuals
 from fdd.se2 import wrap_angle
 
@@ -128,7 +128,7 @@ class Batch:
         computed here when the signals lack them, as for a whole run from its first row."""
         if name not in self._cache:
             source = self._signals
-            if name not in source and name in self._motion:
+            if name not in source and is_motion_column(name):
                 source = self._motion
             self._cache[name] = np.asarray(source[name], dtype=np.float64)[self.rows]
         return self._cache[name]

@@ -47,9 +47,16 @@ MIN_HISTORY = 100  # valid rows (10 s) before a baseline's CUSUM starts
 CUSUM_SLACK = 0.5  # per row, in the residual's row noise: a drift below half of it is ignored
 
 
+PREFIX = "motion:"  # of every column computed here: no run file has one
+
+
 def column(name: str) -> str:
-    """The per-row column of residual ``name`` (or ``valid``): prefixed, as no run file's is."""
-    return f"motion:{name}"
+    """The per-row column of residual ``name`` (or ``valid``)."""
+    return PREFIX + name
+
+
+def is_motion_column(name: str) -> bool:
+    return name.startswith(PREFIX)
 
 
 def baseline_columns(name: str) -> tuple[str, str, str, str]:
