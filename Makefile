@@ -195,11 +195,12 @@ detectability: install
 	$(BIN)/fdd features --data $(PHYS_DATA) --out $(PHYS_FEATURES)
 	$(BIN)/fdd features --data $(INSIDE_DATA) --out $(INSIDE_FEATURES)
 	mkdir -p reports
-	for e in physical-grouped:"" physical-five-grouped:"$(FIVE)"; do set -- $$(echo $$e | tr : ' '); \
-	  $(TRAIN_PHYS) --campaign configs/campaigns/physical.yaml --exp $$1 $$2 || exit 1; \
-	  $(BIN)/fdd evaluate --exp $$1 --data $(INSIDE_DATA) --features $(INSIDE_FEATURES) --name inside || exit 1; \
-	  $(BIN)/python scripts/detectability.py artifacts/$$1 --evaluation inside \
-	    --figure docs/figures/detectability-$$1.png --table reports/detectability-$$1.md || exit 1; done
+	$(TRAIN_PHYS) --campaign configs/campaigns/physical.yaml --exp physical-grouped
+	$(TRAIN_PHYS) --campaign configs/campaigns/physical.yaml --exp physical-five-grouped $(FIVE)
+	for e in physical-grouped physical-five-grouped; do \
+	  $(BIN)/fdd evaluate --exp $$e --data $(INSIDE_DATA) --features $(INSIDE_FEATURES) --name inside || exit 1; \
+	  $(BIN)/python scripts/detectability.py artifacts/$$e --evaluation inside \
+	    --figure docs/figures/detectability-$$e.png --table reports/detectability-$$e.md || exit 1; done
 
 # How much of ACC_Fault is the paper's tell (README): the extended stretch campaign (every
 # window, the default policy), grouped XGBoost with every feature and without those of the
