@@ -88,6 +88,7 @@ def _parts(path: Path, window) -> dict[str, float]:
         ("sorted half-blocks (percentiles, histogram)", "halves"),
         ("per-beam window sums (beam mean and std)", "beam_stats"),
         ("second differences (noise estimates)", "second_diff"),
+        ("sensor motion: LiDAR odometry, residuals, run baselines (redundancy)", "motion"),
     ):
         start = clock()
         getattr(batch, part)

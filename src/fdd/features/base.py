@@ -129,12 +129,12 @@ class Batch:
         if name not in self._cache:
             source = self._signals
             if name not in source and is_motion_column(name):
-                source = self._motion
+                source = self.motion
             self._cache[name] = np.asarray(source[name], dtype=np.float64)[self.rows]
         return self._cache[name]
 
     @cached_property
-    def _motion(self) -> dict[str, np.ndarray]:
+    def motion(self) -> dict[str, np.ndarray]:
         """The sensors' motion estimates over the signals from their first row, if the batch
         can have them (a scan map for LiDAR odometry); else none, and features needing them
         say so."""
