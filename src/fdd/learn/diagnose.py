@@ -21,7 +21,7 @@ from fdd.faults.base import NORMAL
 from fdd.features.base import Batch
 from fdd.features.extract import RECOVERY_MODES
 from fdd.features.motion import MotionState, with_motion
-from fdd.features.pool import compute
+from fdd.features.pool import compute, pool
 from fdd.features.scan_map import ScanMap
 from fdd.learn.alarms import Alarm, DecisionLayer
 from fdd.learn.artifacts import read_experiment
@@ -68,6 +68,10 @@ class Diagnoser:
         extra = [] if novelty is None else [f for f in novelty.features if f not in features]
         self._computed = [*features, *extra]
         self.magnitudes = magnitudes or {"features": [], "regressors": {}, "units": {}}
+        # LiDAR odometry and the run baselines only for a model (or size regressor) that reads
+        # them: they cost a quarter of a run's extraction (benchmarks/run.py features).
+        read = {*self._computed, *self.magnitudes["features"]}
+        self._motion_needed = any(pool()[f].family == "redundancy" for f in read)
         self.size, self.stride = size, stride
         self.start_pose, self.range_max = tuple(start_pose), range_max
         self.scan_map = scan_map
@@ -136,9 +140,10 @@ class Diagnoser:
         signals["nav_recovery"] = np.isin(np.asarray(block["nav_state"]), RECOVERY_MODES)
         scans = np.asarray(block["ranges"], dtype=np.float32)
         k = len(scans)
-        signals, self._motion = with_motion(
-            signals, scans, self.scan_map, self.range_max, self._motion
-        )
+        if self._motion_needed:
+            signals, self._motion = with_motion(
+                signals, scans, self.scan_map, self.range_max, self._motion
+            )
         if self._signals is not None:
             signals = {n: np.concatenate([self._signals[n], v]) for n, v in signals.items()}
             scans = np.concatenate([self._scans, scans])
