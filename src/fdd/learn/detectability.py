@@ -80,6 +80,11 @@ def smallest_found(t: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
+def smallest_text(smallest: float, unit: str) -> str:
+    """A smallest size found (``smallest_found``), as the table and the report print it."""
+    return "none of the sizes run" if np.isnan(smallest) else f"{smallest:g} {unit}"
+
+
 def markdown(t: pd.DataFrame) -> str:
     """The table and the smallest sizes found, as markdown."""
     lines = ["| fault | timing | size | runs | F1 [95 % run bootstrap] | fault windows called it |",
@@ -92,6 +97,5 @@ def markdown(t: pd.DataFrame) -> str:
         lines.append(f"| {r._1} | {r.timing} | {size} | {r.runs} | {f1} | {r.recall:.0%} |")
     lines += ["", f"| fault | timing | smallest size with F1 >= {FOUND} |", "|---|---|---|"]
     for r in smallest_found(t).itertuples():
-        size = "none of the sizes run" if np.isnan(r.smallest) else f"{r.smallest:g} {r.unit}"
-        lines.append(f"| {r._1} | {r.timing} | {size} |")
+        lines.append(f"| {r._1} | {r.timing} | {smallest_text(r.smallest, r.unit)} |")
     return "\n".join(lines)

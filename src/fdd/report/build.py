@@ -554,7 +554,7 @@ def _delays(exp: Experiment, model: str, figs: _Figures) -> str:
 
 
 def _detectability(exp: Experiment, model: str, figs: _Figures) -> str:
-    from fdd.learn.detectability import SPEC, detectability, smallest_found
+    from fdd.learn.detectability import FOUND, detectability, smallest_found, smallest_text
     from fdd.report import plots
 
     p = exp.predictions
@@ -572,10 +572,8 @@ def _detectability(exp: Experiment, model: str, figs: _Figures) -> str:
         "inside the units' own turn-on spread, undetectable in principle.",
     )
     found = smallest_found(t)
-    rows = [[r._1, r.timing, "none of the sizes run" if np.isnan(r.smallest) else
-             f"{r.smallest:g} {r.unit}" if r.unit == SPEC else f"{r.smallest:.3g}"]
-            for r in found.itertuples()]  # fmt: skip
-    return out + html.table(["fault", "timing", "smallest size with F1 >= 0.9"], rows)
+    rows = [[r._1, r.timing, smallest_text(r.smallest, r.unit)] for r in found.itertuples()]
+    return out + html.table(["fault", "timing", f"smallest size with F1 >= {FOUND}"], rows)
 
 
 def _timelines(exp: Experiment, model: str, figs: _Figures) -> str:

@@ -13,6 +13,7 @@ from matplotlib.figure import Figure
 
 from fdd.atomic import atomic_path
 from fdd.faults.catalog import CLASSES
+from fdd.learn.detectability import FOUND, SPEC
 from fdd.learn.explain import Explanation
 
 COLORS = dict(zip(CLASSES, plt.get_cmap("tab10").colors, strict=False))
@@ -275,11 +276,11 @@ def detectability(t: pd.DataFrame, title: str) -> Figure:
             hidden = g[g["undetectable"]]
             ax.scatter(hidden["size"], hidden["f1"], s=120, facecolors="none",
                        edgecolors="grey", zorder=3)  # fmt: skip
-        ax.axhline(0.9, color="grey", lw=0.8, ls=":")
+        ax.axhline(FOUND, color="grey", lw=0.8, ls=":")
         ax.set_xscale("log")
         ax.set_ylim(-0.02, 1.02)
         unit = t[t["class"] == cls]["unit"].iloc[0]
-        ax.set_xlabel("size (x the sensor's spec)" if unit == "x spec" else f"size ({unit})")
+        ax.set_xlabel("size (x the sensor's spec)" if unit == SPEC else f"size ({unit})")
         ax.set_title(cls)
         ax.legend(fontsize=7, loc="lower right")
     axes[0][0].set_ylabel("F1, runs the model never saw")
