@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 LOCK := requirements-lock.txt
 
-.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults detectability tell report-png fault-figures realism-figures clean
+.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults detectability extended tell report-png fault-figures realism-figures clean
 
 install: $(STAMP)
 
@@ -93,7 +93,8 @@ sensitivity: install
 	@echo "report: reports/sensitivity/index.html"
 
 # The paper's results under realism (docs/realism.md): the paper campaign and the extended one
-# (plus the four physical faults) under the stretch profile, grouped XGBoost on each, compared
+# as README's table has it (plus four physical faults, the IMU biases fused into the pose:
+# extended_stretch_fused.yaml) under the stretch profile, grouped XGBoost on each, compared
 # with the ideal world's paper-grouped (trained here first when `make paper` has not run), and
 # each paper-campaign diagnoser evaluated on the other world's runs (`fdd evaluate`).
 STRETCH_DATA := data/stretch/raw
@@ -101,11 +102,11 @@ STRETCH_FEATURES := data/stretch/features/windows-pure.parquet
 TRAIN_STRETCH := $(BIN)/fdd train --data $(STRETCH_DATA) --features $(STRETCH_FEATURES) --artifacts artifacts --protocol grouped --models xgboost $(PURE) $(FIVE)
 realism: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_stretch.yaml --out $(STRETCH_DATA)
-	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
+	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch_fused.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd info $(STRETCH_DATA)
 	$(BIN)/fdd features --data $(STRETCH_DATA) --out $(STRETCH_FEATURES) $(PURE)
 	$(TRAIN_STRETCH) --campaign configs/campaigns/paper_stretch.yaml --exp stretch-paper-grouped
-	$(TRAIN_STRETCH) --campaign configs/campaigns/extended_stretch.yaml --exp stretch-extended-grouped
+	$(TRAIN_STRETCH) --campaign configs/campaigns/extended_stretch_fused.yaml --exp stretch-extended-grouped
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper.yaml --out $(PAPER_DATA)
 	$(BIN)/fdd features --data $(PAPER_DATA) --out $(PAPER_FEATURES) $(PURE)
 	test -f artifacts/paper-grouped/metrics.json || $(TRAIN_PAPER) --campaign configs/campaigns/paper.yaml --protocol grouped --models xgboost --exp paper-grouped
@@ -169,13 +170,13 @@ alarms: install
 # Unknown faults, leave one fault out (docs/protocol.md): for each of the extended stretch
 # campaign's nine fault classes, a grouped XGBoost trained without its runs; the share of its
 # episodes raised as a fault and as Unknown, and false alarms on four unseen hours of Normal.
-LOFO_TRIALS ?= 3  # nine trainings on the 148 runs: about half an hour on 2 cores
+LOFO_TRIALS ?= 3  # nine trainings on the 138 runs: about an hour on 2 cores
 unknown-faults: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd simulate --campaign configs/campaigns/long_normal.yaml --profile stretch --out $(GEN)/stretch/long/raw
 	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile stretch --out $(ALARM_DATA)
 	$(BIN)/python scripts/leave_one_fault_out.py --data $(STRETCH_DATA) --campaign configs/campaigns/extended_stretch.yaml \
-	  --normal $(GEN)/stretch/long/raw --alarm-data $(ALARM_DATA) --trials $(LOFO_TRIALS) --families lidar,pose,residual,temporal,map --out reports/unknown_faults.md
+	  --normal $(GEN)/stretch/long/raw --alarm-data $(ALARM_DATA) --trials $(LOFO_TRIALS) --out reports/unknown_faults.md
 
 # Detectability of the physical faults (README "Faults found by cross-checking the sensors"): the
 # physical campaign (gyro and accelerometer bias in the IMU's readings, one wheel's encoder
@@ -202,20 +203,38 @@ detectability: install
 	  $(BIN)/python scripts/detectability.py artifacts/$$e --evaluation inside \
 	    --figure docs/figures/detectability-$$e.png --table reports/detectability-$$e.md || exit 1; done
 
-# How much of ACC_Fault is the paper's tell (README): the extended stretch campaign (every
-# window, the default policy), grouped XGBoost with every feature and without those of the
-# published pose's own speed and acceleration, which only Eq. 7-8's sideways swing makes
-# exceed what the wheels can do; per class F1 from every run's held-out predictions.
-TELL := tf_speed_*,tf_accel_*,tf_amcl_speed_diff_*,tf_cmd_speed_*,cmd_speed_tf_speed_corr,tf_ax_cmd_accel_corr,sensor_delta_mean,speed_odom_lidar_*,accel_imu_odom_*
+# The extended stretch campaign (issue 27: the physical faults at 3x and 10x their sensors'
+# specifications, with mid-run onsets and from the start; every window, the default policy),
+# grouped XGBoost with every feature family and without the redundancy family: per class F1
+# with run-bootstrap intervals from every run's held-out predictions, by size
+# (scripts/detectability.py), and SHAP per class in each report.
 EXT_FEATURES := data/stretch/features/windows.parquet
-TRAIN_EXT := $(BIN)/fdd train --data $(STRETCH_DATA) --features $(EXT_FEATURES) --campaign configs/campaigns/extended_stretch.yaml --artifacts artifacts --protocol grouped --models xgboost --trials $(DETECT_TRIALS)
-tell: install
+EXT_TRIALS ?= 10
+TRAIN_EXT := $(BIN)/fdd train --data $(STRETCH_DATA) --features $(EXT_FEATURES) --campaign configs/campaigns/extended_stretch.yaml --artifacts artifacts --protocol grouped --models xgboost --trials $(EXT_TRIALS)
+extended: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd features --data $(STRETCH_DATA) --out $(EXT_FEATURES)
 	$(TRAIN_EXT) --exp extended-grouped
-	$(TRAIN_EXT) --exp extended-notell-grouped --exclude '$(TELL)'
+	$(TRAIN_EXT) --exp extended-five-grouped $(FIVE)
 	mkdir -p reports
-	for e in extended-grouped extended-notell-grouped; do $(BIN)/python scripts/detectability.py artifacts/$$e --table reports/tell-$$e.md || exit 1; done
+	for e in extended-grouped extended-five-grouped; do \
+	  $(BIN)/python scripts/detectability.py artifacts/$$e --table reports/extended-$$e.md || exit 1; \
+	  $(BIN)/fdd report --exp $$e || exit 1; done
+
+# How much of ACC_Fault is the paper's tell (README): the extended stretch campaign with the IMU
+# biases fused into the pose (extended_stretch_fused.yaml; every window, the default policy),
+# grouped XGBoost with every feature and without those of the published pose's own speed and
+# acceleration, which only Eq. 7-8's sideways swing makes exceed what the wheels can do; per
+# class F1 from every run's held-out predictions.
+TELL := tf_speed_*,tf_accel_*,tf_amcl_speed_diff_*,tf_cmd_speed_*,cmd_speed_tf_speed_corr,tf_ax_cmd_accel_corr,sensor_delta_mean,speed_odom_lidar_*,accel_imu_odom_*
+TRAIN_FUSED := $(BIN)/fdd train --data $(STRETCH_DATA) --features $(EXT_FEATURES) --campaign configs/campaigns/extended_stretch_fused.yaml --artifacts artifacts --protocol grouped --models xgboost --trials $(DETECT_TRIALS)
+tell: install
+	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch_fused.yaml --out $(STRETCH_DATA)
+	$(BIN)/fdd features --data $(STRETCH_DATA) --out $(EXT_FEATURES)
+	$(TRAIN_FUSED) --exp fused-grouped
+	$(TRAIN_FUSED) --exp fused-notell-grouped --exclude '$(TELL)'
+	mkdir -p reports
+	for e in fused-grouped fused-notell-grouped; do $(BIN)/python scripts/detectability.py artifacts/$$e --table reports/tell-$$e.md || exit 1; done
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.
 REPORT ?= demo/report/index.html

@@ -1,6 +1,8 @@
 """Print the README's result tables (ours beside the paper's, by protocol) as Markdown, from
 the experiments that `make paper` and `make sensitivity` write; with --realism, the table of
-grouped XGBoost under the ideal and stretch profiles, from those `make realism` writes."""
+grouped XGBoost under the ideal and stretch profiles, from those `make realism` writes; with
+--extended, the extended stretch campaign's with and without the redundancy family, from
+those `make extended` writes."""
 
 from __future__ import annotations
 
@@ -10,10 +12,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from sklearn.metrics import f1_score
 
 from fdd.errors import FddError
 from fdd.faults.catalog import CLASSES
 from fdd.learn.artifacts import read_experiment as load
+from fdd.learn.evaluate import run_bootstrap
 from fdd.learn.models import display_name
 from fdd.report.paper import TABLE_III, TABLE_IV, TABLE_V
 
@@ -30,9 +34,13 @@ def main() -> None:
     parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
     parser.add_argument("--realism", action="store_true", help="the profiles' table only")
     parser.add_argument("--ablation", action="store_true", help="the drop-one-family table only")
+    parser.add_argument("--extended", action="store_true", help="the extended campaign's only")
     args = parser.parse_args()
     if args.realism:
         realism(args.artifacts)
+        return
+    if args.extended:
+        extended(args.artifacts)
         return
     if args.ablation:
         ablation(args.artifacts)
@@ -122,6 +130,49 @@ def realism(artifacts: Path) -> None:
                 cells += [f"{np.mean(f1):.2f} ± {np.std(f1):.2f}", _f(test["per_class"][c]["f1"])]
             else:
                 cells += ["-", "-"]
+        print("| " + " | ".join(cells) + " |")
+    print(_source(*exps.values()))
+
+
+EXTENDED = {"every family": "extended-grouped",
+            "without redundancy": "extended-five-grouped"}  # fmt: skip
+
+
+def extended(artifacts: Path) -> None:
+    """Per class, the grouped XGBoost's CV F1 (mean ± std over the outer folds) and its F1
+    over every run, each window scored by a model that never saw its run (its fold's, or the
+    final model on test runs), with a 95 % run-bootstrap interval; with and without the
+    redundancy family."""
+    try:
+        exps = {label: load(artifacts / name) for label, name in EXTENDED.items()}
+    except FddError as exc:
+        sys.exit(f"error: {exc}")
+    print("| class | " + " | ".join(f"{k}: CV | {k}: every run held out" for k in exps) + " |")
+    print("|---" * (1 + 2 * len(exps)) + "|")
+    held = {}
+    for label, e in exps.items():
+        p = e.predictions
+        p = p[(p["model"] == "xgboost") & p["split"].isin(["cv", "test"])]
+        y, pred = p["label"].to_numpy(), p["predicted"].to_numpy()
+        classes = e.metrics["classes"]
+        f1 = f1_score(y, pred, labels=classes, average=None, zero_division=0.0)
+        band = run_bootstrap(y, pred, p["run_id"].to_numpy(), classes)
+        held[label] = (dict(zip(classes, f1, strict=True)), band, float(np.mean(f1)))
+    classes = next(iter(exps.values())).metrics["classes"]
+    for c in [*classes, "macro"]:
+        cells = ["**macro F1**" if c == "macro" else c]
+        for label, e in exps.items():
+            folds = e.metrics["folds"]["xgboost"]
+            per, band, macro = held[label]
+            if c == "macro":
+                lo, hi = band["macro_f1"]
+                cells += [f"{folds['macro_f1_mean']:.2f} ± {folds['macro_f1_std']:.2f}",
+                          f"{macro:.2f} [{lo:.2f}, {hi:.2f}]"]  # fmt: skip
+            else:
+                f1 = [fold["per_class"][c]["f1"] for fold in folds["per_fold"]]
+                lo, hi = band["per_class"][c]
+                cells += [f"{np.mean(f1):.2f} ± {np.std(f1):.2f}",
+                          f"{per[c]:.2f} [{lo:.2f}, {hi:.2f}]"]  # fmt: skip
         print("| " + " | ".join(cells) + " |")
     print(_source(*exps.values()))
 

@@ -1,5 +1,6 @@
-"""Fault-size regressors: targets from the run records, a size recovered where the features
-carry it, and the wiring through train, the experiment folder and the Diagnoser."""
+"""Fault-size and time-since-onset regressors: targets from the run records, a size recovered
+where the features carry it, and the wiring through train, the experiment folder and the
+Diagnoser."""
 
 from __future__ import annotations
 
@@ -11,10 +12,18 @@ import pyarrow.parquet as pq
 import pytest
 
 from fdd.dataset.store import read_metadata
+from fdd.errors import DataContractError
 from fdd.features.extract import scan_map_of
 from fdd.features.table import read_table
 from fdd.learn.diagnose import Diagnoser
-from fdd.learn.magnitude import fit_regressors, magnitude_metrics, window_magnitudes
+from fdd.learn.magnitude import (
+    AGE,
+    SPEC,
+    fit_regressors,
+    magnitude_metrics,
+    window_ages,
+    window_magnitudes,
+)
 from fdd.learn.models import load_train_config
 from fdd.learn.train import train
 
@@ -32,6 +41,37 @@ def test_targets_come_from_the_run_and_only_for_its_fault_class():
     mags, units = window_magnitudes(df, runs)
     np.testing.assert_array_equal(mags, [0.1, np.nan, 0.05, np.nan])
     assert units == {"Lidar_Offset": "m", "G_Noise": "m"}
+
+
+def _bias(multiple: float | None, onset: float = 100.0) -> dict:
+    fault = {"class": "Gyro_Bias", "type": "gyro_bias", "magnitude": 0.0054 * (multiple or 1),
+             "phases": [[onset, 250.0]]}  # fmt: skip
+    if multiple is not None:
+        fault |= {"spec": "imu.gyro_bias_std", "spec_value": 0.0054, "spec_multiple": multiple}
+    return {"faults": [fault]}
+
+
+def test_a_physical_fault_is_sized_in_its_sensors_specification():
+    df = pd.DataFrame({"run_id": ["g3", "g10"], "label": ["Gyro_Bias", "Gyro_Bias"]})
+    mags, units = window_magnitudes(df, {"g3": _bias(3.0), "g10": _bias(10.0)})
+    np.testing.assert_array_equal(mags, [3.0, 10.0])
+    assert units == {"Gyro_Bias": SPEC}
+    with pytest.raises(DataContractError, match=r"Gyro_Bias.*x spec.*rad/s"):
+        window_magnitudes(df, {"g3": _bias(3.0), "g10": _bias(None)})  # an older run file
+
+
+def test_time_since_onset_for_a_fault_acting_on_the_odometry_only():
+    """Onset at 100 s: windows ending at 104.9 and 160 carry the fault 4.9 and 60 s; the
+    window before the onset is Normal, a LiDAR fault has no age."""
+    df = pd.DataFrame({
+        "run_id": ["g", "g", "g", "o"],
+        "label": ["Normal", "Gyro_Bias", "Gyro_Bias", "Lidar_Offset"],
+        "t_end": [99.0, 104.9, 160.0, 160.0],
+    })  # fmt: skip
+    runs = {"g": _bias(3.0),
+            "o": {"faults": [{"class": "Lidar_Offset", "type": "radial_offset",
+                              "magnitude": 0.2, "phases": [[0.0, 250.0]]}]}}  # fmt: skip
+    np.testing.assert_allclose(window_ages(df, runs), [np.nan, 4.9, 60.0, np.nan])
 
 
 def test_a_size_the_features_carry_is_recovered_and_one_size_is_not_learnt():
@@ -82,3 +122,9 @@ def test_train_writes_regressors_the_diagnoser_uses(demo_experiment, demo_raw, t
     ev = evaluate_dataset(exp.path, demo_raw, features=demo_raw.parent / "w.parquet", label="x")
     scored = ev.metrics["magnitude"]["Lidar_Offset"]
     assert scored["scored_on"] == [0.2, 0.2] and scored["mae"] >= 0.0  # the files' true size
+    # The paper's drift acts on the odometry: its time since onset is learnt and scored, in
+    # seconds, with no error relative to an age that starts at zero.
+    assert set(exp.metrics["age"]) == {"ACC_Fault"}
+    aged = ev.metrics["age"]["ACC_Fault"]
+    assert aged["unit"] == AGE and "relative_mae" not in aged
+    assert 0.0 < aged["scored_on"][0] < aged["scored_on"][1] <= 30.0 and aged["mae"] >= 0.0

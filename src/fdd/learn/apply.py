@@ -83,19 +83,28 @@ def per_scenario(frame: pd.DataFrame, predicted: np.ndarray) -> list[dict]:
 
 
 def _magnitude_metrics(exp: Experiment, frame: pd.DataFrame, runs: dict) -> dict | None:
-    """The experiment's size regressors scored on the dataset's windows of their classes
-    (given the true class), or None when it has none."""
+    """The experiment's regressors of size (``magnitude``) and time since onset (``age``)
+    scored on the dataset's windows of their classes (given the true class), or None when it
+    has none."""
     saved = exp.magnitude_model()
     if saved is None:
         return None
     mags, units = magnitude.window_magnitudes(frame, runs)
-    trained = exp.metrics.get("magnitude", {})
-    return magnitude.magnitude_metrics(
-        saved["regressors"], frame[saved["features"]].to_numpy(dtype=float),
-        frame["label"].to_numpy(dtype=object), mags, frame["run_id"].to_numpy(dtype=object),
-        units=saved["units"] | units,
-        trained_on={c: trained.get(c, {}).get("trained_on") for c in saved["regressors"]},
-    )  # fmt: skip
+    X = frame[saved["features"]].to_numpy(dtype=float)
+    labels, groups = frame["label"].to_numpy(dtype=object), frame["run_id"].to_numpy(dtype=object)
+    out = {}
+    for key, regressors, target, unit in (
+        ("magnitude", saved["regressors"], mags, None),
+        ("age", saved.get("ages", {}), magnitude.window_ages(frame, runs), magnitude.AGE),
+    ):
+        trained = exp.metrics.get(key, {})
+        out[key] = magnitude.magnitude_metrics(
+            regressors, X, labels, target, groups,
+            units=saved["units"] | units if unit is None else dict.fromkeys(regressors, unit),
+            trained_on={c: trained.get(c, {}).get("trained_on") for c in regressors},
+            relative=unit is None,
+        )  # fmt: skip
+    return out
 
 
 def _columns(frame: pd.DataFrame, names, reader: str, path: Path) -> np.ndarray:
@@ -210,8 +219,7 @@ def evaluate_dataset(
     return write_evaluation(
         Path(exp_dir),
         label or default_label(data),
-        metrics={"classes": classes, "stride_s": stride_s, "models": metrics}
-        | ({"magnitude": sizes} if sizes is not None else {}),
+        metrics={"classes": classes, "stride_s": stride_s, "models": metrics} | (sizes or {}),
         dataset=dataset,
         predictions=pd.concat(predictions, ignore_index=True),
     )

@@ -136,8 +136,9 @@ class Experiment:
         return offsets.pop() if len(offsets) == 1 else None
 
     def magnitude_model(self) -> dict | None:
-        """The per-class magnitude regressors (``features``, ``regressors``, ``units``), or
-        None when no class had sizes to learn (``fdd.learn.magnitude``)."""
+        """The per-class regressors of size and time since onset (``features``,
+        ``regressors``, ``units``, ``ages``), or None when no class had either to learn
+        (``fdd.learn.magnitude``)."""
         import joblib
 
         path = self.path / MAGNITUDE

@@ -17,10 +17,10 @@ from sklearn.metrics import f1_score
 
 from fdd.faults.base import NORMAL
 from fdd.learn.evaluate import run_bootstrap
+from fdd.learn.magnitude import SPEC
 
 FOUND = 0.9  # F1 at which a fault counts as found
 SPREAD = 2.0  # spec multiples: a from-start bias within this is a unit's calibration
-SPEC = "x spec"
 
 
 def size_of(record: dict) -> tuple[str, str, float, str, str]:

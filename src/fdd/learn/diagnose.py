@@ -70,7 +70,8 @@ class Diagnoser:
         self.magnitudes = magnitudes or {"features": [], "regressors": {}, "units": {}}
         # LiDAR odometry and the run baselines only for a model (or size regressor) that reads
         # them: they cost a quarter of a run's extraction (benchmarks/run.py features).
-        read = {*self._computed, *self.magnitudes["features"]}
+        sized = self.magnitudes["features"] if self.magnitudes["regressors"] else []
+        read = {*self._computed, *sized}
         self._motion_needed = any(pool()[f].family == "redundancy" for f in read)
         self.size, self.stride = size, stride
         self.start_pose, self.range_max = tuple(start_pose), range_max

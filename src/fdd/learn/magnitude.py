@@ -1,6 +1,13 @@
 """The fault's size beside its class: one gradient-boosted regressor per fault class, trained on
 that class's windows of the training runs, target the run's magnitude (offset m, noise sigma m,
-dropout probability, beam-loss percent, drift m/s^2; the fault type's own unit).
+dropout probability, beam-loss percent, drift m/s^2; the fault type's own unit), or for a
+physical fault its multiple of the sensor's specification (``SPEC``: what a size means to
+whoever knows the unit).
+
+Beside it, for a fault that acts on the odometry (a drift, a bias, a scale error: its error
+grows with time), a second regressor per class estimates the time since its onset. A drift's
+published-pose error grows with both its rate and its age, so a small rate late looks like a
+large one early; the two estimates together tell them apart, and each error is reported.
 
 A class gets a regressor only when its training runs hold at least MIN_LEVELS distinct
 magnitudes: with one value (the paper's 20 cm offset) there is nothing to learn, and a
@@ -16,14 +23,18 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from fdd.errors import DataContractError
 from fdd.faults.catalog import fault_type
 
 MIN_LEVELS = 3  # distinct training magnitudes a class needs for a regressor
+SPEC = "x spec"  # the unit of a size stated as a multiple of the sensor's specification
+AGE = "s since onset"  # the unit of the time-since-onset estimate
 
 
 def window_magnitudes(df: pd.DataFrame, runs: dict[str, dict]) -> tuple[np.ndarray, dict]:
-    """Per window, its run's first fault's magnitude where the window carries that fault's
-    class (NaN elsewhere), and each class's unit."""
+    """Per window, its run's first fault's size where the window carries that fault's class
+    (NaN elsewhere): the multiple of the sensor's specification where the run records one,
+    else the magnitude; and each class's unit."""
     mag = np.full(len(df), np.nan)
     units: dict[str, str] = {}
     for run, idx in df.groupby("run_id", sort=False).indices.items():
@@ -31,10 +42,34 @@ def window_magnitudes(df: pd.DataFrame, runs: dict[str, dict]) -> tuple[np.ndarr
         if not faults:
             continue
         first = faults[0]
-        units[first["class"]] = fault_type(first["type"]).unit
+        spec = "spec_multiple" in first
+        unit = SPEC if spec else fault_type(first["type"]).unit
+        if units.setdefault(first["class"], unit) != unit:
+            raise DataContractError(
+                f"runs of class {first['class']} state its size both in {units[first['class']]!r} "
+                f"and in {unit!r} ({run}): simulate them again with one fdd version"
+            )
         own = idx[df["label"].to_numpy()[idx] == first["class"]]
-        mag[own] = first["magnitude"]
+        mag[own] = first["spec_multiple"] if spec else first["magnitude"]
     return mag, units
+
+
+def window_ages(df: pd.DataFrame, runs: dict[str, dict]) -> np.ndarray:
+    """Per window, the time (s) from its run's first fault's onset (its first ON phase) to the
+    window's end, where the window carries that fault's class and the fault acts on the
+    odometry (NaN elsewhere)."""
+    age = np.full(len(df), np.nan)
+    t_end, labels = df["t_end"].to_numpy(dtype=float), df["label"].to_numpy()
+    for run, idx in df.groupby("run_id", sort=False).indices.items():
+        faults = runs[run]["faults"]
+        if not faults or not faults[0]["phases"]:
+            continue
+        first = faults[0]
+        if fault_type(first["type"]).acts_on != "odometry":
+            continue
+        own = idx[labels[idx] == first["class"]]
+        age[own] = t_end[own] - first["phases"][0][0]
+    return age
 
 
 def fit_regressors(
@@ -56,11 +91,12 @@ def fit_regressors(
 
 def magnitude_metrics(
     regressors: dict, X: np.ndarray, labels: np.ndarray, mags: np.ndarray, groups: np.ndarray,
-    *, units: dict[str, str], trained_on: dict[str, list[float]],
+    *, units: dict[str, str], trained_on: dict[str, list[float]], relative: bool = True,
 ) -> dict[str, dict]:  # fmt: skip
     """Per class with a regressor: errors on ``X``'s windows of that class (given the true
-    class): mean and median absolute error, the mean absolute error relative to the true size,
-    and the sizes trained on and scored."""
+    class): mean and median absolute error, with ``relative`` the mean absolute error relative
+    to the true value (not for ages, which start at zero), and the values trained on and
+    scored."""
     out = {}
     for cls, model in regressors.items():
         rows = (labels == cls) & np.isfinite(mags)
@@ -71,11 +107,12 @@ def magnitude_metrics(
             entry |= {
                 "mae": float(err.mean()),
                 "median_abs_error": float(np.median(err)),
-                "relative_mae": float((err / np.maximum(np.abs(true), 1e-12)).mean()),
                 "windows": int(rows.sum()),
                 "runs": int(pd.unique(groups[rows]).size),
                 "scored_on": span(true),
             }
+            if relative:
+                entry["relative_mae"] = float((err / np.maximum(np.abs(true), 1e-12)).mean())
         out[cls] = entry
     return out
 

@@ -246,6 +246,14 @@ def train(
     trained_on = {
         c: magnitude.span(fit_mags[(fit_labels == c) & np.isfinite(fit_mags)]) for c in regressors
     }
+    ages = magnitude.window_ages(df, table.runs)
+    age_regressors = magnitude.fit_regressors(
+        X[train_idx], fit_labels, ages[train_idx], cfg.magnitude.model_dump(), seed
+    )
+    aged_on = {
+        c: magnitude.span(ages[train_idx][(fit_labels == c) & np.isfinite(ages[train_idx])])
+        for c in age_regressors
+    }
     step("magnitude done")
     metrics = {
         "protocol": protocol,
@@ -268,6 +276,11 @@ def train(
         "magnitude": magnitude.magnitude_metrics(
             regressors, X[test_idx], labels[test_idx], mags[test_idx], groups[test_idx],
             units=units, trained_on=trained_on,
+        ),
+        "age": magnitude.magnitude_metrics(
+            age_regressors, X[test_idx], labels[test_idx], ages[test_idx], groups[test_idx],
+            units=dict.fromkeys(age_regressors, magnitude.AGE), trained_on=aged_on,
+            relative=False,
         ),
     }  # fmt: skip
     explanation = None
@@ -294,8 +307,13 @@ def train(
         versions=code | _library_versions(),
         selected=selected,
         finals=finals,
-        magnitudes={"features": features, "regressors": regressors, "units": units}
-        if regressors
+        magnitudes={
+            "features": features,
+            "regressors": regressors,
+            "units": units,
+            "ages": age_regressors,
+        }
+        if regressors or age_regressors
         else None,
         decisions=decisions,
         novelties=novelties,

@@ -75,6 +75,7 @@ def build_report(
         ("alarms", "Calibration and alarms", _decision(exp, primary, figs)),
         ("delays", "Detection delay and false alarms", _delays(exp, primary, figs)),
         ("detectability", "Detectability against size", _detectability(exp, primary, figs)),
+        ("sizes", "Size and time since onset", _sizes(exp)),
         ("timelines", "Run timelines", _timelines(exp, primary, figs)),
         ("provenance", "Provenance", _provenance(exp)),
     ]
@@ -574,6 +575,32 @@ def _detectability(exp: Experiment, model: str, figs: _Figures) -> str:
     found = smallest_found(t)
     rows = [[r._1, r.timing, smallest_text(r.smallest, r.unit)] for r in found.itertuples()]
     return out + html.table(["fault", "timing", f"smallest size with F1 >= {FOUND}"], rows)
+
+
+def _sizes(exp: Experiment) -> str:
+    sizes, ages = exp.metrics.get("magnitude") or {}, exp.metrics.get("age") or {}
+    if not sizes and not ages:
+        return html.para("No class had sizes or onset times to learn (a regressor needs "
+                         "three sizes among a class's training runs; an onset time, a fault "
+                         "acting on the odometry).", "note")  # fmt: skip
+
+    def cell(m: dict | None) -> str:
+        if not m or "mae" not in m:
+            return "-"
+        lo, hi = m["scored_on"]
+        rel = f" ({100 * m['relative_mae']:.0f} %)" if "relative_mae" in m else ""
+        return f"{m['mae']:.3g}{rel} {m['unit']}, on {lo:.3g}-{hi:.3g} ({m['runs']} runs)"
+
+    rows = [[c, cell(sizes.get(c)), cell(ages.get(c))] for c in sorted({*sizes, *ages})]
+    note = html.para(
+        "Per fault class, the regressors' mean absolute error on the test runs' windows of "
+        "that class (given the true class, so it measures the estimate and not the "
+        "classifier), in brackets relative to the true size; a physical fault's size in "
+        "multiples of its sensor's specification. A drift's error grows with its rate and "
+        "its age alike: the time since onset is what separates them.",
+        "note",
+    )
+    return note + html.table(["class", "size: MAE", "time since onset: MAE"], rows)
 
 
 def _timelines(exp: Experiment, model: str, figs: _Figures) -> str:

@@ -13,8 +13,9 @@ from matplotlib.figure import Figure
 
 from fdd.atomic import atomic_path
 from fdd.faults.catalog import CLASSES
-from fdd.learn.detectability import FOUND, SPEC
+from fdd.learn.detectability import FOUND
 from fdd.learn.explain import Explanation
+from fdd.learn.magnitude import SPEC
 
 COLORS = dict(zip(CLASSES, plt.get_cmap("tab10").colors, strict=False))
 
