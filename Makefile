@@ -182,13 +182,15 @@ unknown-faults: install
 # physical campaign (gyro and accelerometer bias in the IMU's readings, one wheel's encoder
 # scale, at 1x, 3x and 10x the sensors' specifications with mid-run onsets, at 3x and 10x from
 # the start), grouped XGBoost with and without the redundancy family, each also scoring the
-# 1x biases from the start (inside the units' spread); F1 against size from every run's
-# held-out predictions, with run-bootstrap intervals (scripts/detectability.py).
+# 1x biases from the start (inside the units' spread); and the paper's faults at sizes drawn per
+# run (magnitudes.yaml under stretch); F1 against size from every run's held-out predictions,
+# with run-bootstrap intervals (scripts/detectability.py).
 PHYS_DATA := data/physical/raw
 PHYS_FEATURES := data/physical/features/windows.parquet
 INSIDE_DATA := data/physical/inside/raw
 INSIDE_FEATURES := data/physical/inside/features/windows.parquet
 DETECT_TRIALS ?= 10
+MAG_STRETCH := $(GEN)/stretch/magnitudes-train/raw
 TRAIN_PHYS := $(BIN)/fdd train --data $(PHYS_DATA) --features $(PHYS_FEATURES) --artifacts artifacts --protocol grouped --models xgboost --trials $(DETECT_TRIALS)
 detectability: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/physical.yaml --out $(PHYS_DATA)
@@ -202,6 +204,10 @@ detectability: install
 	  $(BIN)/fdd evaluate --exp $$e --data $(INSIDE_DATA) --features $(INSIDE_FEATURES) --name inside || exit 1; \
 	  $(BIN)/python scripts/detectability.py artifacts/$$e --evaluation inside \
 	    --figure docs/figures/detectability-$$e.png --table reports/detectability-$$e.md || exit 1; done
+	$(BIN)/fdd simulate --campaign configs/campaigns/magnitudes.yaml --profile stretch --out $(MAG_STRETCH)
+	$(BIN)/fdd train --data $(MAG_STRETCH) --artifacts artifacts --protocol grouped --models xgboost --trials $(DETECT_TRIALS) --exp stretch-magnitudes-grouped
+	$(BIN)/python scripts/detectability.py artifacts/stretch-magnitudes-grouped \
+	  --figure docs/figures/detectability-stretch-magnitudes-grouped.png --table reports/detectability-stretch-magnitudes-grouped.md
 
 # The extended stretch campaign (issue 27: the physical faults at 3x and 10x their sensors'
 # specifications, with mid-run onsets and from the start; every window, the default policy),

@@ -1,5 +1,6 @@
 """Detectability tables from hand-made predictions: F1 per size with Normal's windows counted,
-and from-start biases inside the units' spread marked, not counted as found."""
+from-start biases inside the units' spread marked, not counted as found, and sizes drawn per
+run cut into bins."""
 
 from __future__ import annotations
 
@@ -60,3 +61,23 @@ def test_a_bias_inside_the_spread_is_marked_and_never_the_smallest_found(case):
     text = markdown(case)
     assert case["runs"].sum() == 3
     assert "undetectable in principle" in text and "none of the sizes run" in text
+
+
+def test_sizes_drawn_per_run_give_a_curve_of_bins():
+    """Nine runs of one scenario drawing its size (0.01-0.09 m): two bins by size, of five
+    and four runs, the small ones missed, the large ones found."""
+    runs = dict([record("n0", "Normal")])
+    parts = [windows("n0", ["Normal"] * 10, ["Normal"] * 10)]
+    for k in range(9):
+        rid, rec = record(f"o{k}", "Lidar_Offset", 1.0)
+        rec["scenario"] = "radial_offset_var"
+        rec["faults"][0] |= {"type": "radial_offset", "magnitude": 0.01 * (9 - k),
+                             "fixed": False}  # fmt: skip
+        del rec["faults"][0]["spec_multiple"]
+        runs[rid] = rec
+        called = "Lidar_Offset" if k < 4 else "Normal"  # the four largest found
+        parts.append(windows(rid, ["Lidar_Offset"] * 10, [called] * 10))
+    t = detectability(pd.concat(parts), runs)
+    assert list(t["runs"]) == [5, 4]
+    assert t["size"].tolist() == pytest.approx([0.03, 0.075])
+    assert t["recall"].tolist() == [0.0, 1.0]

@@ -21,6 +21,8 @@ from fdd.learn.magnitude import SPEC
 
 FOUND = 0.9  # F1 at which a fault counts as found
 SPREAD = 2.0  # spec multiples: a from-start bias within this is a unit's calibration
+BIN_RUNS = 4  # runs per size bin at least, where a scenario draws its size per run
+MAX_BINS = 4  # size bins of a drawn scenario at most
 
 
 def size_of(record: dict) -> tuple[str, str, float, str, str]:
@@ -43,6 +45,7 @@ def detectability(pred: pd.DataFrame, runs: dict[str, dict]) -> pd.DataFrame:
     normal = [r for r, m in runs.items() if m["class"] == NORMAL and r in seen]
     groups: dict[tuple, list[str]] = {}
     sizes: dict[tuple, list[float]] = {}
+    drawn: set[tuple] = set()  # groups of a scenario that draws its size per run
     for run_id, meta in runs.items():
         active = len(meta["faults"]) == 1 and meta["faults"][0]["phases"]
         # A run that ended before its fault's onset never had it: not one of its sizes.
@@ -51,6 +54,9 @@ def detectability(pred: pd.DataFrame, runs: dict[str, dict]) -> pd.DataFrame:
             key = (cls, timing, unit, group)
             groups.setdefault(key, []).append(run_id)
             sizes.setdefault(key, []).append(size)
+            if not meta["faults"][0]["fixed"]:
+                drawn.add(key)
+    groups, sizes = _binned(groups, sizes, drawn)
     classes = sorted(set(pred["label"]) | set(pred["predicted"]))
     rows = []
     for key, ids in sorted(groups.items(), key=lambda kv: (*kv[0][:3], np.mean(sizes[kv[0]]))):
@@ -68,6 +74,26 @@ def detectability(pred: pd.DataFrame, runs: dict[str, dict]) -> pd.DataFrame:
             "undetectable": timing == "from start" and unit == SPEC and size <= SPREAD,
         })  # fmt: skip
     return pd.DataFrame(rows)
+
+
+def _binned(
+    groups: dict[tuple, list[str]], sizes: dict[tuple, list[float]], drawn: set[tuple]
+) -> tuple[dict[tuple, list[str]], dict[tuple, list[float]]]:
+    """A scenario that draws its size per run split into size bins of ``BIN_RUNS`` runs at
+    least (``MAX_BINS`` at most; its runs sorted by size, cut into equal counts), so its runs
+    give a curve and not one point at their mean."""
+    out_g, out_s = {}, {}
+    for key, ids in groups.items():
+        n = min(MAX_BINS, len(ids) // BIN_RUNS) if key in drawn else 1
+        if n < 2:
+            out_g[key], out_s[key] = ids, sizes[key]
+            continue
+        order = np.argsort(sizes[key], kind="stable")
+        for b, part in enumerate(np.array_split(order, n)):
+            k = (*key[:3], f"{key[3]} bin {b + 1}")
+            out_g[k] = [ids[i] for i in part]
+            out_s[k] = [sizes[key][i] for i in part]
+    return out_g, out_s
 
 
 def smallest_found(t: pd.DataFrame) -> pd.DataFrame:
