@@ -86,6 +86,8 @@ def test_a_size_the_features_carry_is_recovered_and_one_size_is_not_learnt():
     where = {"units": {"Lidar_Offset": "m"}, "trained_on": {"Lidar_Offset": [0.05, 0.3]}}
     m = magnitude_metrics(regs, X[1::2], labels[1::2], mags[1::2], groups[1::2], **where)
     assert m["Lidar_Offset"]["mae"] < 0.01 and m["Lidar_Offset"]["unit"] == "m"
+    # Guessing the median of five sizes is about ten times further off.
+    assert m["Lidar_Offset"]["constant_mae"] > 10 * m["Lidar_Offset"]["mae"]
 
 
 def test_train_writes_regressors_the_diagnoser_uses(demo_experiment, demo_raw, tmp_path):

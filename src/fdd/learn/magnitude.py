@@ -94,9 +94,10 @@ def magnitude_metrics(
     *, units: dict[str, str], trained_on: dict[str, list[float]], relative: bool = True,
 ) -> dict[str, dict]:  # fmt: skip
     """Per class with a regressor: errors on ``X``'s windows of that class (given the true
-    class): mean and median absolute error, with ``relative`` the mean absolute error relative
-    to the true value (not for ages, which start at zero), and the values trained on and
-    scored."""
+    class): mean and median absolute error, that of the best constant guess (the true values'
+    median: what an estimate must beat to say anything), with ``relative`` the mean absolute
+    error relative to the true value (not for ages, which start at zero), and the values
+    trained on and scored."""
     out = {}
     for cls, model in regressors.items():
         rows = (labels == cls) & np.isfinite(mags)
@@ -107,6 +108,7 @@ def magnitude_metrics(
             entry |= {
                 "mae": float(err.mean()),
                 "median_abs_error": float(np.median(err)),
+                "constant_mae": float(np.abs(true - np.median(true)).mean()),
                 "windows": int(rows.sum()),
                 "runs": int(pd.unique(groups[rows]).size),
                 "scored_on": span(true),

@@ -589,15 +589,17 @@ def _sizes(exp: Experiment) -> str:
             return "-"
         lo, hi = m["scored_on"]
         rel = f" ({100 * m['relative_mae']:.0f} %)" if "relative_mae" in m else ""
-        return f"{m['mae']:.3g}{rel} {m['unit']}, on {lo:.3g}-{hi:.3g} ({m['runs']} runs)"
+        guess = f"; a constant: {m['constant_mae']:.3g}" if "constant_mae" in m else ""
+        return f"{m['mae']:.3g}{rel} {m['unit']}{guess}, on {lo:.3g}-{hi:.3g} ({m['runs']} runs)"
 
     rows = [[c, cell(sizes.get(c)), cell(ages.get(c))] for c in sorted({*sizes, *ages})]
     note = html.para(
         "Per fault class, the regressors' mean absolute error on the test runs' windows of "
         "that class (given the true class, so it measures the estimate and not the "
-        "classifier), in brackets relative to the true size; a physical fault's size in "
-        "multiples of its sensor's specification. A drift's error grows with its rate and "
-        "its age alike: the time since onset is what separates them.",
+        "classifier), in brackets relative to the true size, beside the error of the best "
+        "constant guess (the true values' median); a physical fault's size in multiples of "
+        "its sensor's specification. A drift's error grows with its rate and its age alike: "
+        "the time since onset is what separates them.",
         "note",
     )
     return note + html.table(["class", "size: MAE", "time since onset: MAE"], rows)
