@@ -243,11 +243,21 @@ def test_the_unknown_channel_takes_the_drift_that_raises_soonest_within_the_budg
     # A level must be more than one novel window adds (log 1000 - drift): two in a row raise
     # at best. Below 2.5 the stretch forces a level that takes three novel windows or more;
     # from 2.5 on two do, and the largest drift, deafest to moderate novelty, wins the tie.
-    drift, level, fitted = _unknown_channel(runs, reference, allowed=0)
+    (drift, level), sustained, fitted = _unknown_channel(runs, reference, allowed=0)
     assert (drift, level) == (6.0, 1.0) and fitted["chosen"]["windows"] == 2
     at_two = next(c for c in fitted["curve"] if c["drift"] == 2.0)
     assert at_two["level"] == 10.0 and at_two["windows"] == 3  # a peak of 9.8; ceil(10 / 4.9)
     assert [c["windows"] for c in fitted["curve"] if c["drift"] >= 2.5] == [2] * 8
+    # The sustained CUSUM serves windows of p = 0.01 (4.6 nats): at drift 2.5 the stretch
+    # (2.98 nats a window) peaks at 4.8, so its level is 5.0, three such windows; at 3.0 the
+    # stretch adds nothing and the level is the first above one window's 3.9, 4.0: three
+    # windows too, and the larger drift wins the tie; at 4.0, 3.0 takes five.
+    assert sustained == (3.0, 4.0) and fitted["sustained"]["chosen"]["windows"] == 3
+    curve = {c["drift"]: (c["level"], c["windows"]) for c in fitted["sustained"]["curve"]}
+    assert curve[2.5] == (5.0, 3) and curve[4.0] == (3.0, 5)
+    # No fast pair within the budget, no sustained one either.
+    _, none, fitted = _unknown_channel([np.full(600, 2.0)], reference, allowed=0)
+    assert none == (0.0, None) and fitted["sustained"]["chosen"] is None
 
 
 def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():
@@ -273,3 +283,23 @@ def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():
     posteriors, _, explained = run_alarms(unknown, t, dropout, novelty=novelty)
     assert posteriors[5, 1] >= 0.5  # at 18 s, where the CUSUM reaches its level
     assert [a.cls for a in explained] == ["Dropout"] and explained[0].raised_at == 24.0
+
+
+def test_sustained_moderate_novelty_raises_unknown_through_the_slow_cusum():
+    """Windows beyond 99 % of the reference (p = 11/1000, 4.51 nats) never feed the fast
+    CUSUM (drift 6); the sustained one (drift 3) gains 1.51 a window and reaches 4.0 at the
+    third, 15 s, and peaks at 9.1 after the sixth; calm windows (p = 1) take 3 each off, and
+    the fourth, at 36 s, brings it back to zero."""
+    reference = tuple(np.linspace(0.0, 1.0, 999))
+    fast = {**layer().to_dict(), "novelty_reference": reference, "novelty_drift": 6.0,
+            "unknown_at": 1.0}  # fmt: skip
+    both = DecisionLayer(**{**fast, "sustained_drift": 3.0, "sustained_at": 4.0})
+    t = np.arange(1, 13) * 3.0
+    novelty = np.r_[[0.0] * 2, [reference[989]] * 6, [0.0] * 4]
+    normal = np.tile([0.9, 0.05, 0.05], (12, 1))
+    _, _, alarms = run_alarms(both, t, normal, novelty=novelty)
+    assert [(a.cls, a.raised_at, a.cleared_at) for a in alarms] == [("Unknown", 15.0, 36.0)]
+    assert run_alarms(DecisionLayer(**fast), t, normal, novelty=novelty)[2] == []
+    # An experiment of an older fdd has no sustained CUSUM, and keeps working.
+    old = {k: v for k, v in both.to_dict().items() if not k.startswith("sustained")}
+    assert DecisionLayer.from_dict(old).sustained_at is None

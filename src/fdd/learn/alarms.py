@@ -16,18 +16,21 @@ hysteresis on the probability that some fault is present:
 
 A second, independent channel says "fault, type unknown": each window's novelty score
 (``fdd.learn.novelty``: how unlike every training class it is) becomes a conformal p-value
-against the held-out training windows' scores, and a CUSUM (Page 1954) adds -log p less a drift
-per window; an alarm of class ``Unknown`` is raised when it reaches ``unknown_at`` while no
-known fault is raised or likelier than not (a known fault's onset windows straddle two states
-and are novel, but that fault is on its way to its own alarm), and cleared when it returns
-to zero or a known fault is raised.
+against the held-out training windows' scores, and two CUSUMs (Page 1954) add -log p less a
+drift per window: a fast one with a large drift, for windows unlike everything (two in a row
+raise it), and a sustained one with a small drift, for windows only moderately novel but for
+long (a fault whose every window is beyond 99 % of the held-out ones, where Normal driving
+has such windows now and then). An alarm of class ``Unknown`` is raised when either reaches
+its level while no known fault is raised or likelier than not (a known fault's onset windows
+straddle two states and are novel, but that fault is on its way to its own alarm), and
+cleared when both return to zero or a known fault is raised.
 
 Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, the robot) and
 a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
 The parameters are fitted on training runs only (``fit_layer``): the temperature and the
 transitions from them, ``raise_at`` as the most sensitive threshold whose alarms on Normal
-driving stay within the budget, and the Unknown CUSUM's drift and ``unknown_at`` within what
-that leaves. Normal driving is hours of it the final model never saw (``fdd train
+driving stay within the budget, and the Unknown CUSUMs' drifts and levels within what that
+leaves. Normal driving is hours of it the final model never saw (``fdd train
 --alarm-data``) or else the training part's Normal runs as the folds' held-out predictions
 have them.
 """
@@ -47,6 +50,7 @@ RAISE_LOGITS = np.arange(0.0, 30.01, 0.25)  # candidate raise thresholds, as log
 UNKNOWN_LEVELS = np.arange(1.0, 200.01, 0.5)  # candidate CUSUM levels for "Unknown" (nats)
 UNKNOWN_DRIFTS = np.arange(1.0, 6.01, 0.5)  # candidate nats a window takes off that CUSUM
 UNKNOWN_WINDOWS = 2  # novel windows in a row at least, to raise Unknown: one is an odd window
+SUSTAINED_P = 0.01  # the p-value of a moderately novel window, which the sustained CUSUM serves
 
 
 @dataclass(frozen=True)
@@ -88,6 +92,8 @@ class DecisionLayer:
     novelty_reference: tuple[float, ...] = ()  # held-out training windows' scores, sorted
     novelty_drift: float = 0.0  # nats a window takes off the CUSUM
     unknown_at: float | None = None  # the CUSUM level raising "Unknown" (None: no channel)
+    sustained_drift: float = 0.0  # the same of the sustained CUSUM
+    sustained_at: float | None = None  # its level (None: no sustained CUSUM)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -106,6 +112,8 @@ class DecisionLayer:
             novelty_reference=tuple(d["novelty_reference"]),
             novelty_drift=float(d["novelty_drift"]),
             unknown_at=d["unknown_at"],
+            sustained_drift=float(d.get("sustained_drift", 0.0)),  # an older fdd had none
+            sustained_at=d.get("sustained_at"),
         )
 
     def start(self) -> AlarmFilter:
@@ -231,11 +239,12 @@ class AlarmFilter:
         self.layer = layer
         self.forward = ForwardFilter(layer)
         self.hysteresis = Hysteresis(layer.classes, layer.raise_at, layer.clear_at)
-        self.cusum = (
-            None
-            if layer.unknown_at is None
-            else NoveltyCusum(layer.novelty_reference, layer.novelty_drift)
-        )
+        # The Unknown channel's CUSUMs and their levels: the fast one, and the sustained one.
+        self.cusums: list[tuple[NoveltyCusum, float]] = []
+        for drift, level in ((layer.novelty_drift, layer.unknown_at),
+                             (layer.sustained_drift, layer.sustained_at)):  # fmt: skip
+            if layer.unknown_at is not None and level is not None:
+                self.cusums.append((NoveltyCusum(layer.novelty_reference, drift), level))
         normal = layer.classes.index(NORMAL)
         self._faults = np.array([i for i in range(len(layer.classes)) if i != normal])
         self._unknown: list[Alarm] = []
@@ -254,21 +263,17 @@ class AlarmFilter:
         posterior = self.forward.push(t, scores)
         self.hysteresis.push(t, posterior, size)
         known = self.hysteresis.active
-        if self.cusum is not None and novelty is not None:
-            g = self.cusum.push(novelty)
-            if self._open is not None and (g <= 0.0 or known is not None):
+        if self.cusums and novelty is not None:
+            g = [c.push(novelty) for c, _ in self.cusums]
+            if self._open is not None and (max(g) <= 0.0 or known is not None):
                 self._unknown.append(Alarm(UNKNOWN, self._open[0], t, self._open[1]))
                 self._open = None
             explained = self._faults.size and posterior[self._faults].max() >= self.layer.clear_at
-            if (
-                self._open is None
-                and known is None
-                and not explained
-                and g >= self.layer.unknown_at
-            ):
+            reached = any(gi >= level for gi, (_, level) in zip(g, self.cusums, strict=True))
+            if self._open is None and known is None and not explained and reached:
                 self._open = (t, 0.0)
             if self._open is not None:
-                self._open = (self._open[0], max(self._open[1], 1.0 - self.cusum.p))
+                self._open = (self._open[0], max(self._open[1], 1.0 - self.cusums[0][0].p))
         if known is not None:
             return posterior, self.layer.classes[known]
         return posterior, None if self._open is None else UNKNOWN
@@ -424,12 +429,14 @@ def fit_layer(
     }
     if novelty is not None:
         reference = tuple(np.sort(np.asarray(novelty, dtype=float)).tolist())
-        drift, level, fitted["unknown"] = _unknown_channel(
+        (drift, level), sustained, fitted["unknown"] = _unknown_channel(
             [d.novelty for d in driving], reference, allowed - curve[-1]["alarms"]
         )
         layer = DecisionLayer(**(asdict(layer) | {"novelty_reference": reference,
                                                   "novelty_drift": drift,
-                                                  "unknown_at": level}))  # fmt: skip
+                                                  "unknown_at": level,
+                                                  "sustained_drift": sustained[0],
+                                                  "sustained_at": sustained[1]}))  # fmt: skip
     total = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty)[2])
                 for d in driving)  # fmt: skip
     fitted |= {"alarms_at_raise": total, "budget_met": bool(hours and total <= allowed)}
@@ -454,36 +461,72 @@ def driving_runs(
 
 def _unknown_channel(
     runs: list[np.ndarray], reference: tuple[float, ...], allowed: float
-) -> tuple[float, float, dict]:
-    """The Unknown CUSUM's drift and level: for each candidate drift, the lowest level above
-    what one window can add (``UNKNOWN_WINDOWS`` in a row at least) that at most ``allowed``
-    of the Normal runs' CUSUM excursions (from zero back to zero: one alarm each at most)
-    reach; of these pairs, the one that raises in the fewest windows of a sequence unlike
-    every reference window (p = 1 / (n + 1) each), the larger drift on a tie: it ignores the
-    moderate novelty that Normal driving unlike the training runs (other rooms, longer runs)
-    produces more often than the held-out training runs show."""
+) -> tuple[tuple[float, float], tuple[float, float | None], dict]:
+    """The Unknown CUSUMs' drifts and levels, fast and sustained.
+
+    Fast: for each candidate drift, the lowest level above what one window can add
+    (``UNKNOWN_WINDOWS`` in a row at least) that at most ``allowed`` of the Normal runs'
+    CUSUM excursions (from zero back to zero: one alarm each at most) reach; of these pairs,
+    the one that raises in the fewest windows of a sequence unlike every reference window
+    (p = 1 / (n + 1) each), the larger drift on a tie: it ignores the moderate novelty that
+    Normal driving unlike the training runs (other rooms, longer runs) produces more often
+    than the held-out training runs show. Sustained: for each smaller drift, the lowest level
+    at which the two CUSUMs together (an excursion lasts until both are back at zero) raise at
+    most ``allowed`` times on the same runs; of these, the one that raises in the fewest
+    windows of p = ``SUSTAINED_P`` each, the larger drift on a tie; none when no drift below
+    -log SUSTAINED_P keeps the budget, or the fast pair does not."""
     ceiling = float(np.log(len(reference) + 1.0))  # -log p of the most novel window
     curve = []
     for drift in UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < ceiling]:
-        levels = UNKNOWN_LEVELS[UNKNOWN_LEVELS > (UNKNOWN_WINDOWS - 1) * (ceiling - drift)]
-        peaks = []
-        for scores in runs:
-            c, peak = NoveltyCusum(reference, float(drift)), 0.0
-            for s in scores:
-                g = c.push(float(s))
-                peak = max(peak, g)
-                if g <= 0.0 and peak > 0.0:
-                    peaks.append(peak)
-                    peak = 0.0
-            if peak > 0.0:
-                peaks.append(peak)
-        peaks = np.array(peaks)
+        levels = _levels(float(drift), ceiling)
+        peaks = _peaks(runs, reference, (float(drift),))[:, 0]
         met = [lv for lv in levels if (peaks >= lv).sum() <= max(allowed, 0)]
         level = float(met[0] if met else levels[-1])
         windows = int(np.ceil(level / (ceiling - drift)))
         curve.append({"drift": float(drift), "level": level, "windows": windows, "met": bool(met)})
     best = min(curve, key=lambda c: (not c["met"], c["windows"], -c["drift"]))
-    return best["drift"], best["level"], {"chosen": best, "curve": curve}
+    moderate = -float(np.log(SUSTAINED_P))
+    sustained = []
+    for drift in (
+        UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < min(moderate, best["drift"])] if best["met"] else []
+    ):
+        peaks = _peaks(runs, reference, (best["drift"], float(drift)))
+        fast = peaks[:, 0] >= best["level"]
+        met = [lv for lv in _levels(float(drift), ceiling)
+               if (fast | (peaks[:, 1] >= lv)).sum() <= max(allowed, 0)]  # fmt: skip
+        if met:
+            windows = int(np.ceil(met[0] / (moderate - drift)))
+            sustained.append({"drift": float(drift), "level": float(met[0]), "windows": windows})
+    slow = min(sustained, key=lambda c: (c["windows"], -c["drift"])) if sustained else None
+    fitted = {"chosen": best, "curve": curve, "sustained": {"chosen": slow, "curve": sustained}}
+    pair = (slow["drift"], slow["level"]) if slow else (0.0, None)
+    return (best["drift"], best["level"]), pair, fitted
+
+
+def _levels(drift: float, ceiling: float) -> np.ndarray:
+    """Candidate CUSUM levels for ``drift``: above what one window can add."""
+    return UNKNOWN_LEVELS[UNKNOWN_LEVELS > (UNKNOWN_WINDOWS - 1) * (ceiling - drift)]
+
+
+def _peaks(
+    runs: list[np.ndarray], reference: tuple[float, ...], drifts: tuple[float, ...]
+) -> np.ndarray:
+    """(excursions, len(drifts)): CUSUMs of ``drifts`` fed the same windows of each run, the
+    peak of each over each excursion (from all at zero until all are back at zero: how long
+    an Unknown alarm of the channel lasts at most)."""
+    rows = []
+    for scores in runs:
+        cusums = [NoveltyCusum(reference, d) for d in drifts]
+        peak = np.zeros(len(drifts))
+        for s in scores:
+            g = np.array([c.push(float(s)) for c in cusums])
+            peak = np.maximum(peak, g)
+            if g.max() <= 0.0 and peak.max() > 0.0:
+                rows.append(peak)
+                peak = np.zeros(len(drifts))
+        if peak.max() > 0.0:
+            rows.append(peak)
+    return np.array(rows, dtype=float).reshape(-1, len(drifts))
 
 
 def alarms_by_run(

@@ -447,6 +447,12 @@ def _decision(exp: Experiment, model: str, figs: _Figures) -> str:
         if layer.unknown_at is None
         else f"; Unknown is raised when a CUSUM of novelty p-values less {layer.novelty_drift:g} "
         f"nats a window reaches {layer.unknown_at:g}"
+        + (
+            ""
+            if layer.sustained_at is None
+            else f", or one less {layer.sustained_drift:g} nats (sustained moderate novelty) "
+            f"reaches {layer.sustained_at:g}"
+        )
     )
     text = (
         f"Window probabilities go through a causal filter over the classes (a sticky HMM, "
