@@ -170,7 +170,7 @@ alarms: install
 # Unknown faults, leave one fault out (docs/protocol.md): for each of the extended stretch
 # campaign's nine fault classes, a grouped XGBoost trained without its runs; the share of its
 # episodes raised as a fault and as Unknown, and false alarms on four unseen hours of Normal.
-LOFO_TRIALS ?= 3  # nine trainings on the 108 runs: about 50 minutes on 2 cores
+LOFO_TRIALS ?= 3  # nine trainings on the 108 runs: about 45 minutes on 2 cores
 unknown-faults: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd simulate --campaign configs/campaigns/long_normal.yaml --profile stretch --out $(GEN)/stretch/long/raw

@@ -49,7 +49,8 @@ def main() -> None:
     if args.table:
         args.table.write_text(text + "\n")
     if args.figure:
-        title = f"{exp.name}: circled, a from-start bias inside the units' turn-on spread"
+        title = exp.name + (": circled, a from-start bias inside the units' turn-on spread"
+                            if t["undetectable"].any() else "")  # fmt: skip
         print(plots.save(plots.detectability(t, title), args.figure))
 
 
