@@ -126,7 +126,7 @@ over the same run's {windows} windows.
 | one sample at a time (`Diagnoser.push`, as on the robot) | {single_rate:.0f} |
 
 The decision layer (the novelty scores, and the features they read beyond the model's, then
-calibration, the class filter, hysteresis and the Unknown CUSUM) takes
+calibration, the class filter, hysteresis and the Unknown CUSUMs) takes
 {1000 * layer_s:.1f} ms of the run's {whole:.3f} s in `fdd diagnose`: {100 * layer_s / whole:.1f} %
 (medians of {REPEATS}; target at most 5 %).
 
