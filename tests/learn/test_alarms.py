@@ -258,6 +258,9 @@ def test_the_unknown_channel_takes_the_drift_that_raises_soonest_within_the_budg
     # No fast pair within the budget, no sustained one either.
     _, none, fitted = _unknown_channel([np.full(600, 2.0)], reference, allowed=0)
     assert none == (0.0, None) and fitted["sustained"]["chosen"] is None
+    # Nor without hours of Normal driving to fit it on (thresholds from the held-out folds).
+    _, none, _ = _unknown_channel(runs, reference, allowed=0, sustained=False)
+    assert none == (0.0, None)
 
 
 def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():

@@ -430,7 +430,10 @@ def fit_layer(
     if novelty is not None:
         reference = tuple(np.sort(np.asarray(novelty, dtype=float)).tolist())
         (drift, level), sustained, fitted["unknown"] = _unknown_channel(
-            [d.novelty for d in driving], reference, allowed - curve[-1]["alarms"]
+            [d.novelty for d in driving],
+            reference,
+            allowed - curve[-1]["alarms"],
+            sustained=source == "alarm data",
         )
         layer = DecisionLayer(**(asdict(layer) | {"novelty_reference": reference,
                                                   "novelty_drift": drift,
@@ -460,7 +463,7 @@ def driving_runs(
 
 
 def _unknown_channel(
-    runs: list[np.ndarray], reference: tuple[float, ...], allowed: float
+    runs: list[np.ndarray], reference: tuple[float, ...], allowed: float, *, sustained: bool = True
 ) -> tuple[tuple[float, float], tuple[float, float | None], dict]:
     """The Unknown CUSUMs' drifts and levels, fast and sustained.
 
@@ -474,7 +477,10 @@ def _unknown_channel(
     at which the two CUSUMs together (an excursion lasts until both are back at zero) raise at
     most ``allowed`` times on the same runs; of these, the one that raises in the fewest
     windows of p = ``SUSTAINED_P`` each, the larger drift on a tie; none when no drift below
-    -log SUSTAINED_P keeps the budget, or the fast pair does not."""
+    -log SUSTAINED_P keeps the budget, the fast pair does not, or ``sustained`` is False: the
+    training part's held-out Normal runs (minutes long, in the training rooms) cannot say how
+    often hours of driving elsewhere stay moderately novel, and a level fitted on them raised
+    26 alarms in the ideal world's four hours of Normal driving where the fast CUSUM raised 2."""
     ceiling = float(np.log(len(reference) + 1.0))  # -log p of the most novel window
     curve = []
     for drift in UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < ceiling]:
@@ -486,9 +492,11 @@ def _unknown_channel(
         curve.append({"drift": float(drift), "level": level, "windows": windows, "met": bool(met)})
     best = min(curve, key=lambda c: (not c["met"], c["windows"], -c["drift"]))
     moderate = -float(np.log(SUSTAINED_P))
-    sustained = []
+    candidates = []
     for drift in (
-        UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < min(moderate, best["drift"])] if best["met"] else []
+        UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < min(moderate, best["drift"])]
+        if best["met"] and sustained
+        else []
     ):
         peaks = _peaks(runs, reference, (best["drift"], float(drift)))
         fast = peaks[:, 0] >= best["level"]
@@ -496,9 +504,9 @@ def _unknown_channel(
                if (fast | (peaks[:, 1] >= lv)).sum() <= max(allowed, 0)]  # fmt: skip
         if met:
             windows = int(np.ceil(met[0] / (moderate - drift)))
-            sustained.append({"drift": float(drift), "level": float(met[0]), "windows": windows})
-    slow = min(sustained, key=lambda c: (c["windows"], -c["drift"])) if sustained else None
-    fitted = {"chosen": best, "curve": curve, "sustained": {"chosen": slow, "curve": sustained}}
+            candidates.append({"drift": float(drift), "level": float(met[0]), "windows": windows})
+    slow = min(candidates, key=lambda c: (c["windows"], -c["drift"])) if candidates else None
+    fitted = {"chosen": best, "curve": curve, "sustained": {"chosen": slow, "curve": candidates}}
     pair = (slow["drift"], slow["level"]) if slow else (0.0, None)
     return (best["drift"], best["level"]), pair, fitted
 
