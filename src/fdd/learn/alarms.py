@@ -480,7 +480,8 @@ def _unknown_channel(
     -log SUSTAINED_P keeps the budget, the fast pair does not, or ``sustained`` is False: the
     training part's held-out Normal runs (minutes long, in the training rooms) cannot say how
     often hours of driving elsewhere stay moderately novel, and a level fitted on them raised
-    26 alarms in the ideal world's four hours of Normal driving where the fast CUSUM raised 2."""
+    26 alarms in the ideal world's four hours of Normal driving, where the fast one alone raises
+    none."""
     ceiling = float(np.log(len(reference) + 1.0))  # -log p of the most novel window
     curve = []
     for drift in UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < ceiling]:
