@@ -526,14 +526,14 @@ def _peaks(
     rows = []
     for scores in runs:
         cusums = [NoveltyCusum(reference, d) for d in drifts]
-        peak = np.zeros(len(drifts))
+        peak = [0.0] * len(drifts)  # Python floats: a few per window, where numpy costs more
         for s in scores:
-            g = np.array([c.push(float(s)) for c in cusums])
-            peak = np.maximum(peak, g)
-            if g.max() <= 0.0 and peak.max() > 0.0:
+            g = [c.push(float(s)) for c in cusums]
+            peak = [max(a, b) for a, b in zip(peak, g, strict=True)]
+            if max(g) <= 0.0 and max(peak) > 0.0:
                 rows.append(peak)
-                peak = np.zeros(len(drifts))
-        if peak.max() > 0.0:
+                peak = [0.0] * len(drifts)
+        if max(peak) > 0.0:
             rows.append(peak)
     return np.array(rows, dtype=float).reshape(-1, len(drifts))
 
