@@ -7,7 +7,8 @@ whoever knows the unit).
 Beside it, for a fault that acts on the odometry (a drift, a bias, a scale error: its error
 grows with time), a second regressor per class estimates the time since its onset. A drift's
 published-pose error grows with both its rate and its age, so a small rate late looks like a
-large one early; the two estimates together tell them apart, and each error is reported.
+large one early; the two estimates together can tell them apart, as far as each is right:
+both errors are reported, beside a constant guess's.
 
 A class gets a regressor only when its training runs hold at least MIN_LEVELS distinct
 magnitudes: with one value (the paper's 20 cm offset) there is nothing to learn, and a

@@ -605,7 +605,7 @@ def _sizes(exp: Experiment) -> str:
         "classifier), in brackets relative to the true size, beside the error of the best "
         "constant guess (the true values' median); a physical fault's size in multiples of "
         "its sensor's specification. A drift's error grows with its rate and its age alike: "
-        "the time since onset is what separates them.",
+        "the time since onset is what can separate them.",
         "note",
     )
     return note + html.table(["class", "size: MAE", "time since onset: MAE"], rows)
