@@ -18,6 +18,7 @@ from fdd.features.table import read_table
 from fdd.learn.diagnose import Diagnoser
 from fdd.learn.magnitude import (
     AGE,
+    ONSETS,
     SPEC,
     fit_regressors,
     magnitude_metrics,
@@ -71,7 +72,15 @@ def test_time_since_onset_for_a_fault_acting_on_the_odometry_only():
     runs = {"g": _bias(3.0),
             "o": {"faults": [{"class": "Lidar_Offset", "type": "radial_offset",
                               "magnitude": 0.2, "phases": [[0.0, 250.0]]}]}}  # fmt: skip
-    np.testing.assert_allclose(window_ages(df, runs), [np.nan, 4.9, 60.0, np.nan])
+    ages = window_ages(df, runs)
+    np.testing.assert_allclose(ages, [np.nan, 4.9, 60.0, np.nan])
+    # One onset time among the class's runs: its age is the run's, nothing to learn.
+    X, labels = np.arange(8.0).reshape(4, 2), df["label"].to_numpy(dtype=object)
+    onsets = df["t_end"].to_numpy() - ages
+    fit = {"levels": onsets, "min_levels": ONSETS}
+    assert fit_regressors(X, labels, ages, PARAMS, 0, **fit) == {}
+    fit["levels"] = np.r_[onsets[:2], 0.0, onsets[3]]  # as if the second began at the start
+    assert set(fit_regressors(X, labels, ages, PARAMS, 0, **fit)) == {"Gyro_Bias"}
 
 
 def test_a_size_the_features_carry_is_recovered_and_one_size_is_not_learnt():
@@ -98,6 +107,10 @@ def test_train_writes_regressors_the_diagnoser_uses(demo_experiment, demo_raw, t
     offset_runs = sorted(r for r in runs if r.startswith("radial_offset"))
     for k, run in enumerate(offset_runs):
         runs[run]["faults"][0]["magnitude"] = 0.1 * (k + 1)
+    # The drift's runs all start it with the run (an age the robot's clock gives): every
+    # other one recorded as starting 2 s in, so its class has two onset times to learn from.
+    for run in sorted(r for r in runs if r.startswith("imu_drift"))[::2]:
+        runs[run]["faults"][0]["phases"][0][0] = 2.0
     table = type(table)(table.frame, table.window, runs, table.provenance)
     cfg = load_train_config(None, {"folds": 3, "trials": 2, "models": ["xgboost"]})
     exp = train(table, cfg, tmp_path / "e")
@@ -124,8 +137,8 @@ def test_train_writes_regressors_the_diagnoser_uses(demo_experiment, demo_raw, t
     ev = evaluate_dataset(exp.path, demo_raw, features=demo_raw.parent / "w.parquet", label="x")
     scored = ev.metrics["magnitude"]["Lidar_Offset"]
     assert scored["scored_on"] == [0.2, 0.2] and scored["mae"] >= 0.0  # the files' true size
-    # The paper's drift acts on the odometry: its time since onset is learnt and scored, in
-    # seconds, with no error relative to an age that starts at zero.
+    # The paper's drift acts on the odometry and starts at two times: its time since onset is
+    # learnt and scored, in seconds, with no error relative to an age that starts at zero.
     assert set(exp.metrics["age"]) == {"ACC_Fault"}
     aged = ev.metrics["age"]["ACC_Fault"]
     assert aged["unit"] == AGE and "relative_mae" not in aged

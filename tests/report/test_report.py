@@ -91,9 +91,6 @@ def test_tables_sit_beside_the_papers(built):
         assert needle in text
     # Nobody trains on crashes unknowingly: contact share and stopped runs per scenario.
     assert "<th>contact %</th>" in text and "<th>stopped runs</th>" in text
-    # The paper's drift acts on the odometry: its time since onset is estimated and scored.
-    aged = r"ACC_Fault</td><td[^>]*>[^<]*</td><td[^>]*>[0-9.e-]+ s since onset; a constant: "
-    assert re.search(aged, text)
 
 
 def test_compare_puts_experiments_side_by_side(demo_experiment, tmp_path):

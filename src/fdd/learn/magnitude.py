@@ -5,7 +5,9 @@ physical fault its multiple of the sensor's specification (``SPEC``: what a size
 whoever knows the unit).
 
 Beside it, for a fault that acts on the odometry (a drift, a bias, a scale error: its error
-grows with time), a second regressor per class estimates the time since its onset. A drift's
+grows with time), a second regressor per class estimates the time since its onset, when the
+class's training runs begin it at two times at least (``ONSETS``): a fault that always
+starts with the run is as old as the run, which the robot's clock says. A drift's
 published-pose error grows with both its rate and its age, so a small rate late looks like a
 large one early; the two estimates together can tell them apart, as far as each is right:
 both errors are reported, beside a constant guess's.
@@ -30,6 +32,7 @@ from fdd.faults.catalog import fault_type
 MIN_LEVELS = 3  # distinct training magnitudes a class needs for a regressor
 SPEC = "x spec"  # the unit of a size stated as a multiple of the sensor's specification
 AGE = "s since onset"  # the unit of the time-since-onset estimate
+ONSETS = 2  # distinct onset times a class's training runs need for an age regressor
 
 
 def window_magnitudes(df: pd.DataFrame, runs: dict[str, dict]) -> tuple[np.ndarray, dict]:
@@ -74,16 +77,18 @@ def window_ages(df: pd.DataFrame, runs: dict[str, dict]) -> np.ndarray:
 
 
 def fit_regressors(
-    X: np.ndarray, labels: np.ndarray, mags: np.ndarray, params: dict, seed: int
-) -> dict[str, object]:
-    """Per fault class with MIN_LEVELS distinct magnitudes among ``X``'s windows: its fitted
-    XGBoost regressor."""
+    X: np.ndarray, labels: np.ndarray, mags: np.ndarray, params: dict, seed: int,
+    *, levels: np.ndarray | None = None, min_levels: int = MIN_LEVELS,
+) -> dict[str, object]:  # fmt: skip
+    """Per fault class with ``min_levels`` distinct ``levels`` (the targets themselves unless
+    given) among ``X``'s windows: its fitted XGBoost regressor of ``mags``."""
     import xgboost as xgb
 
+    levels = mags if levels is None else levels
     out = {}
     for cls in sorted(set(labels[np.isfinite(mags)])):
         rows = (labels == cls) & np.isfinite(mags)
-        if len(np.unique(np.round(mags[rows], 12))) < MIN_LEVELS:
+        if len(np.unique(np.round(levels[rows], 6))) < min_levels:
             continue
         model = xgb.XGBRegressor(**params, random_state=seed, n_jobs=1)
         out[cls] = model.fit(X[rows], mags[rows])

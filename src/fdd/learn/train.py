@@ -247,9 +247,11 @@ def train(
         c: magnitude.span(fit_mags[(fit_labels == c) & np.isfinite(fit_mags)]) for c in regressors
     }
     ages = magnitude.window_ages(df, table.runs)
+    onsets = df["t_end"].to_numpy(dtype=float) - ages
     age_regressors = magnitude.fit_regressors(
-        X[train_idx], fit_labels, ages[train_idx], cfg.magnitude.model_dump(), seed
-    )
+        X[train_idx], fit_labels, ages[train_idx], cfg.magnitude.model_dump(), seed,
+        levels=onsets[train_idx], min_levels=magnitude.ONSETS,
+    )  # fmt: skip
     aged_on = {
         c: magnitude.span(ages[train_idx][(fit_labels == c) & np.isfinite(ages[train_idx])])
         for c in age_regressors
