@@ -588,7 +588,8 @@ def _sizes(exp: Experiment) -> str:
     if not sizes and not ages:
         return html.para("No class had sizes or onset times to learn (a regressor needs "
                          "three sizes among a class's training runs; an onset time, a fault "
-                         "acting on the odometry).", "note")  # fmt: skip
+                         "acting on the odometry begun at two times at least).",
+                         "note")  # fmt: skip
 
     def cell(m: dict | None) -> str:
         if not m or "mae" not in m:
