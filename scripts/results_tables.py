@@ -119,15 +119,10 @@ def realism(artifacts: Path) -> None:
             folds = e.metrics["folds"]["xgboost"]
             test = e.metrics["test"]["xgboost"]
             if c == "macro":
-                cv = (folds["macro_f1_mean"], folds["macro_f1_std"])
                 lo, hi = e.test_intervals("xgboost")["macro_f1"]
-                cells += [
-                    f"{cv[0]:.2f} ± {cv[1]:.2f}",
-                    f"{_f(test['macro_f1'])} [{lo:.2f}, {hi:.2f}]",
-                ]
+                cells += [_cv(folds, c), f"{_f(test['macro_f1'])} [{lo:.2f}, {hi:.2f}]"]
             elif c in e.metrics["classes"]:
-                f1 = [fold["per_class"][c]["f1"] for fold in folds["per_fold"]]
-                cells += [f"{np.mean(f1):.2f} ± {np.std(f1):.2f}", _f(test["per_class"][c]["f1"])]
+                cells += [_cv(folds, c), _f(test["per_class"][c]["f1"])]
             else:
                 cells += ["-", "-"]
         print("| " + " | ".join(cells) + " |")
@@ -164,17 +159,19 @@ def extended(artifacts: Path) -> None:
         for label, e in exps.items():
             folds = e.metrics["folds"]["xgboost"]
             per, band, macro = held[label]
-            if c == "macro":
-                lo, hi = band["macro_f1"]
-                cells += [f"{folds['macro_f1_mean']:.2f} ± {folds['macro_f1_std']:.2f}",
-                          f"{macro:.2f} [{lo:.2f}, {hi:.2f}]"]  # fmt: skip
-            else:
-                f1 = [fold["per_class"][c]["f1"] for fold in folds["per_fold"]]
-                lo, hi = band["per_class"][c]
-                cells += [f"{np.mean(f1):.2f} ± {np.std(f1):.2f}",
-                          f"{per[c]:.2f} [{lo:.2f}, {hi:.2f}]"]  # fmt: skip
+            lo, hi = band["macro_f1"] if c == "macro" else band["per_class"][c]
+            value = macro if c == "macro" else per[c]
+            cells += [_cv(folds, c), f"{value:.2f} [{lo:.2f}, {hi:.2f}]"]
         print("| " + " | ".join(cells) + " |")
     print(_source(*exps.values()))
+
+
+def _cv(folds: dict, c: str) -> str:
+    """A class's CV F1 (or "macro") as mean ± std over the outer folds."""
+    if c == "macro":
+        return f"{folds['macro_f1_mean']:.2f} ± {folds['macro_f1_std']:.2f}"
+    f1 = [fold["per_class"][c]["f1"] for fold in folds["per_fold"]]
+    return f"{np.mean(f1):.2f} ± {np.std(f1):.2f}"
 
 
 FAMILY_NAMES = ("lidar", "pose", "residual", "temporal", "map")
