@@ -41,6 +41,9 @@ ArtifactsOption = Annotated[Path, typer.Option(help="Folder of experiments.")]
 WorkersOption = Annotated[
     int | None, typer.Option(min=1, help="Parallel workers (default: one per core).")
 ]
+JsonOption = Annotated[
+    bool, typer.Option("--json", help="Print the table as JSON (values, not display text).")
+]
 CampaignOption = Annotated[
     Path | None,
     typer.Option(
@@ -157,22 +160,22 @@ def preview(
 
 
 @app.command()
-def faults() -> None:
+def faults(as_json: JsonOption = False) -> None:
     """List the fault scenarios: class, default runs and duration, faults and parameters."""
-    from rich.table import Table
-
     from fdd.config.scenario import describe_faults, load_scenario, scenario_names
+    from fdd.tables import Table, show
 
-    table = Table(title="fault scenarios (configs/scenarios)")
-    for col in ("scenario", "class", "runs", "duration s", "faults"):
-        table.add_column(col)
     try:
+        rows = []
         for name in scenario_names():
             s = load_scenario(name)
-            table.add_row(name, s.class_, str(s.runs), f"{s.duration:g}", describe_faults(s))
+            rows.append((name, s.class_, s.runs, s.duration, describe_faults(s)))
     except FddError as exc:
         raise _fail(exc) from None
-    Console().print(table)
+    cols = ("scenario", "class", "runs", "duration s", "faults")
+    show(Table("fault scenarios (configs/scenarios)", cols, rows,
+               formats={"duration s": "{:g}".format}, right=frozenset({"runs", "duration s"})),
+         as_json=as_json)  # fmt: skip
 
 
 @app.command()
@@ -350,6 +353,7 @@ def train(
         Path | None,
         typer.Option(exists=True, dir_okay=False, help="Train config (configs/train.yaml)."),
     ] = None,
+    as_json: JsonOption = False,
     workers: WorkersOption = None,
     policy: PolicyOption = None,
     without: Annotated[
@@ -378,10 +382,10 @@ def train(
     Exit code 2 on unusable data.
     """
     from rich.progress import TextColumn, TimeElapsedColumn
-    from rich.table import Table
 
     from fdd.learn.models import load_train_config
     from fdd.learn.train import total_steps, train_dataset
+    from fdd.tables import Table, show
 
     overrides = {
         k: v
@@ -422,21 +426,19 @@ def train(
         raise _fail(exc) from None
     m = result.metrics
     leak = " (LEAKY: windows of one run on both sides)" if result.leaky else ""
-    table = Table(title=f"{m['protocol']} protocol{leak}")
-    for col in ("model", "CV macro-F1", "test macro-F1", "test accuracy", "test ROC AUC"):
-        table.add_column(col)
-    for name in result.models:
-        f, t = m["folds"][name], m["test"][name]
-        table.add_row(
-            name,
-            f"{f['macro_f1_mean']:.3f} +- {f['macro_f1_std']:.3f}",
-            f"{t['macro_f1']:.3f}",
-            f"{t['accuracy']:.3f}",
-            f"{t['roc_auc_macro']:.3f}",
-        )
-    Console().print(table)
+    rows = [
+        (name, (m["folds"][name]["macro_f1_mean"], m["folds"][name]["macro_f1_std"]),
+         m["test"][name]["macro_f1"], m["test"][name]["accuracy"], m["test"][name]["roc_auc_macro"])
+        for name in result.models
+    ]  # fmt: skip
+    three = "{:.3f}".format
+    cols = ("model", "CV macro-F1", "test macro-F1", "test accuracy", "test ROC AUC")
+    formats = {c: three for c in cols[2:]} | {"CV macro-F1": lambda v: f"{v[0]:.3f} +- {v[1]:.3f}"}
+    show(Table(f"{m['protocol']} protocol{leak}", cols, rows, formats=formats),
+         as_json=as_json, extra={"path": str(result.path)})  # fmt: skip
     err.print(f"{m['n_windows']} windows of {m['n_runs']} runs; test: {m['n_test_runs']} runs")
-    print(result.path)
+    if not as_json:
+        print(result.path)
 
 
 @app.command()
@@ -464,6 +466,7 @@ def evaluate(
         ),
     ] = False,
     artifacts: ArtifactsOption = ARTIFACTS,
+    as_json: JsonOption = False,
 ) -> None:
     """Apply an experiment's final models to another dataset; write its metrics, per-scenario
     table and predictions under <artifacts>/<exp>/eval/<name>/ (shown by `fdd report`).
@@ -471,12 +474,11 @@ def evaluate(
     Features are cut with the experiment's window settings, extracted when missing or stale.
     Exit code 2 when the dataset cannot be scored (for example classes the experiment lacks).
     """
-    from rich.table import Table
-
     from fdd.learn.apply import evaluate_dataset
     from fdd.learn.artifacts import resolve
     from fdd.learn.evaluate import alarm_rate
     from fdd.learn.models import display_name
+    from fdd.tables import Table, show
 
     progress = _progress("features")
     try:
@@ -489,24 +491,34 @@ def evaluate(
             )  # fmt: skip
     except FddError as exc:
         raise _fail(exc) from None
-    table = Table(title=f"{ev.name}: {ev.dataset['n_windows']:,} windows of "
-                  f"{ev.dataset['n_runs']} runs in {data}")  # fmt: skip
-    for col in ("model", "macro-F1", "accuracy", "flagged windows / h", "alarms / h",
-                "median delay", "missed"):  # fmt: skip
-        table.add_column(col)
-    for model, m in ev.metrics["models"].items():
-        fa, a = m["false_alarms_per_hour"], m["alarms"]
-        table.add_row(display_name(model), f"{m['macro_f1']:.3f}", f"{m['accuracy']:.3f}",
-                      "-" if fa is None else f"{fa:.0f}", alarm_rate(a),
-                      "-" if a["delay_median_s"] is None else f"{a['delay_median_s']:.0f} s",
-                      f"{a['missed']} of {a['episodes']}")  # fmt: skip
-    Console().print(table)
+    rows = [
+        (display_name(model), m["macro_f1"], m["accuracy"], m["false_alarms_per_hour"], a,
+         a["delay_median_s"], (a["missed"], a["episodes"]))
+        for model, m in ev.metrics["models"].items()
+        for a in [m["alarms"]]
+    ]  # fmt: skip
+    cols = ("model", "macro-F1", "accuracy", "flagged windows / h", "alarms / h",
+            "median delay", "missed")  # fmt: skip
+    formats = {
+        "macro-F1": "{:.3f}".format,
+        "accuracy": "{:.3f}".format,
+        "flagged windows / h": lambda v: "-" if v is None else f"{v:.0f}",
+        "alarms / h": alarm_rate,
+        "median delay": lambda v: "-" if v is None else f"{v:.0f} s",
+        "missed": lambda v: f"{v[0]} of {v[1]}",
+    }
+    title = (
+        f"{ev.name}: {ev.dataset['n_windows']:,} windows of {ev.dataset['n_runs']} runs in {data}"
+    )
+    show(Table(title, cols, rows, formats=formats), as_json=as_json,
+         extra={"path": str(ev.path), "leaky": bool(ev.leaky)})  # fmt: skip
     if ev.leaky:
         err.print(
             f"[red]LEAKY[/red]: {len(ev.dataset['seen_runs'])} of these runs trained the final "
             "models (listed in dataset.json, seen_runs); their scores are not a test",
         )
-    print(ev.path)
+    if not as_json:
+        print(ev.path)
 
 
 @app.command()
@@ -565,34 +577,31 @@ def report(
 @app.command()
 def info(
     data: Annotated[Path, typer.Argument(help="Dataset folder.")] = DATA,
+    as_json: JsonOption = False,
 ) -> None:
     """Summarise a dataset: runs, samples, contact with walls, runs stopped early (stuck or in a
     collision), simulated hours, disk size and failures."""
-    from rich.table import Table
-
     from fdd.dataset.info import profiles, summarize, total
+    from fdd.tables import Table, show
 
     try:
-        rows = summarize(data)
+        summary = summarize(data)
         names = profiles(data)
     except FddError as exc:
         raise _fail(exc) from None
-    # Compact, so that nine columns fit 80 characters without cutting a name or a number.
-    title = f"dataset {data} (profile {', '.join(names)})"
-    table = Table(title=title, box=None, padding=(0, 1, 0, 0), header_style="bold")
+    rows = [(r.cls, r.scenario, r.runs, r.samples, r.contact_percent, r.stopped, r.sim_hours,
+             r.bytes / 1e6, r.failed) for r in [*summary, total(summary)]]  # fmt: skip
     cols = ("class", "scenario", "runs", "samples", "contact%", "stop", "sim h", "MB", "fail")
-    for col in cols:
-        if col in ("class", "scenario"):
-            table.add_column(col, no_wrap=True)
-        else:
-            table.add_column(col, justify="right", no_wrap=True)
-    everything = total(rows)
-    for r in [*rows, everything]:
-        contact = "-" if r.contact_percent is None else f"{r.contact_percent:.1f}"
-        table.add_row(r.cls, r.scenario, str(r.runs), f"{r.samples:,}", contact, str(r.stopped),
-                      f"{r.sim_hours:.2f}", f"{r.bytes / 1e6:.1f}", str(r.failed),
-                      style="bold" if r is everything else None)  # fmt: skip
-    Console().print(table)
+    formats = {
+        "samples": "{:,}".format,
+        "contact%": lambda v: "-" if v is None else f"{v:.1f}",
+        "sim h": "{:.2f}".format,
+        "MB": "{:.1f}".format,
+    }
+    # Compact on a terminal, so that nine columns fit 80 characters without cutting a cell.
+    table = Table(f"dataset {data} (profile {', '.join(names)})", cols, rows, formats=formats,
+                  right=frozenset(cols[2:]), compact=True, bold_last=True)  # fmt: skip
+    show(table, as_json=as_json, extra={"profiles": names})
     err.print(
         "contact%: share of samples in contact with a wall or obstacle; stop: runs that "
         "ended stuck or in a collision before their time limit; fail: runs that failed",

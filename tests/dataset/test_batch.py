@@ -1,3 +1,4 @@
+import json
 import os
 import signal
 import subprocess
@@ -59,6 +60,8 @@ def test_demo_campaign_end_to_end(demo):
     result = runner.invoke(app, ["info", str(demo)])
     assert result.exit_code == 0 and "imu_drift" in result.output and "726" in result.output
     assert "contact%" in result.output
+    doc = json.loads(runner.invoke(app, ["info", str(demo), "--json"]).stdout)
+    assert doc["rows"][-1]["samples"] == sum(s.samples for s in summary.values())
 
 
 def test_files_follow_the_schema_and_carry_provenance(demo):
