@@ -783,8 +783,8 @@ def diagnose(
             if diagnoser.undefined:
                 err.print(
                     f"  [yellow]note[/yellow]: {len(diagnoser.undefined)} of the model's "
-                    f"{len(diagnoser.features)} features are undefined on this source "
-                    f"(it lacks {', '.join(meta.missing)})",
+                    f"{len(diagnoser.features)} features are undefined on this source, which "
+                    f"lacks {', '.join(meta.missing)}: {', '.join(sorted(diagnoser.undefined))}",
                     highlight=False,
                 )
             err.print(f"  -> {page}", highlight=False)

@@ -65,6 +65,21 @@ def test_residuals_vanish_at_the_true_pose():
     assert np.abs(res.fit[0]).max() < 2e-3 and res.fit_rms[0] < 1e-3
 
 
+def test_a_scan_without_a_pose_in_the_map_has_undefined_residuals():
+    # A recording without localisation: NaN poses give NaN fits, and the located scans
+    # around them the values they have alone.
+    ranges = np.stack([scan_from(TRUE_POSE)] * 3)
+    poses = np.stack([TRUE_POSE, np.full(3, np.nan), TRUE_POSE])
+    res = residuals(room_map(), poses, ranges, 12.0)
+    alone = residuals(room_map(), TRUE_POSE[None], ranges[:1], 12.0)
+    assert res.located.tolist() == [True, False, True]
+    assert np.isnan(res.fit[1]).all() and np.isnan(res.fit_rms[1]) and np.isnan(res.e[1]).all()
+    assert not res.inlier[1].any()
+    for k in (0, 2):
+        np.testing.assert_array_equal(res.fit[k], alone.fit[0])
+        np.testing.assert_array_equal(res.e[k], alone.e[0])
+
+
 @settings(max_examples=25, deadline=None)
 @given(st.floats(-0.25, 0.25))
 def test_fit_recovers_the_radial_offset_of_eq_5(d0):

@@ -17,6 +17,7 @@ from fdd.config.features import WindowConfig
 from fdd.config.sim import load_sim_config
 from fdd.dataset.store import read_metadata, read_run
 from fdd.features.extract import run_windows
+from fdd.features.pool import pool
 from fdd.learn.verdicts import diagnose_columns, load_diagnoser, load_run
 from fdd.ros.from_bag import BagError, read_bag
 from fdd.ros.to_bag import export_run
@@ -165,6 +166,8 @@ def _stretch_bag(
     with_scan: bool = True,
     shuffle_odom: bool = False,
     jitter_ms: float = 0.0,
+    with_map: bool = True,
+    with_amcl: bool = True,
 ) -> dict:
     """A 5 s recording: a 1,440-beam scan at 10 Hz whose range is a known function of the
     angle, /odom at 30 Hz driving at 0.2 m/s with a yaw rate, AMCL's map -> odom on /tf,
@@ -213,10 +216,12 @@ def _stretch_bag(
                 ("map", "/map", "nav_msgs/msg/OccupancyGrid"),
                 ("other", "/camera/info", "std_msgs/msg/String"),
             )
+            if (name != "map" or with_map) and (name != "amcl" or with_amcl)
         }
 
-        def put(name, ns, msg, typ):
-            w.write(c[name], ns, ts.serialize_cdr(msg, typ))
+        def put(name, ns, msg, typ):  # a topic the recording lacks is not written
+            if name in c:
+                w.write(c[name], ns, ts.serialize_cdr(msg, typ))
 
         static = T["tf2_msgs/msg/TFMessage"](
             transforms=[tr(t0, "base_link", "laser", 0.004, 0.0, np.pi)]
@@ -262,11 +267,10 @@ def _stretch_bag(
                 twist=tw,
             )
             put("odom", int(ns), odom, "nav_msgs/msg/Odometry")
+            # AMCL publishes map -> odom: without it, no pose in the map.
+            located = [tr(int(ns), "map", "odom", 1.0, 2.0, 0.5)] if with_amcl else []
             tf = T["tf2_msgs/msg/TFMessage"](
-                transforms=[
-                    tr(int(ns), "odom", "base_link", x, y, yaw),
-                    tr(int(ns), "map", "odom", 1.0, 2.0, 0.5),
-                ]
+                transforms=[tr(int(ns), "odom", "base_link", x, y, yaw), *located]
             )
             put("tf", int(ns), tf, "tf2_msgs/msg/TFMessage")
         for k in range(0, 5000, 10):  # IMU at 100 Hz
@@ -420,6 +424,26 @@ def test_an_imported_recording_is_diagnosed_with_undefined_features_named(
         app, ["features", "--data", str(tmp_path / "d"), "--out", str(tmp_path / "w.parquet")]
     )
     assert features.exit_code == 2 and "labels" in features.output
+
+
+@pytest.mark.parametrize("with_map", [True, False], ids=["map-no-amcl", "no-map-no-amcl"])
+def test_a_bag_without_localisation_is_diagnosed_with_its_undefined_features_named(
+    tmp_path, demo_experiment, with_map
+):
+    # Many robots record no /amcl_pose and no map -> odom (and some no /map): the map
+    # family's features are NaN and named, never a traceback (once: NaN poses cast to cells).
+    _stretch_bag(tmp_path / "bare", scans=101, with_map=with_map, with_amcl=False)
+    out = tmp_path / "diag"
+    result = CliRunner().invoke(
+        app, ["diagnose", str(tmp_path / "bare"), "--exp", str(demo_experiment), "--out", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert {"map_x", "amcl_x"} <= set(summary["missing_columns"])
+    undefined = summary["undefined_features"]
+    assert undefined and all(f in result.output for f in undefined)
+    family = {f: pool()[f].family for f in undefined}
+    assert "map" in family.values() or "pose" in family.values(), family
 
 
 def test_diagnose_reports_the_alarms_of_an_exported_run(exported, demo_experiment, tmp_path):

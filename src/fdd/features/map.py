@@ -11,7 +11,7 @@ import numpy as np
 
 from fdd.features.base import Batch
 from fdd.features.registry import feature, register_stats
-from fdd.features.scan_map import BEAM_STEP, FIT_TERMS
+from fdd.features.scan_map import BEAM_STEP, FIT_TERMS, Residuals
 
 F = "map"
 TURN_RATE = 0.3  # rad/s; slower yaw is not a turn
@@ -34,6 +34,10 @@ def _row_mean(b: Batch, key: str, select) -> np.ndarray:
         return (fit.e * keep).sum(axis=1) / np.maximum(keep.sum(axis=1), 1)
 
     return b.per_scan("map:" + key, fn)
+
+
+def _inlier_share(fit: Residuals) -> np.ndarray:
+    return np.where(fit.located, fit.inlier.mean(axis=1), np.nan)
 
 
 def _front_back(b: Batch) -> np.ndarray:
@@ -93,7 +97,7 @@ register_stats(
     "map_inlier_frac",
     F,
     "share of a scan's beams whose residual is within 0.5 m of the map at >= 0.3 cos incidence",
-    lambda b: b.per_scan("map:inliers", lambda _: b.map_fit.inlier.mean(axis=1)),
+    lambda b: b.per_scan("map:inliers", lambda _: _inlier_share(b.map_fit)),
     ("mean", "min"),
 )
 

@@ -22,7 +22,7 @@ features benchmark measures its share).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
@@ -98,22 +98,35 @@ class Residuals:
     fit: np.ndarray  # (n, 6) FIT_TERMS: a, b, c, delta_x, delta_y (m, laser frame), eps (rad)
     fit_rms: np.ndarray  # (n,) m, rms of the inliers about the fit
     offset_only: np.ndarray  # (n,) m, a when the pose is taken as AMCL gives it (cos, sin, bias)
+    located: np.ndarray  # (n,) bool: the scan's pose in the map is known; NaN values where not
 
 
 def residuals(sm: ScanMap, poses: np.ndarray, ranges: np.ndarray, range_max: float) -> Residuals:
     """Residuals and fits of scans ``ranges`` (n, B) taken at base_link poses (n, 3), map frame;
-    every BEAM_STEP-th beam is used. Scans are independent, so they go CHUNK at a time."""
-    poses, ranges = np.asarray(poses), np.asarray(ranges)
+    every BEAM_STEP-th beam is used. Scans are independent, so they go CHUNK at a time.
+
+    A scan without a pose in the map (a recording without localisation: no map -> odom) has
+    NaN residuals and fit, so every feature of it is undefined, not a number of a made-up pose.
+    """
+    poses, ranges = np.asarray(poses, dtype=np.float64), np.asarray(ranges)
+    located = np.isfinite(poses).all(axis=1)
+    poses = np.where(located[:, None], poses, 0.0)
     parts = [
         _residuals(sm, poses[k : k + CHUNK], ranges[k : k + CHUNK], range_max)
         for k in range(0, max(len(ranges), 1), CHUNK)
     ]
-    return Residuals(
-        *(np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(Residuals))
-    )
+    e, inlier, fit, rms, offset_only = (np.concatenate([p[k] for p in parts]) for k in range(5))
+    if not located.all():
+        lost = ~located
+        e, fit = np.where(lost[:, None], np.nan, e), np.where(lost[:, None], np.nan, fit)
+        rms, offset_only = np.where(lost, np.nan, rms), np.where(lost, np.nan, offset_only)
+        inlier = inlier & located[:, None]
+    return Residuals(e, inlier, fit, rms, offset_only, located)
 
 
-def _residuals(sm: ScanMap, poses: np.ndarray, ranges: np.ndarray, range_max: float) -> Residuals:
+def _residuals(
+    sm: ScanMap, poses: np.ndarray, ranges: np.ndarray, range_max: float
+) -> tuple[np.ndarray, ...]:
     f32 = np.float32
     x, y, yaw = (np.asarray(v, dtype=np.float64)[:, None] for v in poses.T)
     lx, ly, lyaw = sm.laser
@@ -148,7 +161,7 @@ def _residuals(sm: ScanMap, poses: np.ndarray, ranges: np.ndarray, range_max: fl
         -(r - e) * (-uy * nx + ux * ny) * inv_cos,
     ]
     fit, rms, offset_only = _fit(np.stack(cols, axis=1), e, inlier.astype(f32))
-    return Residuals(e, inlier, fit, rms, offset_only)
+    return e, inlier, fit, rms, offset_only
 
 
 def _at_least(x: np.ndarray, floor) -> np.ndarray:
