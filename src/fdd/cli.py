@@ -631,13 +631,27 @@ def export_(
     source: Annotated[Path, typer.Argument(help="A run file, or a dataset folder of them.")],
     out: Annotated[Path, typer.Option(help="Folder for the bags (one rosbag2 folder per run).")],
     storage: Annotated[str, typer.Option(help="rosbag2 storage: mcap or sqlite3.")] = "mcap",
-    distro: Annotated[str, typer.Option(help="Message definitions: humble or jazzy.")] = "humble",
+    distro: Annotated[
+        str,
+        typer.Option(
+            help="What reads the bag: humble (metadata version 5, as Humble's rosbag2 writes "
+            "it) or jazzy (version 9); also the message definitions."
+        ),
+    ] = "humble",
+    start_time: Annotated[
+        str | None,
+        typer.Option(
+            "--start-time",
+            help="The bag's clock at the run's start: ISO 8601 (UTC unless it says) or "
+            "seconds since 1970 (default 2026-01-01T00:00:00Z); recorded in the bag.",
+        ),
+    ] = None,
     topics: TopicsOption = None,
 ) -> None:
     """Write runs as ROS 2 bags: /scan, /odom, /tf, /tf_static, /amcl_pose, the IMU, /cmd_vel,
     /joint_states, /map and, under /fdd, the truth, labels and fdd's internals (docs/ros.md)."""
     from fdd.config.topics import load_topics
-    from fdd.ros.messages import DISTROS
+    from fdd.ros.messages import DISTROS, start_ns
     from fdd.ros.to_bag import STORAGES, export_run
 
     if storage not in STORAGES:
@@ -649,12 +663,17 @@ def export_(
             f"must be one of {sorted(DISTROS)}; got {distro!r}", param_hint="--distro"
         )
     try:
+        start = None if start_time is None else start_ns(start_time)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--start-time") from None
+    try:
         runs = _run_files(source)
         cfg = load_topics(topics)
         with _progress("export") as bar:
             task = bar.add_task("export", total=len(runs))
             for run in runs:
-                path = export_run(run, out, storage=storage, distro=distro, topics=cfg)
+                path = export_run(run, out, storage=storage, distro=distro, topics=cfg,
+                                  start=start)  # fmt: skip
                 bar.advance(task)
                 print(path)
     except (FddError, FileExistsError) as exc:

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 from fdd.cli import app
@@ -20,6 +21,7 @@ from fdd.features.extract import run_windows
 from fdd.features.pool import pool
 from fdd.learn.verdicts import diagnose_columns, load_diagnoser, load_run
 from fdd.ros.from_bag import BagError, read_bag
+from fdd.ros.messages import EPOCH, start_ns
 from fdd.ros.to_bag import export_run
 from fdd.sim.lidar import beam_angles, logged_indices
 
@@ -37,6 +39,8 @@ PER_ROW = (
     "/fdd/label",
 )
 LATCHED = ("/tf_static", "/map", "/fdd/run")
+TRANSIENT_LOCAL = 1  # rmw's enums, as Humble's metadata holds them
+RELIABILITY = {"reliable": 1, "best_effort": 2}
 
 
 def one_run_per_class(raw: Path) -> list[Path]:
@@ -127,10 +131,19 @@ def test_every_exported_message_decodes_with_the_mcap_reader(exported):
             assert (np.diff(stamps) > 0).all(), topic
         updates = int(np.sum(table.column("amcl_updated").to_numpy()))
         assert len(seen["/amcl_pose"]) == len(seen["/fdd/filter_state"]) == updates
+        start = start_ns(EPOCH)
         for topic in LATCHED:
             ((channel, msg, _),) = seen[topic]
-            assert msg.log_time == 0
-            assert "transient_local" in channel.metadata["offered_qos_profiles"], topic
+            assert msg.log_time == start
+            qos = yaml.safe_load(channel.metadata["offered_qos_profiles"])[0]
+            assert qos["durability"] in ("transient_local", TRANSIENT_LOCAL), topic
+        for topic, reliability, depth in (("/scan", "best_effort", 5), ("/tf", "reliable", 100),
+                                          ("/imu_mobile_base", "best_effort", 5)):  # fmt: skip
+            qos = yaml.safe_load(seen[topic][0][0].metadata["offered_qos_profiles"])[0]
+            assert qos["reliability"] in (reliability, RELIABILITY[reliability]), topic
+            assert qos["depth"] == depth, topic
+        for messages in seen.values():  # numbered per channel from 1, as published
+            assert [m.sequence for _, m, _ in messages] == list(range(1, len(messages) + 1))
         sim = load_sim_config()
         logged = logged_indices(sim.lidar.n_beams, sim.lidar.n_logged)
         ranges = np.stack(table.column("ranges").to_numpy(zero_copy_only=False))
@@ -145,7 +158,8 @@ def test_every_exported_message_decodes_with_the_mcap_reader(exported):
             want = np.where(ranges[i] >= sim.lidar.r_inf, np.inf, ranges[i])
             assert np.array_equal(got, want)
             assert np.isnan(np.delete(np.asarray(scan.ranges), logged)).all()
-            assert m.log_time == round(t[i] * 1e9)
+            assert m.log_time == start + round(t[i] * 1e9)
+            assert scan.header.stamp.sec * 10**9 + scan.header.stamp.nanosec == m.log_time
         ((_, _, static),) = seen["/tf_static"]
         frames = {(tr.header.frame_id, tr.child_frame_id) for tr in static.transforms}
         assert ("base_link", "laser") in frames
@@ -487,7 +501,7 @@ def test_diagnose_writes_the_source_with_its_alarms_on_diagnostics(
     assert {t: len(v) for t, v in written.items()} == {t: len(v) for t, v in source.items()}
     assert len(diagnostics) == len(frame)
     for (message, msg), (_, w) in zip(diagnostics, frame.iterrows(), strict=True):
-        assert message.log_time == round(w["t_end"] * 1e9)
+        assert message.log_time == start_ns(EPOCH) + round(w["t_end"] * 1e9)
         lidar = {s.name: s for s in msg.status}["fdd: LiDAR"]
         values = {kv.key: kv.value for kv in lidar.values}
         assert values["class"] == w["alarm"] and lidar.level == (2 if w["alarm"] != "Normal" else 0)

@@ -18,14 +18,13 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from rosbags.rosbag2 import Reader, Writer
-from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
+from rosbags.rosbag2 import Reader
 
 from fdd.config.topics import TopicConfig
 from fdd.faults.base import UNKNOWN
 from fdd.faults.catalog import FAULT_TYPES, NORMAL
+from fdd.ros.bag_writer import STORAGES, BagWriter
 from fdd.ros.messages import STREAM, header, typestore
-from fdd.ros.to_bag import BAG_VERSION, STORAGES
 
 MSGTYPE = "diagnostic_msgs/msg/DiagnosticArray"
 OK, WARN, ERROR = 0, 1, 2  # DiagnosticStatus levels
@@ -84,13 +83,14 @@ def diagnostic_arrays(
     return out
 
 
-def _storage(bag: Path) -> str:
-    """The source's storage plugin (its metadata.yaml's), written again for the copy."""
+def _layout(bag: Path) -> tuple[str, str]:
+    """The source's storage plugin and distro (by its metadata.yaml's version: Jazzy's 9,
+    Humble's below), written again for the copy, so it stays readable where the source was."""
     import yaml
 
-    info = yaml.safe_load((Path(bag) / "metadata.yaml").read_text())
-    name = info["rosbag2_bagfile_information"]["storage_identifier"]
-    return name if name in STORAGES else "mcap"
+    info = yaml.safe_load((Path(bag) / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    name = info["storage_identifier"]
+    return (name if name in STORAGES else "mcap"), ("jazzy" if info["version"] >= 9 else "humble")
 
 
 def write_diagnosed(
@@ -116,27 +116,20 @@ def write_diagnosed(
             scans = [c for c in reader.connections if c.topic == cfg.topics.scan]
             first = next(reader.messages(connections=scans))[1] if scans else reader.start_time
             stamps = first + np.rint((frame["t_end"].to_numpy() - t_first) * 1e9).astype(np.int64)
-            storage = _storage(source)
-            writer = Writer(tmp / out.name, version=BAG_VERSION, storage_plugin=STORAGES[storage])
-            if storage == "mcap":
-                writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-            with writer:
+            storage, layout = _layout(source)
+            with BagWriter(tmp / out.name, storage, layout) as writer:
                 copies = {
                     c.id: writer.add_connection(
                         c.topic,
                         c.msgtype,
+                        c.ext.offered_qos_profiles,
                         msgdef=c.msgdef.data,
-                        rihs01=c.digest,
-                        serialization_format=c.ext.serialization_format,
-                        offered_qos_profiles=c.ext.offered_qos_profiles,
+                        digest=c.digest,
                     )
                     for c in reader.connections
                 }
                 diag = writer.add_connection(
-                    cfg.topics.diagnostics,
-                    MSGTYPE,
-                    typestore=typestore(distro),
-                    offered_qos_profiles=[STREAM],
+                    cfg.topics.diagnostics, MSGTYPE, [STREAM], typestore=typestore(distro)
                 )
                 arrays = diagnostic_arrays(frame, alarms, stamps, cfg, distro)
                 k = 0

@@ -38,6 +38,7 @@ from fdd.dataset.store import RunIndex, parquet_bytes, run_path, write_bytes
 from fdd.errors import DataContractError
 from fdd.provenance import provenance
 from fdd.ros import cdr
+from fdd.ros.integrity import mcap_problem
 from fdd.ros.messages import COUNTS, FILTER_COLUMNS, NAV_COLUMNS, typestore
 from fdd.se2 import compose_rows, quaternion_yaw
 from fdd.sim.lidar import beam_angles, logged_indices
@@ -299,6 +300,10 @@ def import_bag(
 
 
 def _read_streams(paths: list[Path], cfg: TopicConfig) -> tuple[dict[str, _Stream], str]:
+    for folder in paths:
+        for file in sorted(Path(folder).glob("*.mcap")) if Path(folder).is_dir() else []:
+            if problem := mcap_problem(file):
+                raise BagError(f"{file}: unreadable bag ({problem})")
     by_topic = {}
     for key, topic in cfg.topics.model_dump().items():
         by_topic.setdefault(topic, []).append(key)

@@ -82,12 +82,12 @@ def typestore(distro: str = "humble") -> Typestore:
     return store
 
 
-def _qos(durability: QosDurability, depth: int) -> Qos:
-    zero = QosTime(sec=0, nsec=0)
+def _qos(durability: QosDurability, depth: int, reliability=QosReliability.RELIABLE) -> Qos:
+    zero = QosTime(sec=0, nsec=0)  # deadline, lifespan, lease: unspecified (infinite)
     return Qos(
         history=QosHistory.KEEP_LAST,
         depth=depth,
-        reliability=QosReliability.RELIABLE,
+        reliability=reliability,
         durability=durability,
         deadline=zero,
         lifespan=zero,
@@ -97,13 +97,42 @@ def _qos(durability: QosDurability, depth: int) -> Qos:
     )
 
 
-LATCHED = _qos(QosDurability.TRANSIENT_LOCAL, 1)  # /tf_static, /map: what tf2 and RViz expect
+# What each publisher offers (reference/ros_interop.md): drivers the sensor-data profile
+# (rclcpp's SensorDataQoS: best effort, depth 5), tf2's broadcasters depth 100 on /tf and
+# transient local on /tf_static (also the map server's /map), everything else the default.
+LATCHED = _qos(QosDurability.TRANSIENT_LOCAL, 1)
+SENSOR = _qos(QosDurability.VOLATILE, 5, QosReliability.BEST_EFFORT)
+TF = _qos(QosDurability.VOLATILE, 100)
 STREAM = _qos(QosDurability.VOLATILE, 10)
+EPOCH = "2026-01-01T00:00:00Z"  # an exported run's first stamp unless told: not 0, which
+# Foxglove shows as 1970, rclcpp's clock takes for "not started" and tf2 for "latest"
 
 
-def stamp_ns(t: np.ndarray) -> np.ndarray:
-    """Simulated seconds as integer nanoseconds, the bag's clock."""
-    return np.rint(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64)
+def start_ns(value: str | float) -> int:
+    """A start time as integer nanoseconds since the Unix epoch: ISO 8601 (UTC unless it says)
+    or seconds."""
+    from datetime import UTC, datetime
+
+    try:
+        seconds = float(value)
+    except (TypeError, ValueError):
+        try:
+            when = datetime.fromisoformat(str(value).replace("Z", "+00:00"))
+        except ValueError:
+            raise ValueError(
+                f"start time must be ISO 8601 (e.g. {EPOCH}) or seconds since 1970; got {value!r}"
+            ) from None
+        if when.tzinfo is None:
+            when = when.replace(tzinfo=UTC)
+        seconds = when.timestamp()
+    if not 0 < seconds < 2**63 / 1e9 - 1e6:
+        raise ValueError(f"start time must be after 1970 and before 2262; got {value!r}")
+    return round(seconds * 1e9)
+
+
+def stamp_ns(t: np.ndarray, start: int = 0) -> np.ndarray:
+    """Simulated seconds as integer nanoseconds after ``start`` (ns), the bag's clock."""
+    return start + np.rint(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64)
 
 
 def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:

@@ -1,12 +1,13 @@
 """``fdd export``: a run file as a rosbag2 (MCAP or SQLite3), one bag per run.
 
 What a robot running the scenario would have recorded, on Stretch's topics (REP 103 / 105
-frames, stamps in simulated time from 0): the logged scan, the published (possibly faulty)
-odometry and TF, AMCL's pose on every filter update and its map -> odom, the IMU, the commands,
-the wheel rates, the map and the laser mount (latched); and on ``/fdd/*`` what only the
-simulator knows: the filter's and navigator's internals, the ground truth, the fault-free wheel
-odometry, collisions, the labels and the run's metadata. ``fdd import`` reads it back into the
-same run, so the bag is a lossless second form of the run file.
+frames; stamps in simulated time after a start time, ``messages.EPOCH`` unless told, recorded
+in the bag's custom data; each publisher's QoS, ``_QOS``): the logged scan, the published
+(possibly faulty) odometry and TF, AMCL's pose on every filter update and its map -> odom, the
+IMU, the commands, the wheel rates, the map and the laser mount (latched); and on ``/fdd/*``
+what only the simulator knows: the filter's and navigator's internals, the ground truth, the
+fault-free wheel odometry, collisions, the labels and the run's metadata. ``fdd import`` reads
+it back into the same run, so the bag is a lossless second form of the run file.
 
 The scan keeps the run's raw beam grid (``angle_increment`` = 2 pi / n_beams): the logged beams
 sit at their true angles and the beams the dataset did not keep are NaN (REP 117: no
@@ -23,8 +24,6 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
-from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 
 from fdd.config.sim import SimConfig
 from fdd.config.topics import TopicConfig, load_topics
@@ -33,24 +32,26 @@ from fdd.dataset.store import read_metadata, read_run
 from fdd.errors import DataContractError
 from fdd.features.extract import run_grid
 from fdd.ros import cdr
+from fdd.ros.bag_writer import STORAGES, BagWriter
 from fdd.ros.messages import (
     COUNTS,
+    EPOCH,
     FILTER_COLUMNS,
     FILTER_STATE,
     LATCHED,
     NAV_COLUMNS,
     NAV_STATE,
+    SENSOR,
     STREAM,
+    TF,
     header,
     stamp_ns,
+    start_ns,
     typestore,
 )
 from fdd.se2 import compose_rows, inverse_rows
 from fdd.sim.lidar import logged_indices
 from fdd.sim.robot import site_mount
-
-STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
-BAG_VERSION = 9  # rosbag2's current format (Jazzy; Humble's ros2 bag reads 8 and 9 with rosbags)
 
 
 def export_run(
@@ -60,13 +61,15 @@ def export_run(
     storage: str = "mcap",
     distro: str = "humble",
     topics: TopicConfig | None = None,
+    start: int | None = None,
 ) -> Path:
-    """Write the run file ``run`` as the bag ``out/<run_id>`` and return its folder.
+    """Write the run file ``run`` as the bag ``out/<run_id>`` and return its folder; its
+    clock starts at ``start`` ns since 1970 (default ``EPOCH``), recorded in the bag.
 
     The bag appears by an atomic rename of a complete one; an existing bag is refused.
     """
     if storage not in STORAGES:
-        raise ValueError(f"storage must be one of {sorted(STORAGES)}; got {storage!r}")
+        raise ValueError(f"storage must be one of {list(STORAGES)}; got {storage!r}")
     meta = read_metadata(run)
     table = read_run(run)
     dest = Path(out) / meta.run_id
@@ -74,8 +77,9 @@ def export_run(
         raise FileExistsError(f"{dest} exists; remove it or choose another --out")
     Path(out).mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out, prefix=f".{meta.run_id}.", suffix=".tmp"))
+    begin = start_ns(EPOCH) if start is None else int(start)
     try:
-        _write(tmp / meta.run_id, table, meta, storage, distro, topics or load_topics())
+        _write(tmp / meta.run_id, table, meta, storage, distro, topics or load_topics(), begin)
         os.replace(tmp / meta.run_id, dest)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -83,7 +87,13 @@ def export_run(
 
 
 def _write(
-    path: Path, table: pa.Table, meta: RunMetadata, storage: str, distro: str, cfg: TopicConfig
+    path: Path,
+    table: pa.Table,
+    meta: RunMetadata,
+    storage: str,
+    distro: str,
+    cfg: TopicConfig,
+    start: int,
 ) -> None:
     if meta.missing:
         raise DataContractError(
@@ -95,26 +105,16 @@ def _write(
     sim = SimConfig.model_validate(meta.sim_config)
     col = {name: table.column(name).to_numpy() for name in table.column_names if name != "ranges"}
     n = len(col["t"])
-    stamps = stamp_ns(col["t"])
-    writer = Writer(path, version=BAG_VERSION, storage_plugin=STORAGES[storage])
-    if storage == "mcap":  # chunk compression, which Foxglove and ros2 bag read
-        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-    for key, value in _custom_data(meta).items():
-        writer.set_custom_data(key, value)
+    stamps = stamp_ns(col["t"], start)
+    custom = _custom_data(meta) | {"fdd.start_time_ns": str(start)}
     t = cfg.topics
-    with writer:
-        conns = {}
-
-        def connect(key: str, msgtype: str, latched: bool = False):
-            conns[key] = writer.add_connection(
-                getattr(t, key),
-                msgtype,
-                typestore=ts,
-                offered_qos_profiles=[LATCHED if latched else STREAM],
+    with BagWriter(path, storage, distro, custom) as writer:
+        conns = {
+            key: writer.add_connection(
+                getattr(t, key), msgtype, [_QOS.get(key, STREAM)], typestore=ts
             )
-
-        for key, msgtype in _TYPES.items():
-            connect(key, msgtype, latched=key in _LATCHED)
+            for key, msgtype in _TYPES.items()
+        }
 
         def put(key: str, i: int, msg) -> None:
             writer.write(conns[key], int(stamps[i]), ts.serialize_cdr(msg, _TYPES[key]))
@@ -123,11 +123,11 @@ def _write(
         imu = site_mount(sim.robot.mjcf, "imu")
         mounts = [(cfg.frames.laser, laser), (cfg.frames.imu, imu)]
         statics = [
-            m.transform(0, cfg.frames.base, child, x, y, z, *_half_angles(yaw))
+            m.transform(int(stamps[0]), cfg.frames.base, child, x, y, z, *_half_angles(yaw))
             for child, (x, y, z, yaw) in mounts
         ]
         put("tf_static", 0, m.tf(statics))
-        put("map", 0, m.occupancy(run_grid(meta)))
+        put("map", 0, m.occupancy(run_grid(meta), int(stamps[0])))
         put("run", 0, m.string(json.dumps(meta.to_parquet(), sort_keys=True)))
         encoded = _encode_rows(ts, m, table, col, stamps, sim, cfg)
         rows_of = {
@@ -320,7 +320,8 @@ _TYPES = {
     "collision": "std_msgs/msg/Bool",
     "label": "std_msgs/msg/String",
 }
-_LATCHED = ("tf_static", "map", "run")
+_QOS = {"tf_static": LATCHED, "map": LATCHED, "run": LATCHED, "scan": SENSOR, "imu": SENSOR,
+        "tf": TF}  # fmt: skip
 
 
 def _custom_data(meta: RunMetadata) -> dict[str, str]:
@@ -518,11 +519,11 @@ class _Messages:
     def boolean(self, value: bool):
         return self.T["std_msgs/msg/Bool"](data=value)
 
-    def occupancy(self, grid):
+    def occupancy(self, grid, st: int):
         g = self.T
         h, w = grid.shape
         info = g["nav_msgs/msg/MapMetaData"](
-            map_load_time=g["builtin_interfaces/msg/Time"](sec=0, nanosec=0),
+            map_load_time=self.header(st, "").stamp,
             resolution=float(grid.resolution),
             width=w,
             height=h,
@@ -530,5 +531,5 @@ class _Messages:
         )
         cells = np.ascontiguousarray(grid.data, np.uint8).view(np.int8).ravel()
         return g["nav_msgs/msg/OccupancyGrid"](
-            header=self.header(0, self.cfg.frames.map), info=info, data=cells
+            header=self.header(st, self.cfg.frames.map), info=info, data=cells
         )
