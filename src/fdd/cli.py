@@ -578,6 +578,18 @@ def report(
 def info(
     data: Annotated[Path, typer.Argument(help="Dataset folder.")] = DATA,
     as_json: JsonOption = False,
+    card: Annotated[
+        bool,
+        typer.Option(
+            "--card",
+            help="Also write the dataset's card into DIR: croissant.json (MLCommons Croissant, "
+            "validated by mlcroissant) and a README.md datasheet.",
+        ),
+    ] = False,
+    license_: Annotated[
+        str | None,
+        typer.Option("--license", help="The card's license, a URL or SPDX id (default CC BY 4.0)."),
+    ] = None,
 ) -> None:
     """Summarise a dataset: runs, samples, contact with walls, runs stopped early (stuck or in a
     collision), simulated hours, disk size and failures."""
@@ -587,6 +599,11 @@ def info(
     try:
         summary = summarize(data)
         names = profiles(data)
+        if card:
+            from fdd.dataset.card import write_card
+
+            for path in write_card(data, license=license_):
+                err.print(f"card -> {path}", highlight=False)
     except FddError as exc:
         raise _fail(exc) from None
     rows = [(r.cls, r.scenario, r.runs, r.samples, r.contact_percent, r.stopped, r.sim_hours,
