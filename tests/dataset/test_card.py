@@ -11,20 +11,20 @@ import pytest
 from typer.testing import CliRunner
 
 from fdd.cli import app
-from fdd.config.features import load_features_config
 from fdd.dataset.info import summarize, total
 from fdd.dataset.schema import COLUMNS
 from fdd.dataset.store import read_metadata
-from fdd.features.extract import extract_features
 
 
 @pytest.fixture(scope="module")
-def carded(demo_raw, tmp_path_factory):
+def carded(demo_raw, demo_experiment, tmp_path_factory):
+    """The demo dataset with its card; its features table (the demo experiment's) where
+    `fdd features` puts it, so the card describes it too."""
     root = tmp_path_factory.mktemp("card")
     raw = root / "demo" / "raw"
-    shutil.copytree(demo_raw, raw, ignore=shutil.ignore_patterns("*.json", "w.parquet"))
-    extract_features(raw, root / "demo" / "features" / "windows.parquet",
-                     load_features_config().window)  # fmt: skip
+    shutil.copytree(demo_raw, raw, ignore=shutil.ignore_patterns("*.json"))
+    (root / "demo" / "features").mkdir()
+    shutil.copy2(demo_raw.parent / "w.parquet", root / "demo" / "features" / "windows.parquet")
     result = CliRunner().invoke(app, ["info", str(raw), "--card"])
     assert result.exit_code == 0, result.output
     return raw
