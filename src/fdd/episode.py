@@ -24,6 +24,7 @@ from fdd.navigation.navigator import Navigator, sample_goals
 from fdd.navigation.planner import Planner
 from fdd.navigation.safety import CollisionMonitor
 from fdd.recorder import Recorder
+from fdd.rep117 import after_faults
 from fdd.seeding import run_streams
 from fdd.sim.people import Walkers
 from fdd.sim.robot import OdometryErrors, laser_pose
@@ -115,6 +116,7 @@ def run_episode(
     n_steps = sim.clock.n_steps(duration)
     rec = Recorder(n_steps // sim.clock.lidar_every + 1)
     wl, wr = (int(i) for i in h.wheel_qvel)
+    logged = sim.lidar.logged
 
     cmd = (0.0, 0.0)
     stuck_ref, stuck_t = start[:2].copy(), 0.0
@@ -164,6 +166,7 @@ def run_episode(
             amcl_updated=est.updated, fault_active=lab.label != NORMAL, collision=collision,
             label=lab.label, nav_state=nav.status.mode, labels=lab.labels,
             ranges=sim.lidar.downsample(scan).astype(np.float32),
+            range_code=after_faults(sim.lidar.code[logged], scan[logged], cfg.lidar.r_inf),
         )  # fmt: skip
         if collision and cfg.episode.stop_on_collision:
             end_reason = "collision"

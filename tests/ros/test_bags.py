@@ -147,6 +147,8 @@ def test_every_exported_message_decodes_with_the_mcap_reader(exported):
         sim = load_sim_config()
         logged = logged_indices(sim.lidar.n_beams, sim.lidar.n_logged)
         ranges = np.stack(table.column("ranges").to_numpy(zero_copy_only=False))
+        codes = np.stack(table.column("range_code").to_numpy(zero_copy_only=False))
+        assert ((ranges >= sim.lidar.r_inf) == (codes > 0)).all()
         t = table.column("t").to_numpy()
         for i, (_, m, scan) in enumerate(seen["/scan"]):
             assert scan.header.frame_id == "laser"
@@ -155,8 +157,10 @@ def test_every_exported_message_decodes_with_the_mcap_reader(exported):
             # LaserScan's angles are float32: 2e-8 rad from the true ones at most over 2,000 beams
             np.testing.assert_allclose(angles[logged], beam_angles(n)[logged], atol=1e-6)
             got = np.asarray(scan.ranges, dtype=np.float32)[logged]
-            want = np.where(ranges[i] >= sim.lidar.r_inf, np.inf, ranges[i])
-            assert np.array_equal(got, want)
+            # REP 117: +inf nothing in range, -inf too close, NaN filtered or dropped
+            want = np.select([codes[i] == c for c in (1, 2, 3)], [np.inf, -np.inf, np.nan],
+                             ranges[i])  # fmt: skip
+            assert np.array_equal(got, want, equal_nan=True)
             assert np.isnan(np.delete(np.asarray(scan.ranges), logged)).all()
             assert m.log_time == start + round(t[i] * 1e9)
             assert scan.header.stamp.sec * 10**9 + scan.header.stamp.nanosec == m.log_time

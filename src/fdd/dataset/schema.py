@@ -19,7 +19,9 @@ import pyarrow as pa
 
 from fdd.errors import DataContractError
 
-SCHEMA_VERSION = "3"  # 2: fault episodes and contact rows; 3: the sim profile and realism models
+SCHEMA_VERSION = "4"  # 2: fault episodes and contact rows; 3: the sim profile and realism
+# models; 4: range_code, each beam's REP 117 reason for having no range
+READABLE = ("3", SCHEMA_VERSION)  # a version 3 file reads with codes from its ranges (``upgrade``)
 COMPRESSION = "zstd"
 
 
@@ -43,7 +45,7 @@ KEY, LABEL, TRUTH, NAV, INPUT = ROLES
 @dataclass(frozen=True)
 class Column:
     name: str
-    type: pa.DataType | None  # None: ``ranges``, a fixed-size list of n_logged float32
+    type: pa.DataType | None  # None: a fixed-size list of n_logged (``SCAN_TYPES``)
     unit: str
     frame: str
     role: str
@@ -66,7 +68,11 @@ COLUMNS: tuple[Column, ...] = (
            "magnitude of the labelled fault (m, p, %, m/s^2); 0 if Normal"),
     Column("ranges", None, "m", "laser", INPUT,
            "the logged scan: the faulty raw scan downsampled to n_logged beams; "
-           "r_inf (20 m) where no return or dropped"),
+           "r_inf (20 m) where no measurement (range_code says why)"),
+    Column("range_code", None, "", "laser", INPUT,
+           "per logged beam, why it has no range (fdd.rep117, REP 117): 0 a measurement, "
+           "1 nothing within range_max (+inf), 2 closer than range_min (-inf), 3 invalid, "
+           "filtered or missing (NaN: the mast's sector, a dropped or lost beam)"),
     Column("gt_x", F64, "m", "map", TRUTH, "ground-truth base_link x from the simulator"),
     Column("gt_y", F64, "m", "map", TRUTH, "ground-truth base_link y"),
     Column("gt_yaw", F64, "rad", "map", TRUTH, "ground-truth base_link yaw, in [-pi, pi)"),
@@ -134,14 +140,34 @@ SIGNALS = tuple(  # the numeric feature inputs, one value per row
 )
 
 
+SCAN_TYPES = {"ranges": pa.float32(), "range_code": pa.uint8()}  # per logged beam
+
+
 def arrow_schema(n_logged: int, missing: tuple[str, ...] = ()) -> pa.Schema:
     """The schema of a run file whose scans keep ``n_logged`` beams; the ``missing`` columns
     (a recorded run's, ``RunMetadata.missing``) are nullable and null."""
     fields = []
     for c in COLUMNS:
-        type_ = pa.list_(pa.float32(), n_logged) if c.name == "ranges" else c.type
+        type_ = pa.list_(SCAN_TYPES[c.name], n_logged) if c.name in SCAN_TYPES else c.type
         fields.append(pa.field(c.name, type_, nullable=c.name in missing))
     return pa.schema(fields)
+
+
+def upgrade(table: pa.Table, meta: RunMetadata) -> pa.Table:
+    """A version 3 run's table in this version's schema: its codes from its ranges alone
+    (r_inf: no return, the only reason version 3 recorded)."""
+    if meta.schema_version == SCHEMA_VERSION:
+        return table
+    from fdd.rep117 import NO_RETURN, RETURN
+
+    ranges = table.column("ranges").combine_chunks()
+    n = ranges.type.list_size
+    flat = ranges.values.to_numpy(zero_copy_only=False)
+    r_inf = float(meta.sim_config["lidar"]["r_inf"])
+    codes = np.where(flat >= r_inf, NO_RETURN, RETURN).astype(np.uint8)
+    column = pa.FixedSizeListArray.from_arrays(pa.array(codes, pa.uint8()), n)
+    at = table.schema.get_field_index("ranges") + 1
+    return table.add_column(at, pa.field("range_code", column.type), column)
 
 
 EARLY_ENDS = ("stuck", "collision")  # a run's end reasons other than its time limit
@@ -246,10 +272,10 @@ class RunMetadata:
         kv = {k.decode()[4:]: v.decode() for k, v in (meta or {}).items() if k.startswith(b"fdd.")}
         if "schema_version" not in kv:
             raise DataContractError(f"{where}: no fdd metadata; not a run file written by fdd")
-        if kv["schema_version"] != SCHEMA_VERSION:
+        if kv["schema_version"] not in READABLE:
             raise SchemaVersionError(
                 f"{where}: schema version {kv['schema_version']}; this fdd reads "
-                f"{SCHEMA_VERSION}: simulate it again (fdd simulate --overwrite)"
+                f"{', '.join(READABLE)}: simulate it again (fdd simulate --overwrite)"
             )
         try:
             layout = kv.pop("layout_seed")
@@ -312,8 +338,9 @@ def to_table(columns: dict[str, np.ndarray], metadata: RunMetadata) -> pa.Table:
         name = f.name
         if name in missing:
             arrays.append(pa.nulls(n, f.type))
-        elif name == "ranges":
-            flat = pa.array(ranges.ravel(), pa.float32())
+        elif name in SCAN_TYPES:
+            block = np.ascontiguousarray(columns[name], dtype=SCAN_TYPES[name].to_pandas_dtype())
+            flat = pa.array(block.ravel(), SCAN_TYPES[name])
             arrays.append(pa.FixedSizeListArray.from_arrays(flat, ranges.shape[1]))
         elif name == "labels":
             labels = [list(x) for x in columns[name]]
@@ -333,7 +360,7 @@ def to_table(columns: dict[str, np.ndarray], metadata: RunMetadata) -> pa.Table:
 def markdown() -> str:
     """docs/dataset.md's column table and the roles."""
     rows = [
-        f"| `{c.name}` | {'float32 x n_logged' if c.name == 'ranges' else _type_name(c.type)} "
+        f"| `{c.name}` | {_type_name(SCAN_TYPES.get(c.name, c.type), c.name in SCAN_TYPES)} "
         f"| {c.unit} | {c.frame} | {c.role} | {c.description} |"
         for c in COLUMNS
     ]
@@ -342,7 +369,9 @@ def markdown() -> str:
     return "\n".join([*table, *rows, "", "Roles:", "", *roles])
 
 
-def _type_name(t: pa.DataType) -> str:
+def _type_name(t: pa.DataType, per_beam: bool = False) -> str:
+    if per_beam:  # arrow names float32 "float"
+        return f"{'float32' if t == pa.float32() else t} x n_logged"
     if pa.types.is_dictionary(t):
         return "string (dictionary)"
     if pa.types.is_list(t):

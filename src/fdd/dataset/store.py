@@ -16,7 +16,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from fdd.atomic import atomic_path
-from fdd.dataset.schema import COMPRESSION, RunMetadata
+from fdd.dataset.schema import COMPRESSION, RunMetadata, upgrade
 from fdd.errors import DataContractError
 
 INDEX_NAME = "runs.parquet"
@@ -105,7 +105,7 @@ def read_run(path: Path) -> pa.Table:
         raise DataContractError(f"{path}: corrupt or truncated run file ({exc})") from None
     if table.num_rows != meta.rows:
         raise DataContractError(f"{path}: {table.num_rows} rows, metadata says {meta.rows}")
-    return table
+    return upgrade(table, meta)
 
 
 def clean_partials(out: Path) -> int:

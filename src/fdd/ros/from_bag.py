@@ -31,6 +31,7 @@ from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag1 import ReaderError as Reader1Error
 from rosbags.rosbag2 import ReaderError as Reader2Error
 
+from fdd import rep117
 from fdd.config.sim import SimConfig, load_sim_config
 from fdd.config.topics import TopicConfig, load_topics
 from fdd.dataset.schema import CONSTANTS, RunMetadata, to_table
@@ -203,7 +204,7 @@ def read_bag(
     missing: list[str] = []
     scan = streams["scan"].first
     range_max = min(sim.lidar.range_max, float(scan.range_max))
-    cols["ranges"] = _ranges(streams["scan"], rows, sim, range_max)
+    cols["ranges"], cols["range_code"] = _ranges(streams["scan"], rows, sim, range_max)
     laser = _laser_mount(streams, cfg)
     tf = _odometry(streams, cfg, rows)
     if tf is None:
@@ -456,14 +457,19 @@ _GROUPS = {
 }
 
 
-def _ranges(stream: _Stream, rows: _Rows, sim: SimConfig, range_max: float) -> np.ndarray:
-    """(rows, n_logged) float32: each row's scan at the logged beams' angles."""
+def _ranges(
+    stream: _Stream, rows: _Rows, sim: SimConfig, range_max: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, n_logged) float32 ranges and uint8 REP 117 codes: each row's scan at the logged
+    beams' angles; no measurement is r_inf, its code what the scan said (``rep117.read``),
+    INVALID where no beam of the scan points."""
     lidar = sim.lidar
     target = beam_angles(lidar.n_beams)[logged_indices(lidar.n_beams, lidar.n_logged)]
     k = np.maximum(rows.latest(stream.stamps), 0)
     limits = stream.values(("angle_min", "angle_increment", "range_min"))
     block = stream.array("ranges")  # (messages, beams) when every scan has as many
     out = np.empty((rows.n, lidar.n_logged), np.float32)
+    codes = np.empty((rows.n, lidar.n_logged), np.uint8)
     used = np.unique(k)
     scans = {
         j: (block[j] if block is not None else np.asarray(stream.msgs[j].ranges, np.float32))
@@ -476,13 +482,14 @@ def _ranges(stream: _Stream, rows: _Rows, sim: SimConfig, range_max: float) -> n
     for (n, angle_min, inc, range_min), members in groups.items():
         idx, inside = _beam_map(n, angle_min, inc, target)
         picked = np.stack([scans[j] for j in members])[:, idx]
-        low = max(float(range_min), lidar.range_min)
-        bad = ~inside | ~np.isfinite(picked) | (picked < low) | (picked > range_max)
-        values = np.where(bad, r_inf, picked)
+        code = rep117.read(picked, max(float(range_min), lidar.range_min), range_max)
+        code[:, ~inside] = rep117.INVALID
+        values = np.where(code == rep117.RETURN, picked, r_inf)
         at = np.searchsorted(np.asarray(members), k)
         hit = np.isin(k, members)
         out[hit] = values[at[hit]]
-    return out
+        codes[hit] = code[at[hit]]
+    return out, codes
 
 
 def _beam_map(n: int, angle_min: float, inc: float, target: np.ndarray):

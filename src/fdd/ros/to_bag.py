@@ -11,7 +11,8 @@ it back into the same run, so the bag is a lossless second form of the run file.
 
 The scan keeps the run's raw beam grid (``angle_increment`` = 2 pi / n_beams): the logged beams
 sit at their true angles and the beams the dataset did not keep are NaN (REP 117: no
-measurement); r_inf (no return, dropped) is +inf.
+measurement); a logged beam without a measurement is +inf (nothing in range), -inf (too close)
+or NaN (filtered, dropped or lost) as its ``range_code`` says.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 
+from fdd import rep117
 from fdd.config.sim import SimConfig
 from fdd.config.topics import TopicConfig, load_topics
 from fdd.dataset.schema import RunMetadata
@@ -160,7 +162,8 @@ def _encode_rows(ts, m: _Messages, table, col, stamps, sim, cfg) -> dict[str, li
     head = {"header.stamp.sec": sec, "header.stamp.nanosec": nsec}
     ranges = np.asarray(table.column("ranges").combine_chunks().flatten(), np.float32)
     scan = _ScanGrid(sim)
-    full = scan.fill(ranges.reshape(n, -1))
+    codes = np.asarray(table.column("range_code").combine_chunks().flatten(), np.uint8)
+    full = scan.fill(ranges.reshape(n, -1), codes.reshape(n, -1))
     tf = np.column_stack([col["tf_x"], col["tf_y"], col["tf_yaw"]])
     map_pose = np.column_stack([col["map_x"], col["map_y"], col["map_yaw"]])
     map_odom = compose_rows(map_pose, inverse_rows(tf))  # map (+) tf^-1
@@ -367,7 +370,7 @@ def _body_twist(pose: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 class _ScanGrid:
-    """The logged beams placed in the raw beam grid, NaN elsewhere, r_inf as +inf."""
+    """The logged beams placed in the raw beam grid, NaN elsewhere (REP 117: no measurement)."""
 
     def __init__(self, sim: SimConfig):
         lidar = sim.lidar
@@ -377,10 +380,11 @@ class _ScanGrid:
         self.range_min, self.range_max = lidar.range_min, lidar.range_max
         self.scan_time = 1.0 / sim.rates.lidar_hz
 
-    def fill(self, logged: np.ndarray) -> np.ndarray:
-        """(scans, n_logged) logged ranges as (scans, n_beams) float32."""
+    def fill(self, logged: np.ndarray, codes: np.ndarray) -> np.ndarray:
+        """(scans, n_logged) logged ranges and their REP 117 codes as (scans, n_beams) float32:
+        +inf, -inf or NaN where a beam has no measurement."""
         out = np.full((len(logged), self.n), np.nan, np.float32)
-        out[:, self.logged] = np.where(logged >= self.r_inf, np.inf, logged)
+        out[:, self.logged] = rep117.published(logged, codes)
         return out
 
 

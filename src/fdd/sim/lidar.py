@@ -5,7 +5,8 @@ the robot and floor can never be hit and cost nothing.
 
 Beam ``i`` of ``N`` points at ``theta_i = -pi + 2*pi*i/N`` in the laser frame (x forward of the
 laser, which is yawed 180 deg on Stretch, so theta = 0 looks behind the robot). Returns outside
-[range_min, range_max] and no-returns are stored as ``r_inf``. The logged scan keeps beams
+[range_min, range_max] and no-returns are stored as ``r_inf``, each with its REP 117 reason in
+``code`` (``fdd.rep117``). The logged scan keeps beams
 ``floor(linspace(0, N - 1, M))`` (the predecessor's rule: first and last raw beams kept, no
 averaging).
 
@@ -21,6 +22,7 @@ import numpy as np
 
 from fdd.config.sim import LidarConfig
 from fdd.portable import dot_rows, rotate_rows
+from fdd.rep117 import INVALID, NO_RETURN, RETURN, TOO_CLOSE
 from fdd.sim import lidar_model as lm
 from fdd.sim.robot import RobotHandles
 from fdd.sim.world import World
@@ -63,6 +65,7 @@ class Lidar:
             or cfg.returns.enabled
         )  # fmt: skip
         self.bias = 0.0  # m, this run's calibration bias
+        self.code = np.full(cfg.n_beams, NO_RETURN, np.uint8)  # the last scan's, per raw beam
         self.read_only(np.arange(cfg.n_beams))  # every beam, until a run says which it reads
 
     def read_only(self, beams: np.ndarray) -> None:
@@ -110,6 +113,7 @@ class Lidar:
         r = np.full(self.cfg.n_beams, -1.0)  # the beams nobody reads: no return, unseen
         r[read] = self._dist[:k]
         valid = (r >= self.cfg.range_min) & (r <= self.cfg.range_max)
+        self._codes(valid, (r >= 0) & (r < self.cfg.range_min), None)
         if rng is not None and self.cfg.noise_std > 0:
             r += rng.normal(0.0, self.cfg.noise_std, r.shape)
         r[~valid] = self.cfg.r_inf
@@ -177,7 +181,22 @@ class Lidar:
         valid = np.isfinite(r) & (r >= c.range_min) & (r <= c.range_max) & ~self._occluded[read]
         out = np.full(c.n_beams, c.r_inf)
         out[read] = np.where(valid, r, c.r_inf)
+        self._codes(self._scatter(valid), self._scatter(r < c.range_min), self._occluded)
         return out
+
+    def _scatter(self, values: np.ndarray) -> np.ndarray:
+        """A mask over the read beams as one over every raw beam (False elsewhere)."""
+        out = np.zeros(self.cfg.n_beams, bool)
+        out[self.read] = values
+        return out
+
+    def _codes(self, valid: np.ndarray, close: np.ndarray, filtered: np.ndarray | None) -> None:
+        """``code`` of the scan just cast (REP 117): a measurement, too close, a beam the
+        body's sector filters, or no return (every other beam without a range)."""
+        code = np.where(valid, RETURN, np.where(close, TOO_CLOSE, NO_RETURN))
+        if filtered is not None:
+            code = np.where(filtered, INVALID, code)
+        self.code = code.astype(np.uint8)
 
     def downsample(self, ranges: np.ndarray) -> np.ndarray:
         """The logged beams of a raw scan, as float32 (n_logged,)."""
