@@ -13,7 +13,8 @@ from fdd.dataset.schema import COLUMNS, SIGNALS
 from fdd.features.extract import run_windows
 from fdd.features.pool import pool
 
-INPUTS = {*SIGNALS, "ranges", "range_code", "nav_state"}  # the whitelist, as docs/features.md states it
+# the whitelist, as docs/features.md states it
+INPUTS = {*SIGNALS, "ranges", "range_code", "nav_state"}
 NOT_INPUTS = [c.name for c in COLUMNS if c.name not in INPUTS]
 
 
