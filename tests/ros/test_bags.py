@@ -373,6 +373,12 @@ def test_a_plain_rosbags_stretch_bag_imports_by_angle_and_time(tmp_path):
         want = np.where(np.isfinite(want) & (want >= 0.15) & (want <= 12.0), want, sim.lidar.r_inf)
         assert np.array_equal(cols["ranges"][k], want.astype(np.float32))
     assert (cols["ranges"][:, :3] == sim.lidar.r_inf).all()  # the first beams were invalid
+    # REP 117 as the driver said it: +inf and beyond range_max nothing in range, NaN invalid,
+    # below range_min too close
+    raw_code = np.zeros(1440, np.uint8)
+    raw_code[:10], raw_code[10:20], raw_code[20:30], raw_code[30:40] = 1, 3, 2, 1
+    assert (cols["range_code"] == raw_code[nearest]).all()
+    assert set(np.unique(cols["range_code"])) == {0, 1, 2, 3}
     # Every other topic as of each row: its latest message stamped at or before the row.
     odom = np.array(truth["odom"])
     for k in (0, 7, 50):
