@@ -299,7 +299,14 @@ def _pending(specs: list[RunSpec], out: Path, overwrite: bool) -> tuple[list[Run
             todo.append(spec)
             continue
         try:
-            stored = read_metadata(path).config_hash
+            meta = read_metadata(path)
+            stored = meta.config_hash
+            if meta.schema_version != SCHEMA_VERSION and not overwrite:
+                raise ConfigError(
+                    f"{path}: written under schema version {meta.schema_version}, this fdd "
+                    f"writes {SCHEMA_VERSION}; pass --overwrite to simulate it again, or use "
+                    "another --out"
+                )
         except SchemaVersionError as exc:
             if not overwrite:
                 raise ConfigError(f"{exc}, or use another --out") from None
