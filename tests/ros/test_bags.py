@@ -183,9 +183,13 @@ def _stretch_bag(
     scans: int = 51,
     with_scan: bool = True,
     shuffle_odom: bool = False,
+    repeat_odom: bool = False,
     jitter_ms: float = 0.0,
     with_map: bool = True,
     with_amcl: bool = True,
+    fov: float = 2 * np.pi,
+    hz: float = 10.0,
+    storage: str = "mcap",
 ) -> dict:
     """A 5 s recording: a 1,440-beam scan at 10 Hz whose range is a known function of the
     angle, /odom at 30 Hz driving at 0.2 m/s with a yaw rate, AMCL's map -> odom on /tf,
@@ -219,7 +223,8 @@ def _stretch_bag(
         )
 
     truth = {"odom": [], "scan": []}
-    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+    plugin = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}[storage]
+    with Writer(path, version=9, storage_plugin=plugin) as w:
         c = {
             name: w.add_connection(topic, typ, typestore=ts)
             for name, topic, typ in (
@@ -266,6 +271,8 @@ def _stretch_bag(
         stamped = odom_times.copy()  # header stamps; recorded in the order of odom_times
         if shuffle_odom:
             stamped[5], stamped[6] = stamped[6], stamped[5]
+        if repeat_odom:  # a driver that stamps a burst of two at once
+            stamped[6] = stamped[5]
         for ns, hdr in zip(odom_times, stamped, strict=True):
             s = (ns - t0) / 1e9
             x, y, yaw = 0.2 * s, 0.0, 0.3 * s
@@ -314,10 +321,12 @@ def _stretch_bag(
                 ),
             )
             put("amcl", ns, amcl, "geometry_msgs/msg/PoseWithCovarianceStamped")
-        inc = 2 * np.pi / beams
-        angles = -np.pi + inc * np.arange(beams)
+        full = fov >= 2 * np.pi  # a 360-degree laser's last beam stops one step short
+        inc = fov / beams if full else fov / (beams - 1)
+        angles = -fov / 2 + inc * np.arange(beams)
+        truth["angles"] = angles
         for k in range(scans if with_scan else 0):
-            ns = t0 + k * 100_000_000 + 3_000_000  # the driver stamps 3 ms after the grid
+            ns = t0 + round(k * 1e9 / hz) + 3_000_000  # the driver stamps 3 ms after the grid
             if jitter_ms and 0 < k < scans - 1:  # and its period wanders
                 ns += int(1e6 * jitter_ms * np.sin(1.7 * k))
             r = (2.0 + np.cos(angles) + 0.01 * k).astype(np.float32)
@@ -328,11 +337,11 @@ def _stretch_bag(
             truth["scan"].append(r)
             scan = T["sensor_msgs/msg/LaserScan"](
                 header=header(ns, "laser"),
-                angle_min=-np.pi,
-                angle_max=-np.pi + inc * (beams - 1),
+                angle_min=float(angles[0]),
+                angle_max=float(angles[-1]),
                 angle_increment=inc,
                 time_increment=0.0,
-                scan_time=0.1,
+                scan_time=1.0 / hz,
                 range_min=0.15,
                 range_max=12.0,
                 ranges=r,
@@ -410,6 +419,41 @@ def test_a_plain_rosbags_stretch_bag_imports_by_angle_and_time(tmp_path):
         assert name in meta.missing, name
     for name in ("tf_x", "map_x", "amcl_x", "imu_acc_x", "cmd_v", "wheel_rate_left"):
         assert name not in meta.missing, name
+
+
+@pytest.mark.parametrize(
+    "beams,fov_deg,hz,storage",
+    [(1081, 270, 40.0, "mcap"), (360, 360, 5.0, "sqlite3"), (720, 180, 15.0, "mcap")],
+    ids=["hokuyo-270deg-40Hz", "360beams-5Hz-sqlite3", "180deg-15Hz"],
+)
+def test_other_lasers_import_by_angle_and_time(tmp_path, beams, fov_deg, hz, storage):
+    # A Hokuyo UST-10LX's layout (1,081 beams over 270 deg at 40 Hz), a slow 360-beam scanner
+    # in SQLite3, a half-circle one: every scan by angle onto the logged beams, on 10 Hz rows
+    fov = np.deg2rad(fov_deg)
+    n = int(5 * hz) + 1
+    truth = _stretch_bag(tmp_path / "b", beams=beams, scans=n, fov=fov, hz=hz, storage=storage)
+    cols, meta = read_bag(tmp_path / "b")
+    assert meta.rows == 51 and meta.recorded["storage"] == storage
+    assert meta.recorded["scan"]["beams"] == beams
+    assert meta.recorded["scan"]["rate_hz"] == pytest.approx(hz, rel=1e-3)
+    sim = load_sim_config(profile="stretch")
+    target = beam_angles(sim.lidar.n_beams)[logged_indices(sim.lidar.n_beams, sim.lidar.n_logged)]
+    angles = truth["angles"]
+    inc = angles[1] - angles[0]
+    covered = (
+        np.abs(np.angle(np.exp(1j * (target - angles.mean())))) <= np.deg2rad(fov_deg) / 2 + inc / 2
+    )
+    codes = cols["range_code"]
+    assert (codes[:, ~covered] == 3).all() and (
+        cols["ranges"][:, ~covered] == sim.lidar.r_inf
+    ).all()
+    # each row's scan: the latest stamped up to half a row after its grid time
+    scan_of_row = np.minimum(np.floor((np.arange(51) / 10 + 0.05) * hz + 1e-9), int(5 * hz))
+    ok = covered[None, :] & (codes == 0)
+    offset = np.nanmedian(
+        np.where(ok, cols["ranges"] - 2 - np.cos(target), np.nan), axis=1
+    )  # r = 2 + cos(angle) + 0.01 k; the nearest beam is within half a step of the target
+    np.testing.assert_allclose(offset, 0.01 * scan_of_row, atol=inc + 1e-3)
 
 
 def test_scans_that_jitter_about_the_grid_each_fill_their_own_row(tmp_path):
@@ -526,7 +570,8 @@ def test_diagnose_writes_the_source_with_its_alarms_on_diagnostics(
         ("missing", "no such"),
         ("corrupt", "unreadable bag"),
         ("no_scan", "no scans on /scan"),
-        ("unordered", "not increasing"),
+        ("unordered", "goes back"),
+        ("repeated", "one stamp"),
     ],
 )
 def test_bad_bags_give_one_clear_line_and_exit_2(tmp_path, demo_experiment, case, needle):
@@ -539,6 +584,8 @@ def test_bad_bags_give_one_clear_line_and_exit_2(tmp_path, demo_experiment, case
         _stretch_bag(bag, with_scan=False)
     elif case == "unordered":
         _stretch_bag(bag, scans=5, shuffle_odom=True)
+    elif case == "repeated":
+        _stretch_bag(bag, scans=5, repeat_odom=True)
     for command in (
         ["import", str(bag), "--out", str(tmp_path / "o")],
         ["diagnose", str(bag), "--exp", str(demo_experiment), "--out", str(tmp_path / "d")],
