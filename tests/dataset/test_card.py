@@ -11,20 +11,25 @@ import pytest
 from typer.testing import CliRunner
 
 from fdd.cli import app
+from fdd.config.features import load_features_config
 from fdd.dataset.info import summarize, total
 from fdd.dataset.schema import COLUMNS
 from fdd.dataset.store import read_metadata
+from fdd.features.extract import extract_features
 
 
 @pytest.fixture(scope="module")
-def carded(demo_raw, demo_experiment, tmp_path_factory):
-    """The demo dataset with its card; its features table (the demo experiment's) where
-    `fdd features` puts it, so the card describes it too."""
+def carded(demo_raw, tmp_path_factory):
+    """The demo dataset with its card, and a features table where `fdd features` puts it (of
+    one run: the card describes its columns, whatever its rows), so the card holds it too."""
     root = tmp_path_factory.mktemp("card")
     raw = root / "demo" / "raw"
     shutil.copytree(demo_raw, raw, ignore=shutil.ignore_patterns("*.json"))
-    (root / "demo" / "features").mkdir()
-    shutil.copy2(demo_raw.parent / "w.parquet", root / "demo" / "features" / "windows.parquet")
+    one = root / "one" / "scenario=normal"
+    one.mkdir(parents=True)
+    shutil.copy2(next(raw.glob("scenario=normal/*.parquet")), one)
+    extract_features(one.parent, root / "demo" / "features" / "windows.parquet",
+                     load_features_config().window)  # fmt: skip
     result = CliRunner().invoke(app, ["info", str(raw), "--card"])
     assert result.exit_code == 0, result.output
     return raw
