@@ -167,6 +167,16 @@ def test_every_exported_message_decodes_with_the_mcap_reader(exported):
         ((_, _, static),) = seen["/tf_static"]
         frames = {(tr.header.frame_id, tr.child_frame_id) for tr in static.transforms}
         assert ("base_link", "laser") in frames
+        # joint positions the rates integrate to, and the truth's own twist
+        rates = table.column("wheel_rate_left").to_numpy()
+        positions = np.array([d.position[0] for _, _, d in seen["/joint_states"]])
+        steps = 0.5 * (rates[1:] + rates[:-1]) * np.diff(t)
+        np.testing.assert_allclose(positions, np.r_[0.0, np.cumsum(steps)], atol=1e-9)
+        gt = [d.twist.twist for _, _, d in seen["/fdd/ground_truth"]]
+        x = table.column("gt_x").to_numpy()
+        speed = np.hypot(np.diff(x), np.diff(table.column("gt_y").to_numpy())) / np.diff(t)
+        moved = np.hypot([g.linear.x for g in gt[1:]], [g.linear.y for g in gt[1:]])
+        np.testing.assert_allclose(moved, speed, atol=1e-9)
         run_meta = json.loads(seen["/fdd/run"][0][2].data)
         assert run_meta["fdd.run_id"] == read_metadata(run).run_id
         labels = [json.loads(d.data)["label"] for _, _, d in seen["/fdd/label"]]

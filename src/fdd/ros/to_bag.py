@@ -168,6 +168,13 @@ def _encode_rows(ts, m: _Messages, table, col, stamps, sim, cfg) -> dict[str, li
     map_pose = np.column_stack([col["map_x"], col["map_y"], col["map_yaw"]])
     map_odom = compose_rows(map_pose, inverse_rows(tf))  # map (+) tf^-1
     twist = _body_twist(tf, col["t"])
+    moves = {  # the truth's and the wheels' own twists, as an Odometry message carries them
+        "gt": _body_twist(np.column_stack([col["gt_x"], col["gt_y"], np.unwrap(col["gt_yaw"])]),
+                          col["t"]),
+        "odom": _body_twist(np.column_stack([col["odom_x"], col["odom_y"], col["odom_yaw"]]),
+                            col["t"]),
+    }  # fmt: skip
+    wheels = _wheel_positions(col)
     q = {name: _half_angles(col[f"{name}_yaw"]) for name in ("tf", "gt", "odom", "amcl")}
     q["map_odom"] = _half_angles(map_odom[:, 2])
     f = cfg.frames
@@ -268,15 +275,21 @@ def _encode_rows(ts, m: _Messages, table, col, stamps, sim, cfg) -> dict[str, li
             {"linear.x": col["cmd_v"], "angular.z": col["cmd_w"]},
         ),
         "joint_states": (
-            lambda i: m.joint_state(stamps[i], col, i),
-            head | {"velocity.0": col["wheel_rate_left"], "velocity.1": col["wheel_rate_right"]},
+            lambda i: m.joint_state(stamps[i], col, i, wheels[i]),
+            head
+            | {
+                "position.0": wheels[:, 0],
+                "position.1": wheels[:, 1],
+                "velocity.0": col["wheel_rate_left"],
+                "velocity.1": col["wheel_rate_right"],
+            },
         ),
         "nav_state": (
             lambda i: m.nav_state(stamps[i], col, i),
             head | {a: col[b] for a, b in NAV_COLUMNS.items()} if len(set(modes)) == 1 else None,
         ),  # a mode of other length: one by one
-        "ground_truth": odometry(f.map, "gt"),
-        "wheel_odom": odometry(f.odom, "odom"),
+        "ground_truth": odometry(f.map, "gt", moves["gt"]),
+        "wheel_odom": odometry(f.odom, "odom", moves["odom"]),
         "collision": (lambda i: m.boolean(bool(col["collision"][i])), {"data": col["collision"]}),
         "label": (lambda i: m.string(_label_json(table, col, i)), None),  # JSON: one by one
     }
@@ -367,6 +380,14 @@ def _body_twist(pose: np.ndarray, t: np.ndarray) -> np.ndarray:
     out[1:, 1] = -s * d[:, 0] + c * d[:, 1]
     out[1:, 2] = d[:, 2]
     return out
+
+
+def _wheel_positions(col: dict) -> np.ndarray:
+    """(rows, 2) wheel angles (rad) from 0 at the first row: the measured rates integrated
+    (trapezoids), what the encoders count; a URDF viewer turns the wheels by them."""
+    rates = np.column_stack([col["wheel_rate_left"], col["wheel_rate_right"]])
+    steps = 0.5 * (rates[1:] + rates[:-1]) * np.diff(col["t"])[:, None]
+    return np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
 
 
 class _ScanGrid:
@@ -491,12 +512,12 @@ class _Messages:
             linear_acceleration_covariance=self._zero9,
         )
 
-    def joint_state(self, st: int, col: dict, i: int):
+    def joint_state(self, st: int, col: dict, i: int, position: np.ndarray):
         rates = np.array([col["wheel_rate_left"][i], col["wheel_rate_right"][i]])
         return self.T["sensor_msgs/msg/JointState"](
             header=self.header(st, ""),
             name=list(self.cfg.wheels),
-            position=np.zeros(0),
+            position=np.asarray(position, np.float64),
             velocity=rates,
             effort=np.zeros(0),
         )
