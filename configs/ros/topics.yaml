@@ -8,7 +8,8 @@ topics:
   tf_static: /tf_static         # base_link -> laser, latched
   amcl_pose: /amcl_pose         # geometry_msgs/PoseWithCovarianceStamped, on every filter update
   imu: /imu_mobile_base         # sensor_msgs/Imu of the base (Stretch's name; the issue's /imu)
-  cmd_vel: /cmd_vel             # geometry_msgs/Twist
+  cmd_vel: /stretch/cmd_vel     # geometry_msgs/Twist: what Stretch's driver reads (stretch_ros2 humble:
+                                # stretch_driver.launch.py and stretch_nav2 remap cmd_vel to it)
   joint_states: /joint_states   # sensor_msgs/JointState: the wheel rates
   map: /map                     # nav_msgs/OccupancyGrid, latched
   # What only fdd publishes: its filter and navigator internals, the truth and the labels.

@@ -665,8 +665,9 @@ def export_(
     ] = None,
     topics: TopicsOption = None,
 ) -> None:
-    """Write runs as ROS 2 bags: /scan, /odom, /tf, /tf_static, /amcl_pose, the IMU, /cmd_vel,
-    /joint_states, /map and, under /fdd, the truth, labels and fdd's internals (docs/ros.md)."""
+    """Write runs as ROS 2 bags: /scan, /odom, /tf, /tf_static, /amcl_pose, the IMU,
+    /stretch/cmd_vel, /joint_states, /map and, under /fdd, the truth, labels and fdd's
+    internals (docs/ros.md)."""
     from fdd.config.topics import load_topics
     from fdd.ros.messages import DISTROS, start_ns
     from fdd.ros.to_bag import STORAGES, export_run

@@ -30,7 +30,7 @@ PER_ROW = (
     "/odom",
     "/tf",
     "/imu_mobile_base",
-    "/cmd_vel",
+    "/stretch/cmd_vel",
     "/joint_states",
     "/fdd/nav_state",
     "/fdd/ground_truth",
@@ -203,7 +203,7 @@ def _stretch_bag(
 ) -> dict:
     """A 5 s recording: a 1,440-beam scan at 10 Hz whose range is a known function of the
     angle, /odom at 30 Hz driving at 0.2 m/s with a yaw rate, AMCL's map -> odom on /tf,
-    /amcl_pose at 2 Hz, the IMU at 100 Hz, /cmd_vel, /joint_states and a latched /map."""
+    /amcl_pose at 2 Hz, the IMU at 100 Hz, /stretch/cmd_vel, /joint_states and a latched /map."""
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -244,7 +244,7 @@ def _stretch_bag(
                 ("static", "/tf_static", "tf2_msgs/msg/TFMessage"),
                 ("amcl", "/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped"),
                 ("imu", "/imu_mobile_base", "sensor_msgs/msg/Imu"),
-                ("cmd", "/cmd_vel", "geometry_msgs/msg/Twist"),
+                ("cmd", "/stretch/cmd_vel", "geometry_msgs/msg/Twist"),
                 ("joints", "/joint_states", "sensor_msgs/msg/JointState"),
                 ("map", "/map", "nav_msgs/msg/OccupancyGrid"),
                 ("other", "/camera/info", "std_msgs/msg/String"),
