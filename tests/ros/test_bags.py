@@ -200,6 +200,7 @@ def _stretch_bag(
     fov: float = 2 * np.pi,
     hz: float = 10.0,
     storage: str = "mcap",
+    drop: tuple[str, ...] = (),
 ) -> dict:
     """A 5 s recording: a 1,440-beam scan at 10 Hz whose range is a known function of the
     angle, /odom at 30 Hz driving at 0.2 m/s with a yaw rate, AMCL's map -> odom on /tf,
@@ -249,7 +250,7 @@ def _stretch_bag(
                 ("map", "/map", "nav_msgs/msg/OccupancyGrid"),
                 ("other", "/camera/info", "std_msgs/msg/String"),
             )
-            if (name != "map" or with_map) and (name != "amcl" or with_amcl)
+            if (name != "map" or with_map) and (name != "amcl" or with_amcl) and name not in drop
         }
 
         def put(name, ns, msg, typ):  # a topic the recording lacks is not written
@@ -504,20 +505,26 @@ def test_an_imported_recording_is_diagnosed_with_undefined_features_named(
     assert features.exit_code == 2 and "labels" in features.output
 
 
-@pytest.mark.parametrize("with_map", [True, False], ids=["map-no-amcl", "no-map-no-amcl"])
+@pytest.mark.parametrize(
+    "with_map,drop",
+    [(True, ()), (False, ("imu", "joints", "cmd", "static"))],
+    ids=["map-no-amcl", "scan-and-odometry-only"],
+)
 def test_a_bag_without_localisation_is_diagnosed_with_its_undefined_features_named(
-    tmp_path, demo_experiment, with_map
+    tmp_path, demo_experiment, with_map, drop
 ):
-    # Many robots record no /amcl_pose and no map -> odom (and some no /map): the map
-    # family's features are NaN and named, never a traceback (once: NaN poses cast to cells).
-    _stretch_bag(tmp_path / "bare", scans=101, with_map=with_map, with_amcl=False)
+    # Many robots record no /amcl_pose and no map -> odom (and some no /map, IMU, wheels,
+    # commands or laser mount): what reads them is NaN and named, never a traceback (once:
+    # NaN poses cast to grid cells).
+    _stretch_bag(tmp_path / "bare", scans=101, with_map=with_map, with_amcl=False, drop=drop)
     out = tmp_path / "diag"
     result = CliRunner().invoke(
         app, ["diagnose", str(tmp_path / "bare"), "--exp", str(demo_experiment), "--out", str(out)]
     )
     assert result.exit_code == 0, result.output
     summary = json.loads((out / "summary.json").read_text())
-    assert {"map_x", "amcl_x"} <= set(summary["missing_columns"])
+    gone = {"map_x", "amcl_x"} | ({"imu_acc_x", "wheel_rate_left", "cmd_v"} if drop else set())
+    assert gone <= set(summary["missing_columns"])
     undefined = summary["undefined_features"]
     assert undefined and all(f in result.output for f in undefined)
     family = {f: pool()[f].family for f in undefined}
