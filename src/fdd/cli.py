@@ -600,7 +600,7 @@ def info(
         summary = summarize(data)
         names = profiles(data)
         if card:
-            from fdd.dataset.card import write_card
+            from fdd.report.card import write_card
 
             for path in write_card(data, license=license_):
                 err.print(f"card -> {path}", highlight=False)
