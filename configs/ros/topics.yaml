@@ -2,7 +2,12 @@
 # another). The defaults are Hello Robot Stretch's under stretch_ros2 (reference/ros_interop.md):
 # a bag recorded on a Stretch imports as it is, and an exported run looks like one.
 topics:
-  scan: /scan                   # sensor_msgs/LaserScan (the RPLIDAR, frame laser)
+  scan: /scan_filtered          # sensor_msgs/LaserScan, frame laser: what the diagnoser reads, the
+                                # output of Stretch's laser filter chain (stretch_core
+                                # laser_filter_params.yaml: the mast's sector removed), which
+                                # stretch_nav2's costmaps read
+  scan_raw: /scan               # the RPLIDAR driver's own scan (AMCL's on Stretch); read when a
+                                # bag has no filtered scan, as most robots' bags have not
   odom: /odom                   # nav_msgs/Odometry: the published, possibly faulty odometry
   tf: /tf                       # odom -> base_link and AMCL's map -> odom
   tf_static: /tf_static         # base_link -> laser, latched

@@ -24,8 +24,10 @@ from fdd.ros.from_bag import BagError, read_bag
 from fdd.ros.messages import EPOCH, start_ns
 from fdd.ros.to_bag import export_run
 from fdd.sim.lidar import beam_angles, logged_indices
+from fdd.sim.lidar_model import in_sectors
 
 PER_ROW = (
+    "/scan_filtered",
     "/scan",
     "/odom",
     "/tf",
@@ -150,7 +152,10 @@ def test_every_exported_message_decodes_with_the_mcap_reader(exported):
         codes = np.stack(table.column("range_code").to_numpy(zero_copy_only=False))
         assert ((ranges >= sim.lidar.r_inf) == (codes > 0)).all()
         t = table.column("t").to_numpy()
-        for i, (_, m, scan) in enumerate(seen["/scan"]):
+        for (_, _, raw), (_, _, kept) in zip(seen["/scan"], seen["/scan_filtered"], strict=True):
+            # the ideal profile's laser sees no body: the driver's scan is the filtered one
+            assert np.array_equal(raw.ranges, kept.ranges, equal_nan=True)
+        for i, (_, m, scan) in enumerate(seen["/scan_filtered"]):
             assert scan.header.frame_id == "laser"
             n = len(scan.ranges)
             angles = scan.angle_min + scan.angle_increment * np.arange(n)
@@ -181,6 +186,39 @@ def test_every_exported_message_decodes_with_the_mcap_reader(exported):
         assert run_meta["fdd.run_id"] == read_metadata(run).run_id
         labels = [json.loads(d.data)["label"] for _, _, d in seen["/fdd/label"]]
         assert labels == table.column("label").to_pylist()
+
+
+def test_a_stretch_run_exports_the_drivers_scan_with_the_mast_beside_the_filtered_one(tmp_path):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    from fdd.config.scenario import load_scenario
+    from fdd.dataset.batch import plan, run_campaign
+    from fdd.sim.robot import body_returns
+
+    sim = load_sim_config(profile="stretch")
+    specs = plan([(load_scenario("normal"), 1, 3.0)], sim, seed=1)
+    assert run_campaign(specs, tmp_path / "raw", workers=1).ok
+    (run,) = (tmp_path / "raw").glob("scenario=*/*.parquet")
+    assert read_metadata(run).profile == "stretch" and sim.lidar.occluded
+    bag = export_run(run, tmp_path)
+    scans: dict[str, list] = {}
+    with next(bag.glob("*.mcap")).open("rb") as f:
+        for _, channel, _, msg in make_reader(
+            f, decoder_factories=[DecoderFactory()]
+        ).iter_decoded_messages(topics=["/scan", "/scan_filtered"]):
+            scans.setdefault(channel.topic, []).append(np.asarray(msg.ranges))
+    raw, kept = (np.stack(scans[t]) for t in ("/scan", "/scan_filtered"))
+    body = np.isfinite(body_returns(sim.robot.mjcf, beam_angles(sim.lidar.n_beams)))
+    assert body.sum() > 100  # the mast, seen by the beams that meet it
+    assert np.isneginf(raw[:, body]).all()  # nearer than range_min (0.08-0.14 m): -inf
+    assert np.array_equal(raw[:, ~body], kept[:, ~body], equal_nan=True)
+    sector = in_sectors(beam_angles(sim.lidar.n_beams), sim.lidar.occluded)
+    logged = np.zeros(sim.lidar.n_beams, bool)
+    logged[logged_indices(sim.lidar.n_beams, sim.lidar.n_logged)] = True
+    assert np.isnan(kept[:, sector & logged]).all()  # the filter's sector: NaN (REP 117)
+    run_ranges = np.stack(read_run(run).column("ranges").to_numpy(zero_copy_only=False))
+    assert np.array_equal(read_bag(bag)[0]["ranges"], run_ranges)  # import: the filtered scan
 
 
 # --- a bag written without fdd's exporter, in Stretch's layout ---------------------------------

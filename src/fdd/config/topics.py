@@ -17,7 +17,8 @@ Frame = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9_/]+$")]
 
 
 class Topics(Strict):
-    scan: Topic
+    scan: Topic  # the scan the diagnoser reads (a Stretch's laser filter output)
+    scan_raw: Topic  # the driver's own; read when a bag lacks ``scan``
     odom: Topic
     tf: Topic
     tf_static: Topic

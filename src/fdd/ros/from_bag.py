@@ -49,6 +49,7 @@ RECORDED_SCENARIO = "recorded"
 UNKNOWN_CLASS = "unknown"
 _ACCEPTED = {  # topic key -> message types read from it
     "scan": ("sensor_msgs/msg/LaserScan",),
+    "scan_raw": ("sensor_msgs/msg/LaserScan",),
     "odom": ("nav_msgs/msg/Odometry",),
     "tf": ("tf2_msgs/msg/TFMessage",),
     "tf_static": ("tf2_msgs/msg/TFMessage",),
@@ -190,7 +191,8 @@ def read_bag(
     if "scan" not in streams:
         have = ", ".join(sorted(s.topic for s in streams.values())) or "none of the mapped ones"
         raise BagError(
-            f"{path}: no scans on {cfg.topics.scan} (sensor_msgs/msg/LaserScan); topics read: "
+            f"{path}: no scans on {cfg.topics.scan} or {cfg.topics.scan_raw} "
+            f"(sensor_msgs/msg/LaserScan); topics read: "
             f"{have}; name the scan topic in a --topics file"
         )
     original = _original_metadata(streams, path)
@@ -344,6 +346,9 @@ def _read_streams(paths: list[Path], cfg: TopicConfig) -> tuple[dict[str, _Strea
             streams[key] = _Stream(topic, types[topic], bag_stamps, raws=items, store=store)
         else:
             streams[key] = _Stream(topic, msgtype, bag_stamps, msgs=items)
+    raw = streams.pop("scan_raw", None)
+    if "scan" not in streams and raw is not None:  # no filtered scan: the driver's own
+        streams["scan"] = raw
     for s in streams.values():
         if (bad := np.flatnonzero(np.diff(s.stamps) <= 0)).size:
             # Refused, not merged: a row takes its topic's latest message by stamp, so two

@@ -52,8 +52,8 @@ from fdd.ros.messages import (
     typestore,
 )
 from fdd.se2 import compose_rows, inverse_rows
-from fdd.sim.lidar import logged_indices
-from fdd.sim.robot import site_mount
+from fdd.sim.lidar import beam_angles, logged_indices
+from fdd.sim.robot import body_returns, site_mount
 
 
 def export_run(
@@ -164,6 +164,7 @@ def _encode_rows(ts, m: _Messages, table, col, stamps, sim, cfg) -> dict[str, li
     scan = _ScanGrid(sim)
     codes = np.asarray(table.column("range_code").combine_chunks().flatten(), np.uint8)
     full = scan.fill(ranges.reshape(n, -1), codes.reshape(n, -1))
+    raw = scan.unfiltered(full, sim)
     tf = np.column_stack([col["tf_x"], col["tf_y"], col["tf_yaw"]])
     map_pose = np.column_stack([col["map_x"], col["map_y"], col["map_yaw"]])
     map_odom = compose_rows(map_pose, inverse_rows(tf))  # map (+) tf^-1
@@ -248,6 +249,7 @@ def _encode_rows(ts, m: _Messages, table, col, stamps, sim, cfg) -> dict[str, li
     modes = col["nav_state"]
     plan = {
         "scan": (lambda i: m.scan(stamps[i], scan, full[i]), head | {"ranges": full}),
+        "scan_raw": (lambda i: m.scan(stamps[i], scan, raw[i]), head | {"ranges": raw}),
         "odom": odometry(f.odom, "tf", twist),
         "tf": (tf_build, tf_cols),
         "amcl_pose": (
@@ -323,6 +325,7 @@ _TYPES = {
     "map": "nav_msgs/msg/OccupancyGrid",
     "run": "std_msgs/msg/String",
     "scan": "sensor_msgs/msg/LaserScan",
+    "scan_raw": "sensor_msgs/msg/LaserScan",
     "odom": "nav_msgs/msg/Odometry",
     "tf": "tf2_msgs/msg/TFMessage",
     "amcl_pose": "geometry_msgs/msg/PoseWithCovarianceStamped",
@@ -336,8 +339,8 @@ _TYPES = {
     "collision": "std_msgs/msg/Bool",
     "label": "std_msgs/msg/String",
 }
-_QOS = {"tf_static": LATCHED, "map": LATCHED, "run": LATCHED, "scan": SENSOR, "imu": SENSOR,
-        "tf": TF}  # fmt: skip
+_QOS = {"tf_static": LATCHED, "map": LATCHED, "run": LATCHED, "scan": SENSOR, "scan_raw": SENSOR,
+        "imu": SENSOR, "tf": TF}  # fmt: skip
 
 
 def _custom_data(meta: RunMetadata) -> dict[str, str]:
@@ -400,6 +403,18 @@ class _ScanGrid:
         self.r_inf = lidar.r_inf
         self.range_min, self.range_max = lidar.range_min, lidar.range_max
         self.scan_time = 1.0 / sim.rates.lidar_hz
+
+    def unfiltered(self, full: np.ndarray, sim: SimConfig) -> np.ndarray:
+        """The driver's scan before the laser filter (``/scan`` beside ``/scan_filtered``):
+        under a profile whose laser sees the robot's body (Stretch's mast, the sector its
+        filter removes), the beams that meet the body hold its range, -inf where closer than
+        range_min (REP 117); the sector's other beams stay NaN, unrecorded. Without such a
+        sector both scans are one."""
+        if not sim.lidar.occluded:
+            return full
+        body = body_returns(sim.robot.mjcf, beam_angles(self.n))
+        seen = np.where(body >= self.range_min, body, -np.inf).astype(np.float32)
+        return np.where(np.isfinite(body), seen, full)
 
     def fill(self, logged: np.ndarray, codes: np.ndarray) -> np.ndarray:
         """(scans, n_logged) logged ranges and their REP 117 codes as (scans, n_beams) float32:

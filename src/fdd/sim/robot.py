@@ -104,6 +104,32 @@ def site_mount(mjcf: str, site: str) -> tuple[float, float, float, float]:
     return float(x), float(y), float(z), yaw_from_quat(m.site_quat[k])
 
 
+def body_returns(mjcf: str, angles: np.ndarray) -> np.ndarray:
+    """Per laser-frame beam angle (rad), the range (m) at which the laser sees the robot's own
+    body (Stretch's mast), NaN where it sees none: what the raw scan holds in the sector a
+    laser filter removes. Cast against each geom of the description at its rest pose, but
+    the ones the laser sits inside (its own housing)."""
+    m = mujoco.MjModel.from_xml_path(str(robot_asset(mjcf)))
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    k = m.site("laser").id
+    origin, rot = d.site_xpos[k].copy(), d.site_xmat[k].reshape(3, 3)
+    out = np.full(len(angles), np.nan)
+    for g in range(m.ngeom):
+        pos, mat, size = d.geom_xpos[g], d.geom_xmat[g], m.geom_size[g]
+        inside = mujoco.mju_rayGeom(pos, mat, size, origin, rot[:, 2], m.geom_type[g]) >= 0 and (
+            mujoco.mju_rayGeom(pos, mat, size, origin, -rot[:, 2], m.geom_type[g]) >= 0
+        )  # a vertical line through the laser meets its housing both ways
+        if inside or m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE:
+            continue
+        for i, a in enumerate(angles):
+            ray = rot @ np.array([np.cos(a), np.sin(a), 0.0])
+            r = mujoco.mju_rayGeom(pos, mat, size, origin, ray, m.geom_type[g])
+            if r >= 0 and not r >= out[i]:  # nearer than what the beam met so far (or NaN)
+                out[i] = r
+    return out
+
+
 def mounted_laser(mjcf: str) -> tuple[float, float, float]:
     """``laser_pose`` from the robot description file alone (``site_mount``)."""
     x, y, _, yaw = site_mount(mjcf, "laser")
