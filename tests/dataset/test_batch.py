@@ -178,12 +178,16 @@ def test_interrupted_campaign_resumes(tmp_path):
     proc = subprocess.Popen(
         cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
     )
+
+    def finished() -> list[Path]:  # a kill mid-write leaves a hidden temporary file, no run
+        return [p for p in out.glob("scenario=*/*.parquet") if not p.name.startswith(".")]
+
     deadline = time.time() + 120
-    while time.time() < deadline and len(list(out.glob("scenario=*/*.parquet"))) < 3:
+    while time.time() < deadline and len(finished()) < 3:
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)  # the command and its workers, mid-campaign
     proc.wait()
-    first = {p: p.read_bytes() for p in out.glob("scenario=*/*.parquet")}
+    first = {p: p.read_bytes() for p in finished()}
     assert 3 <= len(first) < 12
     for p in first:  # whatever was left is complete
         read_run(p)
