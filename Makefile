@@ -50,7 +50,7 @@ bench: install
 # The whole pipeline on a tiny campaign (six classes x four 40 s runs): a few minutes.
 demo: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/demo.yaml --out demo/raw
-	$(BIN)/fdd info demo/raw
+	$(BIN)/fdd info demo/raw --card
 	$(BIN)/fdd features --data demo/raw --out demo/features/windows.parquet
 	$(BIN)/fdd train --data demo/raw --features demo/features/windows.parquet --folds 3 --trials 3 --exp demo --artifacts demo/artifacts
 	$(BIN)/fdd report --exp demo --artifacts demo/artifacts --out demo/report
