@@ -88,6 +88,8 @@ def test_simulate_and_features_on_a_real_cluster_equal_the_local_pool(scheduler,
                 "simulate",
                 "--campaign",
                 campaign,
+                "--runs",  # one run of each of the six scenarios: every class, two workers
+                "1",
                 "--duration",
                 "12",
                 "--out",
@@ -97,12 +99,12 @@ def test_simulate_and_features_on_a_real_cluster_equal_the_local_pool(scheduler,
         )
         assert result.exit_code == 0, result.output
     local = sorted((tmp_path / "pool" / "raw").glob("scenario=*/*.parquet"))
-    assert len(local) == 24
+    assert len(local) == 6
     for p in local:
         remote = tmp_path / "cluster" / "raw" / p.relative_to(tmp_path / "pool" / "raw")
         assert remote.read_bytes() == p.read_bytes(), p.name
     index = pq.read_table(tmp_path / "cluster" / "raw" / "runs.parquet").to_pandas()
-    assert (index["status"] == "ok").all() and len(index) == 24
+    assert (index["status"] == "ok").all() and len(index) == 6
     tables = {}
     for name, extra in (("pool", ["--workers", "2"]), ("cluster", ["--scheduler", scheduler])):
         out = tmp_path / name / "w.parquet"
