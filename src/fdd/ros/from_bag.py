@@ -355,9 +355,12 @@ def _read_streams(paths: list[Path], cfg: TopicConfig) -> tuple[dict[str, _Strea
             # messages of one stamp (a driver that stamps a burst at once) leave no latest
             # one, and keeping either would decide for the data.
             k = int(bad[0]) + 1
-            why = ("two messages with one stamp; fdd reads each topic's latest message by "
-                   "stamp, so a repeated stamp is ambiguous") if s.stamps[k] == s.stamps[k - 1] \
-                else "a stamp that goes back"  # fmt: skip
+            why = (
+                "two messages with one stamp; fdd reads each topic's latest message by stamp, "
+                "so a repeated stamp is ambiguous"
+                if s.stamps[k] == s.stamps[k - 1]
+                else "a stamp that goes back"
+            )
             raise BagError(
                 f"{paths[0]}: stamps of {s.topic} are not increasing (message {k} at "
                 f"{s.stamps[k] / 1e9:.9f} s after {s.stamps[k - 1] / 1e9:.9f} s: {why})"
