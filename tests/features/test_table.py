@@ -1,5 +1,7 @@
 """The features table's contract: written and read by one pair of functions."""
 
+import shutil
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -43,12 +45,17 @@ def test_a_parquet_file_of_another_kind_is_never_overwritten(demo_raw, tmp_path)
 
 
 def test_stale_tables_are_extracted_again(demo_raw, tmp_path):
+    # One run of each scenario: the staleness rules, not the extraction, are under test.
+    raw = tmp_path / "raw"
+    for run in sorted(demo_raw.glob("scenario=*/*-0000.parquet")):
+        (raw / run.parent.name).mkdir(parents=True)
+        shutil.copy2(run, raw / run.parent.name / run.name)
     path = tmp_path / "w.parquet"
-    first = ensure_features(demo_raw, path, WINDOW)
+    first = ensure_features(raw, path, WINDOW)
     stamp = path.stat().st_mtime_ns
-    assert ensure_features(demo_raw, path, WINDOW).frame.equals(first.frame)
+    assert ensure_features(raw, path, WINDOW).frame.equals(first.frame)
     assert path.stat().st_mtime_ns == stamp  # fresh: read, not rewritten
     pure = WINDOW.model_copy(update={"policy": "pure"})
-    again = ensure_features(demo_raw, path, pure)
+    again = ensure_features(raw, path, pure)
     assert again.window["policy"] == "pure" and len(again.frame) < len(first.frame)
-    assert set(again.runs) == {p.stem for p in demo_raw.glob("scenario=*/*.parquet")}
+    assert set(again.runs) == {p.stem for p in raw.glob("scenario=*/*.parquet")}
