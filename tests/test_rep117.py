@@ -3,6 +3,8 @@ to the run file, the bag and back."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
@@ -75,3 +77,20 @@ def test_a_version_3_run_reads_with_codes_from_its_ranges():
     r_inf = meta.sim_config["lidar"]["r_inf"]
     assert (codes == np.where(ranges >= r_inf, rep117.NO_RETURN, rep117.RETURN)).all()
     assert table.column_names.index("range_code") == table.column_names.index("ranges") + 1
+
+
+def test_a_version_3_run_exported_and_imported_is_a_version_4_run(tmp_path):
+    from typer.testing import CliRunner
+
+    from fdd.cli import app
+    from fdd.ros.to_bag import export_run
+
+    path = REFERENCE_RUNS / "ideal-dropout_high-0000.parquet"
+    bag = export_run(path, tmp_path / "bags")
+    result = CliRunner().invoke(app, ["import", str(bag), "--out", str(tmp_path / "runs")])
+    assert result.exit_code == 0, result.output
+    back = Path(result.stdout.strip().splitlines()[-1])
+    assert read_metadata(back).schema_version == "4"
+    table = read_run(back)
+    assert table.column_names.count("range_code") == 1
+    assert table.column("range_code").equals(read_run(path).column("range_code"))

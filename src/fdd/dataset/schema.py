@@ -156,7 +156,7 @@ def arrow_schema(n_logged: int, missing: tuple[str, ...] = ()) -> pa.Schema:
 def upgrade(table: pa.Table, meta: RunMetadata) -> pa.Table:
     """A version 3 run's table in this version's schema: its codes from its ranges alone
     (r_inf: no return, the only reason version 3 recorded)."""
-    if meta.schema_version == SCHEMA_VERSION:
+    if meta.schema_version == SCHEMA_VERSION or "range_code" in table.column_names:
         return table
     from fdd.rep117 import NO_RETURN, RETURN
 

@@ -34,7 +34,7 @@ from rosbags.rosbag2 import ReaderError as Reader2Error
 from fdd import rep117
 from fdd.config.sim import SimConfig, load_sim_config
 from fdd.config.topics import TopicConfig, load_topics
-from fdd.dataset.schema import CONSTANTS, RunMetadata, to_table
+from fdd.dataset.schema import CONSTANTS, SCHEMA_VERSION, RunMetadata, to_table
 from fdd.dataset.store import RunIndex, parquet_bytes, run_path, write_bytes
 from fdd.errors import DataContractError
 from fdd.provenance import provenance
@@ -258,7 +258,8 @@ def read_bag(
     if original is not None:
         if original.rows != rows.n:
             raise BagError(f"{path}: {rows.n} scans on the 10 Hz grid, the run had {original.rows}")
-        meta = replace(original, recorded=recorded)
+        # the file written now is this schema's, whatever the exported run's was
+        meta = replace(original, recorded=recorded, schema_version=SCHEMA_VERSION)
     else:
         meta = _recorded_metadata(paths, cfg, sim, rows, start, range_max, recorded)
     return cols, meta
