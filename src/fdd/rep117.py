@@ -13,12 +13,6 @@ from __future__ import annotations
 import numpy as np
 
 RETURN, NO_RETURN, TOO_CLOSE, INVALID = 0, 1, 2, 3
-MEANING = {
-    RETURN: "a measurement",
-    NO_RETURN: "nothing within range_max (+inf)",
-    TOO_CLOSE: "an object closer than range_min (-inf)",
-    INVALID: "invalid, filtered or missing (NaN)",
-}
 PUBLISHED = np.array([np.nan, np.inf, -np.inf, np.nan], np.float32)  # per code; RETURN: the range
 
 
