@@ -37,3 +37,6 @@ wheels: [joint_left_wheel, joint_right_wheel]   # Stretch's URDF joint names, in
 # A bag fdd did not write (`fdd import`, `fdd diagnose`; `--profile` overrides):
 profile: stretch          # its scans are resampled to this profile's beam layout and scan rate
 occupied_threshold: 65    # /map cells at or above are walls: map_server's occupied_thresh 0.65
+start_time: "2026-01-01T00:00:00Z" # fdd export's clock at a run's start (--start-time overrides):
+                                   # not 0, which Foxglove shows as 1970, rclcpp's clock takes for
+                                   # "not started" and tf2 for "the latest transform"

@@ -588,7 +588,9 @@ def info(
     ] = False,
     license_: Annotated[
         str | None,
-        typer.Option("--license", help="The card's license, a URL or SPDX id (default CC BY 4.0)."),
+        typer.Option(
+            "--license", help="The card's license, a URL or SPDX id (default: configs/card.yaml's)."
+        ),
     ] = None,
 ) -> None:
     """Summarise a dataset: runs, samples, contact with walls, runs stopped early (stuck or in a
@@ -660,7 +662,7 @@ def export_(
         typer.Option(
             "--start-time",
             help="The bag's clock at the run's start: ISO 8601 (UTC unless it says) or "
-            "seconds since 1970 (default 2026-01-01T00:00:00Z); recorded in the bag.",
+            "seconds since 1970 (default: the topics file's start_time); recorded in the bag.",
         ),
     ] = None,
     topics: TopicsOption = None,
@@ -668,8 +670,8 @@ def export_(
     """Write runs as ROS 2 bags: /scan, /odom, /tf, /tf_static, /amcl_pose, the IMU,
     /stretch/cmd_vel, /joint_states, /map and, under /fdd, the truth, labels and fdd's
     internals (docs/ros.md)."""
-    from fdd.config.topics import load_topics
-    from fdd.ros.messages import DISTROS, start_ns
+    from fdd.config.topics import load_topics, start_ns
+    from fdd.ros.messages import DISTROS
     from fdd.ros.to_bag import STORAGES, export_run
 
     if storage not in STORAGES:

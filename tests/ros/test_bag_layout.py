@@ -12,10 +12,12 @@ import yaml
 from typer.testing import CliRunner
 
 from fdd.cli import app
+from fdd.config.topics import load_topics, start_ns
 from fdd.dataset.store import read_run
 from fdd.ros.bag_writer import METADATA_VERSION
-from fdd.ros.messages import EPOCH, start_ns
 from fdd.ros.to_bag import export_run
+
+EPOCH = load_topics().start_time  # export's default start
 
 FIXTURES = Path(__file__).parents[1] / "data" / "rosbag2"
 

@@ -16,15 +16,17 @@ from typer.testing import CliRunner
 from fdd.cli import app
 from fdd.config.features import WindowConfig
 from fdd.config.sim import load_sim_config
+from fdd.config.topics import load_topics, start_ns
 from fdd.dataset.store import read_metadata, read_run
 from fdd.features.extract import run_windows
 from fdd.features.pool import pool
 from fdd.learn.verdicts import diagnose_columns, load_diagnoser, load_run
 from fdd.ros.from_bag import BagError, read_bag
-from fdd.ros.messages import EPOCH, start_ns
 from fdd.ros.to_bag import export_run
 from fdd.sim.lidar import beam_angles, logged_indices
 from fdd.sim.lidar_model import in_sectors
+
+EPOCH = load_topics().start_time  # export's default start
 
 PER_ROW = (
     "/scan_filtered",

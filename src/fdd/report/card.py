@@ -22,12 +22,12 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from fdd.atomic import atomic_path, write_text
+from fdd.config.card import load_card_config
 from fdd.dataset.info import finished_runs, profiles, summarize, total
 from fdd.dataset.schema import COLUMNS, ROLES, SCHEMA_VERSION
 from fdd.dataset.store import read_metadata, run_path
 from fdd.errors import DataContractError
 
-LICENSE = "https://creativecommons.org/licenses/by/4.0/"  # the default for data fdd made
 INDEX = "runs.parquet"
 RUNS_GLOB = "scenario=*/*.parquet"
 FEATURES = Path("..") / "features" / "windows.parquet"  # where fdd features writes the table
@@ -40,7 +40,7 @@ def write_card(data: Path, *, license: str | None = None) -> tuple[Path, Path]:
     both paths. The Croissant file is validated by mlcroissant before it is kept."""
     import mlcroissant as mlc
 
-    license = license or LICENSE
+    license = license or load_card_config().license
     data = Path(data)
     runs = finished_runs(data)
     if not runs:

@@ -104,30 +104,6 @@ LATCHED = _qos(QosDurability.TRANSIENT_LOCAL, 1)
 SENSOR = _qos(QosDurability.VOLATILE, 5, QosReliability.BEST_EFFORT)
 TF = _qos(QosDurability.VOLATILE, 100)
 STREAM = _qos(QosDurability.VOLATILE, 10)
-EPOCH = "2026-01-01T00:00:00Z"  # an exported run's first stamp unless told: not 0, which
-# Foxglove shows as 1970, rclcpp's clock takes for "not started" and tf2 for "latest"
-
-
-def start_ns(value: str | float) -> int:
-    """A start time as integer nanoseconds since the Unix epoch: ISO 8601 (UTC unless it says)
-    or seconds."""
-    from datetime import UTC, datetime
-
-    try:
-        seconds = float(value)
-    except (TypeError, ValueError):
-        try:
-            when = datetime.fromisoformat(str(value).replace("Z", "+00:00"))
-        except ValueError:
-            raise ValueError(
-                f"start time must be ISO 8601 (e.g. {EPOCH}) or seconds since 1970; got {value!r}"
-            ) from None
-        if when.tzinfo is None:
-            when = when.replace(tzinfo=UTC)
-        seconds = when.timestamp()
-    if not 0 < seconds < 2**63 / 1e9 - 1e6:
-        raise ValueError(f"start time must be after 1970 and before 2262; got {value!r}")
-    return round(seconds * 1e9)
 
 
 def stamp_ns(t: np.ndarray, start: int = 0) -> np.ndarray:

@@ -1,13 +1,13 @@
 """``fdd export``: a run file as a rosbag2 (MCAP or SQLite3), one bag per run.
 
 What a robot running the scenario would have recorded, on Stretch's topics (REP 103 / 105
-frames; stamps in simulated time after a start time, ``messages.EPOCH`` unless told, recorded
-in the bag's custom data; each publisher's QoS, ``_QOS``): the logged scan, the published
-(possibly faulty) odometry and TF, AMCL's pose on every filter update and its map -> odom, the
-IMU, the commands, the wheel rates, the map and the laser mount (latched); and on ``/fdd/*``
-what only the simulator knows: the filter's and navigator's internals, the ground truth, the
-fault-free wheel odometry, collisions, the labels and the run's metadata. ``fdd import`` reads
-it back into the same run, so the bag is a lossless second form of the run file.
+frames; stamps in simulated time after a start time, the topics file's ``start_time`` unless
+told, recorded in the bag's custom data; each publisher's QoS, ``_QOS``): the logged scan, the
+published (possibly faulty) odometry and TF, AMCL's pose on every filter update and its map ->
+odom, the IMU, the commands, the wheel rates, the map and the laser mount (latched); and on
+``/fdd/*`` what only the simulator knows: the filter's and navigator's internals, the ground
+truth, the fault-free wheel odometry, collisions, the labels and the run's metadata. ``fdd
+import`` reads it back into the same run, so the bag is a lossless second form of the run file.
 
 The scan keeps the run's raw beam grid (``angle_increment`` = 2 pi / n_beams): the logged beams
 sit at their true angles and the beams the dataset did not keep are NaN (REP 117: no
@@ -17,6 +17,7 @@ or NaN (filtered, dropped or lost) as its ``range_code`` says.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import shutil
@@ -28,7 +29,7 @@ import pyarrow as pa
 
 from fdd import rep117
 from fdd.config.sim import SimConfig
-from fdd.config.topics import TopicConfig, load_topics
+from fdd.config.topics import TopicConfig, load_topics, start_ns
 from fdd.dataset.schema import RunMetadata
 from fdd.dataset.store import read_metadata, read_run
 from fdd.errors import DataContractError
@@ -37,7 +38,6 @@ from fdd.ros import cdr
 from fdd.ros.bag_writer import STORAGES, BagWriter
 from fdd.ros.messages import (
     COUNTS,
-    EPOCH,
     FILTER_COLUMNS,
     FILTER_STATE,
     LATCHED,
@@ -48,7 +48,6 @@ from fdd.ros.messages import (
     TF,
     header,
     stamp_ns,
-    start_ns,
     typestore,
 )
 from fdd.se2 import compose_rows, inverse_rows
@@ -66,7 +65,8 @@ def export_run(
     start: int | None = None,
 ) -> Path:
     """Write the run file ``run`` as the bag ``out/<run_id>`` and return its folder; its
-    clock starts at ``start`` ns since 1970 (default ``EPOCH``), recorded in the bag.
+    clock starts at ``start`` ns since 1970 (default: the topics file's ``start_time``),
+    recorded in the bag.
 
     The bag appears by an atomic rename of a complete one; an existing bag is refused.
     """
@@ -79,9 +79,10 @@ def export_run(
         raise FileExistsError(f"{dest} exists; remove it or choose another --out")
     Path(out).mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out, prefix=f".{meta.run_id}.", suffix=".tmp"))
-    begin = start_ns(EPOCH) if start is None else int(start)
+    cfg = topics or load_topics()
+    begin = start_ns(cfg.start_time) if start is None else int(start)
     try:
-        _write(tmp / meta.run_id, table, meta, storage, distro, topics or load_topics(), begin)
+        _write(tmp / meta.run_id, table, meta, storage, distro, cfg, begin)
         os.replace(tmp / meta.run_id, dest)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -385,6 +386,15 @@ def _body_twist(pose: np.ndarray, t: np.ndarray) -> np.ndarray:
     return out
 
 
+@functools.cache
+def _body(mjcf: str, n_beams: int) -> np.ndarray:
+    """``body_returns`` of a robot description, cast once per process (a run's export needs it
+    for every scan, a campaign's for every run)."""
+    out = body_returns(mjcf, beam_angles(n_beams))
+    out.flags.writeable = False
+    return out
+
+
 def _wheel_positions(col: dict) -> np.ndarray:
     """(rows, 2) wheel angles (rad) from 0 at the first row: the measured rates integrated
     (trapezoids), what the encoders count; a URDF viewer turns the wheels by them."""
@@ -400,7 +410,6 @@ class _ScanGrid:
         lidar = sim.lidar
         self.n = lidar.n_beams
         self.logged = logged_indices(lidar.n_beams, lidar.n_logged)
-        self.r_inf = lidar.r_inf
         self.range_min, self.range_max = lidar.range_min, lidar.range_max
         self.scan_time = 1.0 / sim.rates.lidar_hz
 
@@ -412,7 +421,7 @@ class _ScanGrid:
         sector both scans are one."""
         if not sim.lidar.occluded:
             return full
-        body = body_returns(sim.robot.mjcf, beam_angles(self.n))
+        body = _body(sim.robot.mjcf, self.n)
         seen = np.where(body >= self.range_min, body, -np.inf).astype(np.float32)
         return np.where(np.isfinite(body), seen, full)
 
