@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 LOCK := requirements-lock.txt
 
-.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults detectability extended tell report-png fault-figures realism-figures clean
+.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults detectability extended tell randomised report-png fault-figures realism-figures clean
 
 install: $(STAMP)
 
@@ -241,6 +241,26 @@ tell: install
 	$(TRAIN_FUSED) --exp fused-notell-grouped --exclude '$(TELL)'
 	mkdir -p reports
 	for e in fused-grouped fused-notell-grouped; do $(BIN)/python scripts/detectability.py artifacts/$$e --table reports/tell-$$e.md || exit 1; done
+
+# The diagnoser for a robot whose world is uncertain (issue 29, docs/realism.md "The randomised
+# profile"): grouped XGBoost on the randomised campaign (every run its own draw of LiDAR,
+# materials, odometry, IMU, AMCL and navigation parameters, a drawn room, drawn fault sizes),
+# its alarm thresholds on four hours of randomised Normal driving, scored unchanged on fresh
+# randomised worlds, four hours of randomised Normal driving from another seed, and the
+# extended stretch campaign (the one guess at a Stretch).
+RAND_DATA := data/randomised/raw
+RAND := randomised-grouped
+randomised: install
+	$(BIN)/fdd simulate --campaign configs/campaigns/randomised.yaml --out $(RAND_DATA)
+	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile randomised --out $(GEN)/randomised/calibration/raw
+	$(BIN)/fdd train --data $(RAND_DATA) --campaign configs/campaigns/randomised.yaml --artifacts artifacts --protocol grouped --models xgboost --trials $(EXT_TRIALS) --exp $(RAND) --alarm-data $(GEN)/randomised/calibration/raw
+	$(BIN)/fdd simulate --campaign configs/campaigns/randomised_fresh.yaml --out $(GEN)/randomised/fresh/raw
+	$(BIN)/fdd evaluate --exp $(RAND) --data $(GEN)/randomised/fresh/raw --name randomised-fresh
+	$(BIN)/fdd simulate --campaign configs/campaigns/long_normal.yaml --profile randomised --out $(GEN)/randomised/long/raw
+	$(BIN)/fdd evaluate --exp $(RAND) --data $(GEN)/randomised/long/raw --name randomised-long
+	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
+	$(BIN)/fdd evaluate --exp $(RAND) --data $(STRETCH_DATA) --campaign configs/campaigns/extended_stretch.yaml --name stretch-extended
+	$(BIN)/fdd report --exp $(RAND)
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.
 REPORT ?= demo/report/index.html

@@ -6,9 +6,10 @@ import math
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationError, model_validator
 
-from fdd.config.load import merge, read_yaml, validate
+from fdd.config.load import format_error, merge, read_yaml, validate
+from fdd.config.randomise import Draw, check_paths, corners
 from fdd.errors import ConfigError
 from fdd.params import NonNegativeFloat, PositiveFloat, Probability, Strict
 from fdd.timing import substeps
@@ -325,6 +326,10 @@ class EpisodeConfig(Strict):
     stop_on_collision: bool
 
 
+def _empty(value: dict) -> bool:
+    return not value
+
+
 class SimConfig(Strict):
     profile: str  # the profile (configs/profiles/) merged over configs/sim.yaml
     physics: PhysicsConfig
@@ -339,6 +344,18 @@ class SimConfig(Strict):
     navigation: NavigationConfig
     safety: SafetyConfig
     episode: EpisodeConfig
+    # Domain randomisation (``fdd.config.randomise``): ranges drawn per run, and one run's
+    # draw. Left out of the dump when empty, so configs without them hash as before.
+    randomise: dict[str, Draw] = Field(default_factory=dict, exclude_if=_empty)
+    drawn: dict[str, float] = Field(default_factory=dict, exclude_if=_empty)
+
+    @model_validator(mode="after")
+    def _randomised_paths(self) -> SimConfig:
+        check_paths(self.model_dump(mode="json"), self.randomise)
+        unknown = set(self.drawn) - set(self.randomise)
+        if unknown:
+            raise ValueError(f"drawn: {sorted(unknown)[0]} is not a randomise path")
+        return self
 
     @model_validator(mode="after")
     def _whole_steps(self) -> SimConfig:
@@ -389,6 +406,32 @@ def load_sim_config(
     if "profile" in base:
         raise ConfigError(f"{source}: profile: set by --profile or a campaign, not in the file")
     prof = profile_path(profile)
-    data = merge(merge(base, read_yaml(prof)), overrides or {})
+    data = merge(merge(base, _profile_data(prof)), overrides or {})
     data["profile"] = prof.stem
-    return validate(SimConfig, f"{source} with profile {prof}", data)
+    where = f"{source} with profile {prof}"
+    cfg = validate(SimConfig, where, data)
+    try:
+        corners(cfg)
+    except ValidationError as exc:
+        raise ConfigError(
+            f"{format_error(where, exc)} (with every randomise range at one end)"
+        ) from None
+    return cfg
+
+
+def _profile_data(path: Path, seen: tuple[Path, ...] = ()) -> dict:
+    """A profile's overrides, merged over those of the profile it ``extends`` (if any)."""
+    if path in seen:
+        chain = " -> ".join(p.stem for p in (*seen, path))
+        raise ConfigError(f"{path}: extends: profiles extend each other in a circle ({chain})")
+    data = read_yaml(path)
+    parent = data.pop("extends", None)
+    if parent is None:
+        return data
+    if not isinstance(parent, str):
+        raise ConfigError(f"{path}: extends: must be a profile name; got {parent!r}")
+    try:
+        base = profile_path(parent)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: extends: {str(exc).removeprefix('--profile ')}") from None
+    return merge(_profile_data(base, (*seen, path)), data)

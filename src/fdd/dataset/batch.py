@@ -22,6 +22,7 @@ import numpy as np
 
 from fdd.cluster import map_unordered
 from fdd.config.campaign import CampaignConfig, load_campaign
+from fdd.config.randomise import draw_world
 from fdd.config.scenario import ScenarioConfig, load_scenario
 from fdd.config.sim import SimConfig, load_sim_config
 from fdd.dataset.schema import (
@@ -86,7 +87,10 @@ def plan(
     seed: int,
     layout: str = "fixed",
 ) -> list[RunSpec]:
-    """Run specs for (scenario, runs, duration) entries; run ids are ``<scenario>-<index>``."""
+    """Run specs for (scenario, runs, duration) entries; run ids are ``<scenario>-<index>``.
+
+    A randomised profile's parameters are drawn here, from each run's seed.
+    """
     prov = provenance()
     specs = []
     for scenario, runs, duration in entries:
@@ -100,7 +104,7 @@ def plan(
                     seed=s,
                     duration=float(duration),
                     layout_seed=s if layout == "per_run" else sim.room.layout_seed,
-                    sim=sim,
+                    sim=draw_world(sim, s),
                     provenance=prov,
                 )
             )
@@ -193,6 +197,7 @@ class RunOutcome:
 
 
 _WORLDS: dict[tuple[str, int | None], object] = {}  # per worker process: compiled worlds
+_KEPT_WORLDS = 4  # the most recent; per-run layouts and drawn worlds are each used once
 
 
 def simulate_run(spec: RunSpec) -> RunOutcome:
@@ -204,6 +209,8 @@ def simulate_run(spec: RunSpec) -> RunOutcome:
     try:
         key = (canonical_json(spec.sim.model_dump(mode="json")), spec.layout_seed)
         if key not in _WORLDS:
+            while len(_WORLDS) >= _KEPT_WORLDS:
+                del _WORLDS[next(iter(_WORLDS))]
             _WORLDS[key] = make_world(spec.sim, spec.layout_seed)
         world = _WORLDS[key]
         result = run_episode(world, spec.duration, spec.seed, spec.scenario)
@@ -263,6 +270,7 @@ def _index_row(spec: RunSpec, out: Path, outcome: RunOutcome) -> dict:
         "error": outcome.error,
         "config_hash": spec.config_hash,
         "path": str(path.relative_to(out)),
+        "drawn": spec.sim.drawn or None,
     }
 
 
@@ -330,6 +338,7 @@ def _pool_results(specs: list[RunSpec], workers: int) -> Iterator[RunOutcome]:
     import multiprocessing as mp
 
     pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+    futures = {}
     try:
         futures = {pool.submit(simulate_run, s): s for s in specs}
         while futures:
@@ -342,7 +351,9 @@ def _pool_results(specs: list[RunSpec], workers: int) -> Iterator[RunOutcome]:
                     died = "worker process died (killed or out of memory)"
                     yield RunOutcome(spec.run_id, False, None, 0, 0.0, "", died)
     finally:
-        pool.shutdown(wait=False, cancel_futures=True)
+        # Every run done: join the workers, or the executor's exit hook writes to a closed
+        # pipe and prints a traceback after a successful batch ("Bad file descriptor").
+        pool.shutdown(wait=not futures, cancel_futures=True)
 
 
 def check_backend(backend: str) -> None:

@@ -218,6 +218,11 @@ class RunMetadata:
         return str(self.sim_config["profile"])
 
     @property
+    def drawn(self) -> dict[str, float]:
+        """A randomised profile's parameters as this run drew them (path -> value or factor)."""
+        return dict(self.sim_config.get("drawn", {}))
+
+    @property
     def missing(self) -> list[str]:
         """Columns the source could not give, null in the run file (none for a simulated run)."""
         return list(self.recorded.get("missing", [])) if self.recorded else []
@@ -236,8 +241,11 @@ class RunMetadata:
             del out["recorded"]
         else:  # the bag's map stays in the run file
             out["recorded"] = {k: v for k, v in self.recorded.items() if k != "map"}
-        return out | {"start_pose": list(self.start_pose), "range_max": self.range_max,
-                      "profile": self.profile}  # fmt: skip
+        out |= {"start_pose": list(self.start_pose), "range_max": self.range_max,
+                "profile": self.profile}  # fmt: skip
+        if self.drawn:
+            out["drawn"] = self.drawn
+        return out
 
     def to_parquet(self) -> dict[str, str]:
         """Key-value metadata of the run file (keys prefixed ``fdd.``)."""

@@ -95,13 +95,15 @@ def preview_run(
     returns a one-line summary of the run."""
     import math
 
+    from fdd.config.randomise import draw_world
     from fdd.config.scenario import load_scenario
     from fdd.config.sim import load_sim_config
     from fdd.episode import run_episode
     from fdd.sim.world import make_world
 
     scenario = load_scenario(fault)
-    world = make_world(load_sim_config(sim_config, profile=profile), layout_seed)
+    sim = draw_world(load_sim_config(sim_config, profile=profile), seed)
+    world = make_world(sim, layout_seed)
     result = run_episode(world, duration, seed, scenario)
     plot_episode(world, result, out, scenario.name)
     c = result.columns
