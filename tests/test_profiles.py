@@ -62,14 +62,15 @@ def test_the_profile_cannot_be_set_inside_sim_yaml(tmp_path):
         load_sim_config(path)
 
 
-def test_every_stretch_parameter_names_its_source_or_assumption():
-    lines = (PROFILE_DIR / "stretch.yaml").read_text().splitlines()
+@pytest.mark.parametrize("name", ["stretch", "randomised", "unseen_base"])
+def test_every_parameter_of_a_realistic_profile_names_its_source_or_assumption(name):
+    lines = (PROFILE_DIR / f"{name}.yaml").read_text().splitlines()
     data = yaml.safe_load("\n".join(lines))
     assert data  # a real profile, not an empty one
     for n, line in enumerate(lines, 1):
         body = line.split("#")[0]
-        if re.match(r"\s*[\w]+:\s*\S", body):  # a key with a value on its line
-            assert "#" in line, f"stretch.yaml line {n} has no source: {line.strip()}"
+        if re.match(r"\s*[\w.]+:\s*\S", body) and not body.startswith("extends:"):
+            assert "#" in line, f"{name}.yaml line {n} has no source: {line.strip()}"
 
 
 def test_a_run_does_not_depend_on_the_machines_blas_kernel_or_simd_level():

@@ -1,8 +1,6 @@
 """Domain randomisation: the randomised profile's ranges, each run's draw, and where it is
 recorded (``fdd.config.randomise``)."""
 
-import re
-
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
@@ -13,7 +11,7 @@ from fdd.config.sim import load_sim_config
 from fdd.dataset.batch import plan_request, run_campaign
 from fdd.dataset.store import INDEX_NAME, read_metadata, run_path
 from fdd.errors import ConfigError
-from fdd.paths import CONFIG_DIR, PROFILE_DIR
+from fdd.paths import CONFIG_DIR
 
 
 def _value(cfg, path: str):
@@ -46,12 +44,6 @@ def test_the_randomised_profile_is_stretch_with_ranges(randomised):
             assert low <= 1.0 <= high, path
         else:
             assert low <= here <= high, f"{path}: stretch's {here} outside {[low, high]}"
-
-
-def test_every_range_names_its_source_or_assumption():
-    for n, line in enumerate((PROFILE_DIR / "randomised.yaml").read_text().splitlines(), 1):
-        if re.match(r"\s*[\w.]+:\s*\S", line.split("#")[0]) and "extends" not in line:
-            assert "#" in line, f"randomised.yaml line {n} has no source: {line.strip()}"
 
 
 def test_a_draw_is_the_seeds_and_inside_its_range(randomised):

@@ -53,6 +53,23 @@ def test_straight_drive_covers_distance_and_odometry_agrees(world):
     assert max_tilt < math.radians(2)
 
 
+def test_a_loaded_base_with_a_wheel_radius_error(world):
+    # unseen_base: 10 kg more in the chassis, and tyres 1.5 % smaller than the drive and
+    # odometry assume: the wheels turn at the assumed rate, so the base covers 1.5 % less
+    # than commanded, and the odometry reads the commanded distance, 1/0.985 of the true one.
+    from fdd.config.sim import load_sim_config
+    from fdd.sim.world import make_world
+
+    loaded = make_world(load_sim_config(profile="unseen_base"))  # drive(): no odometry errors
+    h = RobotHandles.from_model(loaded.model)
+    base = world.model.body_subtreemass[RobotHandles.from_model(world.model).base_body]
+    assert loaded.model.body_subtreemass[h.base_body] == pytest.approx(base + 10.0)
+    start, end, _, odom, _ = drive(loaded, 0.15, 0.0, 10.0)
+    dist = math.dist(start[:2], end[:2])
+    assert dist == pytest.approx(1.5 * 0.985, rel=0.02)
+    assert math.hypot(*odom[:2]) == pytest.approx(dist / 0.985, rel=0.005)
+
+
 def test_in_place_rotation_turns_and_odometry_agrees(world):
     start, end, yaw, odom, max_tilt = drive(world, 0.0, 1.0, 2 * np.pi)
     assert yaw == pytest.approx(2 * np.pi, rel=0.02)

@@ -23,6 +23,12 @@ def _check_interval(name: str, value: tuple[float, float]) -> None:
         raise ValueError(f"{name} must be [low, high] with low <= high; got {list(value)}")
 
 
+def _unset(value) -> bool:
+    """An optional field left at its default: out of the dump, so configs that do not use
+    it hash as they did before it existed."""
+    return not value
+
+
 class PhysicsConfig(Strict):
     timestep: Annotated[float, Field(gt=0, le=0.02)]
 
@@ -33,10 +39,21 @@ class RatesConfig(Strict):
     lidar_hz: PositiveFloat
 
 
+class PayloadConfig(Strict):
+    """A load carried inside the chassis: a heavier base with its centre of mass moved."""
+
+    mass: PositiveFloat  # kg
+    pos: tuple[float, float, float]  # m, base_link
+
+
 class RobotConfig(Strict):
     mjcf: str
     max_wheel_speed: PositiveFloat
     max_wheel_accel: PositiveFloat
+    payload: PayloadConfig | None = Field(default=None, exclude_if=_unset)
+    # The wheels' effective radius over the one the drive and odometry assume (worn or
+    # loaded tyres); None: the description's radius, exactly.
+    wheel_radius_ratio: PositiveFloat | None = Field(default=None, exclude_if=_unset)
 
 
 class BoxObstacle(Strict):
@@ -326,10 +343,6 @@ class EpisodeConfig(Strict):
     stop_on_collision: bool
 
 
-def _empty(value: dict) -> bool:
-    return not value
-
-
 class SimConfig(Strict):
     profile: str  # the profile (configs/profiles/) merged over configs/sim.yaml
     physics: PhysicsConfig
@@ -346,8 +359,8 @@ class SimConfig(Strict):
     episode: EpisodeConfig
     # Domain randomisation (``fdd.config.randomise``): ranges drawn per run, and one run's
     # draw. Left out of the dump when empty, so configs without them hash as before.
-    randomise: dict[str, Draw] = Field(default_factory=dict, exclude_if=_empty)
-    drawn: dict[str, float] = Field(default_factory=dict, exclude_if=_empty)
+    randomise: dict[str, Draw] = Field(default_factory=dict, exclude_if=_unset)
+    drawn: dict[str, float] = Field(default_factory=dict, exclude_if=_unset)
 
     @model_validator(mode="after")
     def _randomised_paths(self) -> SimConfig:

@@ -175,13 +175,23 @@ def place_robot(m: mujoco.MjModel, d: mujoco.MjData, h: RobotHandles, pose) -> N
 class DiffDrive:
     """Body command (v, w) to wheel-rate targets, within Stretch's per-wheel limits.
 
+    ``wheel_radius`` is the one the robot assumes (default: the description's); with a wheel
+    radius error the wheels then turn at the assumed rate and cover their own distance.
+
     A wheel speed above ``max_wheel_speed`` scales both wheels down together, which keeps the
     commanded curvature; each wheel's speed then ramps toward its target at no more than
     ``max_wheel_accel``, as the base's motion profile does.
     """
 
-    def __init__(self, h: RobotHandles, max_wheel_speed: float, max_wheel_accel: float):
+    def __init__(
+        self,
+        h: RobotHandles,
+        max_wheel_speed: float,
+        max_wheel_accel: float,
+        wheel_radius: float | None = None,
+    ):
         self._h = h
+        self._radius = h.wheel_radius if wheel_radius is None else wheel_radius
         self._half_track = h.wheel_separation / 2
         self._vmax = max_wheel_speed
         self._amax = max_wheel_accel
@@ -206,7 +216,7 @@ class DiffDrive:
         step = self._amax * dt
         (cl, cr), (tl, tr) = self.current, self.target
         self.current = (cl + min(max(tl - cl, -step), step), cr + min(max(tr - cr, -step), step))
-        r = self._h.wheel_radius
+        r = self._radius
         d.ctrl[self._left] = self.current[0] / r
         d.ctrl[self._right] = self.current[1] / r
 

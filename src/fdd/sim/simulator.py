@@ -44,9 +44,14 @@ class Simulator:
         self.clock = EventClock.from_rates(
             cfg.physics.timestep, cfg.rates.encoder_hz, cfg.rates.control_hz, cfg.rates.lidar_hz
         )
-        self.drive = DiffDrive(self.handles, cfg.robot.max_wheel_speed, cfg.robot.max_wheel_accel)
+        # What the robot's software takes the wheel radius to be (a wheel radius error: not
+        # the wheels' own), for the commands it sends and the odometry it integrates.
+        radius = self.handles.wheel_radius / (cfg.robot.wheel_radius_ratio or 1.0)
+        self.drive = DiffDrive(
+            self.handles, cfg.robot.max_wheel_speed, cfg.robot.max_wheel_accel, radius
+        )
         self.odometry = WheelOdometry(
-            self.handles.wheel_radius, self.handles.wheel_separation, odometry_errors, rng
+            radius, self.handles.wheel_separation, odometry_errors, rng
         )
         self.lidar = Lidar(world, self.handles, cfg.lidar)
         self.imu = Imu(self.handles, cfg.imu)

@@ -13,7 +13,8 @@ from fdd.sim.layout import Box, RoomLayout, make_layout
 from fdd.sim.occupancy import OccupancyGrid, rasterize
 
 ROBOT_PREFIX = "robot/"
-WORLD_GROUP = 0  # walls and obstacles (the robot is group 1, the floor group 2)
+WORLD_GROUP = 0  # walls and obstacles
+ROBOT_GROUP = 1  # the robot description's geoms
 FLOOR_GROUP = 2
 
 _WALL_RGBA = (0.85, 0.82, 0.75, 1.0)
@@ -49,6 +50,17 @@ def build_spec(cfg: SimConfig, layout: RoomLayout) -> mujoco.MjSpec:
     for i, shape in enumerate(layout.clutter):
         _add_shape(world, f"clutter_{i}", shape, _CLUTTER_RGBA)
     robot = mujoco.MjSpec.from_file(str(robot_asset(cfg.robot.mjcf)))
+    if cfg.robot.payload is not None:  # inside the chassis: no contact, never seen by the LiDAR
+        robot.body("base_link").add_geom(
+            name="payload",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[0.05, 0.05, 0.02],
+            pos=list(cfg.robot.payload.pos),
+            mass=cfg.robot.payload.mass,
+            contype=0,
+            conaffinity=0,
+            group=ROBOT_GROUP,
+        )
     spec.attach(robot, prefix=ROBOT_PREFIX, frame=world.add_frame())
     return spec
 
