@@ -79,3 +79,16 @@ def test_unknown_robot_file():
 
     with pytest.raises(ConfigError, match=r"robot\.mjcf"):
         make_world(load_sim_config(overrides={"robot": {"mjcf": "nope.xml"}}))
+
+
+def test_the_row_rate_must_divide_the_laser_rate():
+    with pytest.raises(
+        ConfigError, match=r"rates: record_hz must divide lidar_hz \(10.0\).*got 4.0"
+    ):
+        load_sim_config(overrides={"rates": {"record_hz": 4.0}})
+    assert (
+        load_sim_config(
+            overrides={"rates": {"lidar_hz": 40.0, "record_hz": 10.0}}
+        ).rates.scans_per_row
+        == 4
+    )

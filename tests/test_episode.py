@@ -70,6 +70,24 @@ def test_columns_follow_the_data_contract(world, cfg):
             assert np.all(np.isfinite(values)), name
 
 
+def test_a_faster_laser_feeds_amcl_every_scan_and_logs_at_the_row_rate():
+    # unseen_lidar's UST-10LX at 40 Hz: rows at 10 Hz, the logged beams behind the robot
+    # (where a 270 deg laser has none) r_inf and INVALID in every row, AMCL tracking.
+    from fdd.config.sim import load_sim_config
+    from fdd.rep117 import INVALID
+
+    cfg = load_sim_config(profile="unseen_lidar")
+    assert (cfg.rates.lidar_hz, cfg.rates.row_hz, cfg.rates.scans_per_row) == (40.0, 10.0, 4)
+    result = run_episode(make_world(cfg), 30.0, 2)
+    c = result.columns
+    assert result.n_rows == 301
+    np.testing.assert_allclose(np.diff(c["t"]), 0.1)
+    blind = (c["range_code"] == INVALID).all(axis=0)
+    assert 85 <= blind.sum() <= 125  # 87 behind the robot, and the mast's sector
+    assert np.all(c["ranges"][:, blind] == cfg.lidar.r_inf)
+    assert np.hypot(c["map_x"] - c["gt_x"], c["map_y"] - c["gt_y"]).mean() <= 0.15
+
+
 def test_same_seed_same_run(world):
     def run(seed):
         c = run_episode(world, 8.0, seed).columns

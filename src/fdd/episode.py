@@ -114,9 +114,10 @@ def run_episode(
     nav.reset(start, 0.0)
 
     n_steps = sim.clock.n_steps(duration)
-    rec = Recorder(n_steps // sim.clock.lidar_every + 1)
+    per_row = cfg.rates.scans_per_row  # a faster laser: every scan to AMCL, every k-th logged
+    rec = Recorder(n_steps // sim.clock.lidar_every // per_row + 1)
     wl, wr = (int(i) for i in h.wheel_qvel)
-    logged = sim.lidar.logged
+    scans = 0
 
     cmd = (0.0, 0.0)
     stuck_ref, stuck_t = start[:2].copy(), 0.0
@@ -134,8 +135,9 @@ def run_episode(
             raw = sim.lidar.scan(sim.data, rngs["lidar"])
             scan = fault.scan(raw, sim.lidar.angles, t)
             est = amcl.update(tf, scan)
+            seen = sim.lidar.logged_scan(scan)
             if monitor is not None:  # the logged beams: the scan a robot's monitor would get
-                monitor.observe(scan[sim.lidar.logged])
+                monitor.observe(seen)
         map_pose = amcl.map_pose(tf)
         if tick.control:
             cmd = nav.step(map_pose, t)
@@ -143,6 +145,9 @@ def run_episode(
                 cmd = monitor.filter(*cmd)
             sim.drive.command(*cmd)
         if not tick.lidar:
+            continue
+        scans += 1
+        if (scans - 1) % per_row:
             continue
         gt = sim.ground_truth()
         lab = fault.label(t)
@@ -165,8 +170,8 @@ def run_episode(
             goal_index=nav.status.goal_index, goals_reached=nav.status.goals_reached,
             amcl_updated=est.updated, fault_active=lab.label != NORMAL, collision=collision,
             label=lab.label, nav_state=nav.status.mode, labels=lab.labels,
-            ranges=sim.lidar.downsample(scan).astype(np.float32),
-            range_code=after_faults(sim.lidar.code[logged], scan[logged], cfg.lidar.r_inf),
+            ranges=seen.astype(np.float32),
+            range_code=after_faults(sim.lidar.logged_codes(), seen, cfg.lidar.r_inf),
         )  # fmt: skip
         if collision and cfg.episode.stop_on_collision:
             end_reason = "collision"

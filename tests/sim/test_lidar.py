@@ -153,3 +153,46 @@ def test_same_seed_same_scan(cfg, world):
         return {"scan": np.stack([lidar.scan(d, rng) for _ in range(3)])}
 
     assert_deterministic(scan)
+
+
+def test_another_laser_is_cast_on_its_own_beams_and_logged_by_angle(cfg, world):
+    # A 270 deg, 1081-beam laser facing the robot's front (the UST-10LX of unseen_lidar, no
+    # realism): its beams match the analytic caster at its own angles; each logged beam holds
+    # the range of the laser's beam nearest its angle, and the 90 deg behind the robot, where
+    # the laser has no beam, hold r_inf with code INVALID.
+    from fdd.rep117 import INVALID
+
+    sensor = {"beams": 1081, "fov": 1.5 * np.pi, "center": np.pi}
+    hokuyo = load_sim_config(overrides={"lidar": {"sensor": sensor}})
+    w = make_world(hokuyo)
+    m, d = w.model, mujoco.MjData(w.model)
+    h = RobotHandles.from_model(m)
+    lidar = Lidar(w, h, hokuyo.lidar)
+    steps = np.arange(1081) * np.radians(0.25)
+    np.testing.assert_allclose(lidar.angles, wrap(np.radians(45) + steps), atol=1e-12)
+    pose = cfg.room.start_pose
+    place_robot(m, d, h, pose)
+    ranges = lidar.scan(d)
+    boxes, circles = obstacle_lists(cfg.room.obstacles)
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    origin = np.array(pose[:2]) + np.array([[c, -s], [s, c]]) @ LASER_OFFSET
+    world_angles = pose[2] + np.pi + lidar.angles
+    dirs = np.column_stack([np.cos(world_angles), np.sin(world_angles)])
+    expected = cast_scene(origin, dirs, room_boxes(cfg) + boxes, circles)
+    np.testing.assert_allclose(ranges, expected, atol=1e-6)
+    grid = beam_angles(2000)[logged_indices(2000, 350)]
+    behind = np.abs(grid) < np.radians(45) - np.radians(0.125)
+    logged = lidar.logged_scan(ranges)
+    assert np.all(logged[behind] == hokuyo.lidar.r_inf)
+    assert np.all(lidar.logged_codes()[behind] == INVALID)
+    seen = np.abs(grid) > np.radians(45) + np.radians(0.125)
+    nearest = np.argmin(np.abs(wrap(grid[seen, None] - lidar.angles[None, :])), axis=1)
+    np.testing.assert_array_equal(logged[seen], ranges[nearest])
+    assert np.all(lidar.logged_codes()[seen] != INVALID)
+
+
+def test_a_full_circle_laser_logs_every_beam_as_before(cfg, world):
+    lidar = Lidar(world, RobotHandles.from_model(world.model), cfg.lidar)
+    raw = np.arange(cfg.lidar.n_beams, dtype=float)
+    np.testing.assert_array_equal(lidar.logged_scan(raw), raw[logged_indices(2000, 350)])
+    assert lidar.n_raw == 2000

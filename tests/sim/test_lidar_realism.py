@@ -186,6 +186,21 @@ def test_mixed_pixels_touch_only_beams_beside_the_edges():
     assert ((out[changed] >= 2.0) & (out[changed] <= 5.0)).all()
 
 
+def test_a_scan_short_of_360_degrees_has_no_edge_across_its_gap():
+    # Its last and first beams lie a blind sector apart: no depth edge between them, and no
+    # mixed pixel spills past either end.
+    r = np.array([2.0] * 10 + [5.0] * 10)
+    geom = np.array([1] * 10 + [0] * 10)
+    assert lm.depth_edges(r, geom, 0.1).tolist() == [9, 19]
+    edges = lm.depth_edges(r, geom, 0.1, cyclic=False)
+    assert edges.tolist() == [9]
+    first = np.array([0])  # an edge between the first two beams, three beams wide, all dropped
+    out = lm.mixed_pixels(r, first, 3, 1.0, 1.0, np.random.default_rng(0), cyclic=False)
+    assert set(np.flatnonzero(np.isnan(out))) == {0, 1, 2, 3}
+    wrapped = lm.mixed_pixels(r, first, 3, 1.0, 1.0, np.random.default_rng(0))
+    assert set(np.flatnonzero(np.isnan(wrapped))) == {18, 19, 0, 1, 2, 3}
+
+
 def test_surface_normals_of_a_plane_a_box_and_a_cylinder():
     spec = mujoco.MjSpec()
     w = spec.worldbody

@@ -36,7 +36,28 @@ class PhysicsConfig(Strict):
 class RatesConfig(Strict):
     encoder_hz: PositiveFloat
     control_hz: PositiveFloat
-    lidar_hz: PositiveFloat
+    lidar_hz: PositiveFloat  # the laser's own scan rate: what AMCL and the monitor get
+    # Rows of a run (one per logged scan); None: every scan. A faster laser logs at the
+    # dataset's rate so windows of samples span the same seconds.
+    record_hz: PositiveFloat | None = Field(default=None, exclude_if=_unset)
+
+    @property
+    def row_hz(self) -> float:
+        return self.record_hz or self.lidar_hz
+
+    @property
+    def scans_per_row(self) -> int:
+        return round(self.lidar_hz / self.row_hz)
+
+    @model_validator(mode="after")
+    def _whole_scans_per_row(self) -> RatesConfig:
+        ratio = self.lidar_hz / self.row_hz
+        if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+            raise ValueError(
+                f"record_hz must divide lidar_hz ({self.lidar_hz}) a whole number of times; "
+                f"got {self.record_hz}"
+            )
+        return self
 
 
 class PayloadConfig(Strict):
@@ -205,9 +226,21 @@ class ReturnConfig(Strict):
     softness: PositiveFloat  # width of the detection edge in log received power
 
 
+class SensorLayout(Strict):
+    """Another laser's own beams: ``beams`` evenly over ``fov`` (both ends included, as a
+    LaserScan's angle_min to angle_max), centred on ``center`` in the laser frame."""
+
+    beams: Annotated[int, Field(ge=2, le=100_000)]
+    fov: Annotated[float, Field(gt=0, le=2 * math.pi)]  # rad
+    center: float  # rad, laser frame
+
+
 class LidarConfig(Strict):
-    n_beams: Annotated[int, Field(ge=8, le=100_000)]
+    n_beams: Annotated[int, Field(ge=8, le=100_000)]  # the logged grid's raw beams over 360 deg
     n_logged: Annotated[int, Field(ge=1)]
+    # A laser other than the grid's: cast and modelled on its own beams, its scans
+    # resampled by angle onto the logged beams, as `fdd import` does. None: the grid's.
+    sensor: SensorLayout | None = Field(default=None, exclude_if=_unset)
     range_min: NonNegativeFloat
     range_max: PositiveFloat
     r_inf: PositiveFloat

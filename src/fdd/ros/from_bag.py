@@ -42,7 +42,7 @@ from fdd.ros import cdr
 from fdd.ros.integrity import mcap_problem
 from fdd.ros.messages import COUNTS, FILTER_COLUMNS, NAV_COLUMNS, typestore
 from fdd.se2 import compose_rows, quaternion_yaw
-from fdd.sim.lidar import beam_angles, logged_indices
+from fdd.sim.lidar import logged_grid, nearest_beams
 from fdd.sim.occupancy import FREE, OCCUPIED, OccupancyGrid, grid_record
 
 RECORDED_SCENARIO = "recorded"
@@ -201,7 +201,7 @@ def read_bag(
         if original
         else load_sim_config(profile=profile or cfg.profile)
     )
-    rows = _Rows(streams["scan"].stamps, sim.rates.lidar_hz)
+    rows = _Rows(streams["scan"].stamps, sim.rates.row_hz)
     cols: dict[str, np.ndarray] = {"t": rows.t}
     missing: list[str] = []
     scan = streams["scan"].first
@@ -479,7 +479,7 @@ def _ranges(
     beams' angles; no measurement is r_inf, its code what the scan said (``rep117.read``),
     INVALID where no beam of the scan points."""
     lidar = sim.lidar
-    target = beam_angles(lidar.n_beams)[logged_indices(lidar.n_beams, lidar.n_logged)]
+    target = logged_grid(lidar)
     k = np.maximum(rows.latest(stream.stamps), 0)
     limits = stream.values(("angle_min", "angle_increment", "range_min"))
     block = stream.array("ranges")  # (messages, beams) when every scan has as many
@@ -495,7 +495,7 @@ def _ranges(
         groups.setdefault((len(scans[j]), *limits[j]), []).append(j)
     r_inf = np.float32(lidar.r_inf)
     for (n, angle_min, inc, range_min), members in groups.items():
-        idx, inside = _beam_map(n, angle_min, inc, target)
+        idx, inside = nearest_beams(n, angle_min, inc, target)
         picked = np.stack([scans[j] for j in members])[:, idx]
         code = rep117.read(picked, max(float(range_min), lidar.range_min), range_max)
         code[:, ~inside] = rep117.INVALID
@@ -505,20 +505,6 @@ def _ranges(
         out[hit] = values[at[hit]]
         codes[hit] = code[at[hit]]
     return out, codes
-
-
-def _beam_map(n: int, angle_min: float, inc: float, target: np.ndarray):
-    """For every target angle the nearest beam of a scan, and whether one lies within half a
-    step of it (a scan of less than 360 degrees leaves the rest without)."""
-    if n == 0 or inc == 0:
-        return np.zeros(len(target), np.int64), np.zeros(len(target), bool)
-    off = np.mod(target - angle_min + np.pi, 2 * np.pi) - np.pi  # in [-pi, pi)
-    if inc < 0:
-        off, inc = -off, -inc
-    pos = np.where(off < -inc / 2, off + 2 * np.pi, off) / inc
-    idx = np.rint(pos).astype(np.int64)
-    inside = (idx >= 0) & (idx < n) & (np.abs(pos - idx) <= 0.5 + 1e-6)
-    return np.clip(idx, 0, n - 1), inside
 
 
 def _transforms(streams: dict, key: str, parent: str, child: str):

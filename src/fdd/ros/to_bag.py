@@ -411,7 +411,7 @@ class _ScanGrid:
         self.n = lidar.n_beams
         self.logged = logged_indices(lidar.n_beams, lidar.n_logged)
         self.range_min, self.range_max = lidar.range_min, lidar.range_max
-        self.scan_time = 1.0 / sim.rates.lidar_hz
+        self.scan_time = 1.0 / sim.rates.row_hz
 
     def unfiltered(self, full: np.ndarray, sim: SimConfig) -> np.ndarray:
         """The driver's scan before the laser filter (``/scan`` beside ``/scan_filtered``):

@@ -20,9 +20,10 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from fdd.config.sim import LidarConfig
+from fdd.config.sim import LidarConfig, SensorLayout
 from fdd.portable import rotate_rows
 from fdd.rep117 import INVALID, NO_RETURN, RETURN, TOO_CLOSE
+from fdd.se2 import wrap_angle
 from fdd.sim import lidar_model as lm
 from fdd.sim.robot import RobotHandles
 from fdd.sim.world import World
@@ -38,6 +39,34 @@ def logged_indices(n_beams: int, n_logged: int) -> np.ndarray:
     return np.floor(np.linspace(0, n_beams - 1, n_logged)).astype(np.int64)
 
 
+def logged_grid(cfg: LidarConfig) -> np.ndarray:
+    """Laser-frame angles (rad) of the logged beams, shape (n_logged,): the dataset's grid,
+    whichever laser made the scan."""
+    return beam_angles(cfg.n_beams)[logged_indices(cfg.n_beams, cfg.n_logged)]
+
+
+def nearest_beams(
+    n: int, angle_min: float, inc: float, target: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """For every target angle the nearest of ``n`` beams at ``angle_min + i * inc``, and
+    whether one lies within half a step of it (a scan of less than 360 degrees leaves the
+    rest without)."""
+    if n == 0 or inc == 0:
+        return np.zeros(len(target), np.int64), np.zeros(len(target), bool)
+    off = np.mod(target - angle_min + np.pi, 2 * np.pi) - np.pi  # in [-pi, pi)
+    if inc < 0:
+        off, inc = -off, -inc
+    pos = np.where(off < -inc / 2, off + 2 * np.pi, off) / inc
+    idx = np.rint(pos).astype(np.int64)
+    inside = (idx >= 0) & (idx < n) & (np.abs(pos - idx) <= 0.5 + 1e-6)
+    return np.clip(idx, 0, n - 1), inside
+
+
+def sensor_layout(sensor: SensorLayout) -> tuple[float, float]:
+    """(angle of the first beam, step between beams), rad, of another laser's scan."""
+    return sensor.center - sensor.fov / 2, sensor.fov / (sensor.beams - 1)
+
+
 class Lidar:
     """Casts scans from the robot's ``laser`` site; knows nothing about faults."""
 
@@ -48,15 +77,21 @@ class Lidar:
         mujoco.mj_forward(self._rays, self._ray_data)  # static geoms: poses computed once
         self._site = h.lidar_site
         self.cfg = cfg
-        self.angles = beam_angles(cfg.n_beams)
-        self.logged = logged_indices(cfg.n_beams, cfg.n_logged)
+        self._outside = None  # logged beams no beam of the laser points at
+        if cfg.sensor is None:
+            self.angles = beam_angles(cfg.n_beams)
+            self.logged = logged_indices(cfg.n_beams, cfg.n_logged)
+        else:
+            first, step = sensor_layout(cfg.sensor)
+            self.angles = wrap_angle(first + step * np.arange(cfg.sensor.beams))
+            self.logged, inside = nearest_beams(cfg.sensor.beams, first, step, logged_grid(cfg))
+            self._outside = ~inside if not inside.all() else None
+        self.n_raw = n = len(self.angles)
         self.logged_angles = self.angles[self.logged]
-        self._local = np.stack(
-            [np.cos(self.angles), np.sin(self.angles), np.zeros(cfg.n_beams)], axis=1
-        )
-        self._dirs = np.empty(3 * cfg.n_beams)
-        self._dist = np.empty(cfg.n_beams)
-        self._geomid = np.empty(cfg.n_beams, dtype=np.int32)
+        self._local = np.stack([np.cos(self.angles), np.sin(self.angles), np.zeros(n)], axis=1)
+        self._dirs = np.empty(3 * n)
+        self._dist = np.empty(n)
+        self._geomid = np.empty(n, dtype=np.int32)
         self._surfaces = world.surfaces
         self._occluded = lm.in_sectors(self.angles, cfg.occluded)
         self.realistic = bool(
@@ -65,8 +100,8 @@ class Lidar:
             or cfg.returns.enabled
         )  # fmt: skip
         self.bias = 0.0  # m, this run's calibration bias
-        self.code = np.full(cfg.n_beams, NO_RETURN, np.uint8)  # the last scan's, per raw beam
-        self.read_only(np.arange(cfg.n_beams))  # every beam, until a run says which it reads
+        self.code = np.full(n, NO_RETURN, np.uint8)  # the last scan's, per raw beam
+        self.read_only(np.arange(n))  # every beam, until a run says which it reads
 
     def read_only(self, beams: np.ndarray) -> None:
         """Compute the realism models only for ``beams`` (raw indices); the others hold r_inf.
@@ -78,7 +113,7 @@ class Lidar:
         the realistic one casts all of them, since depth edges need neighbours.
         """
         self.read = np.unique(np.asarray(beams, dtype=np.int64))
-        self._read_mask = np.zeros(self.cfg.n_beams, dtype=bool)
+        self._read_mask = np.zeros(self.n_raw, dtype=bool)
         self._read_mask[self.read] = True
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -110,7 +145,7 @@ class Lidar:
         dirs = self._dirs.reshape(-1, 3)
         rotate_rows(self._local[read], rot, out=dirs[:k])
         self._cast(pos, k)
-        r = np.full(self.cfg.n_beams, -1.0)  # the beams nobody reads: no return, unseen
+        r = np.full(self.n_raw, -1.0)  # the beams nobody reads: no return, unseen
         r[read] = self._dist[:k]
         valid = (r >= self.cfg.range_min) & (r <= self.cfg.range_max)
         self._codes(valid, (r >= 0) & (r < self.cfg.range_min), None)
@@ -121,7 +156,7 @@ class Lidar:
 
     def _cast(self, pos: np.ndarray, n: int | None = None) -> None:
         """Cast the first ``n`` directions of ``_dirs`` (default: every beam's)."""
-        n = self.cfg.n_beams if n is None else n
+        n = self.n_raw if n is None else n
         mujoco.mj_multiRay(
             self._rays,
             self._ray_data,
@@ -162,9 +197,9 @@ class Lidar:
             r[hit[rng.random(len(hit)) >= p]] = np.nan
         mp = c.mixed_pixels
         if mp.probability:
-            edges = lm.depth_edges(r, geom, mp.min_step)
+            edges = lm.depth_edges(r, geom, mp.min_step, cyclic=c.sensor is None)
             r = lm.mixed_pixels(r, edges, mp.width, mp.probability, mp.drop_share, rng,
-                                self._read_mask)  # fmt: skip
+                                self._read_mask, cyclic=c.sensor is None)  # fmt: skip
         r = r[read]
         if c.speckle_probability:
             r = lm.speckle(r, c.speckle_probability, c.range_min, rng)
@@ -173,14 +208,14 @@ class Lidar:
         if c.quantum:
             r = lm.quantise(r, c.quantum)
         valid = np.isfinite(r) & (r >= c.range_min) & (r <= c.range_max) & ~self._occluded[read]
-        out = np.full(c.n_beams, c.r_inf)
+        out = np.full(self.n_raw, c.r_inf)
         out[read] = np.where(valid, r, c.r_inf)
         self._codes(self._scatter(valid), self._scatter(r < c.range_min), self._occluded)
         return out
 
     def _scatter(self, values: np.ndarray) -> np.ndarray:
         """A mask over the read beams as one over every raw beam (False elsewhere)."""
-        out = np.zeros(self.cfg.n_beams, bool)
+        out = np.zeros(self.n_raw, bool)
         out[self.read] = values
         return out
 
@@ -192,6 +227,20 @@ class Lidar:
             code = np.where(filtered, INVALID, code)
         self.code = code.astype(np.uint8)
 
+    def logged_scan(self, ranges: np.ndarray) -> np.ndarray:
+        """The logged beams of a raw scan (n_logged,): r_inf where the laser has none."""
+        out = ranges[self.logged]
+        if self._outside is not None:
+            out[self._outside] = self.cfg.r_inf
+        return out
+
+    def logged_codes(self) -> np.ndarray:
+        """REP 117 codes of the last scan's logged beams: INVALID where the laser has none."""
+        out = self.code[self.logged]
+        if self._outside is not None:
+            out[self._outside] = INVALID
+        return out
+
     def downsample(self, ranges: np.ndarray) -> np.ndarray:
         """The logged beams of a raw scan, as float32 (n_logged,)."""
-        return ranges[self.logged].astype(np.float32)
+        return self.logged_scan(ranges).astype(np.float32)

@@ -91,12 +91,12 @@ def returns(
 
 
 @numba.njit(cache=True)
-def edges(ranges, geom, min_step):  # pragma: no cover (compiled)
+def edges(ranges, geom, min_step, cyclic):  # pragma: no cover (compiled)
     """``lidar_model.depth_edges``."""
     n = len(ranges)
     out = np.empty(n, dtype=np.int64)
     count = 0
-    for i in range(n):
+    for i in range(n if cyclic else n - 1):
         j = i + 1 if i + 1 < n else 0
         seen, seen_next = np.isfinite(ranges[i]), np.isfinite(ranges[j])
         step = abs(ranges[j] - ranges[i]) if seen and seen_next else 0.0
@@ -124,11 +124,12 @@ def directions(local, read, jitter, rot, out):  # pragma: no cover (compiled)
 
 
 @numba.njit(cache=True)
-def edge_beams(ranges, edges, width, read):  # pragma: no cover (compiled)
+def edge_beams(ranges, edges, width, read, cyclic):  # pragma: no cover (compiled)
     """The beams within ``width`` of each depth edge that are ``read`` (a mask), and the
     range across the edge from each: first every edge's own side (i, i - 1, ...; across:
     beam i + 1), then every edge's far side (i + 1, i + 2, ...; across: beam i), as
-    ``lidar_model.mixed_pixels`` lists them."""
+    ``lidar_model.mixed_pixels`` lists them; past the ends of a scan that is not ``cyclic``
+    there is no beam."""
     n = len(ranges)
     near = np.empty(2 * len(edges) * width, dtype=np.int64)
     across = np.empty(len(near))
@@ -136,7 +137,10 @@ def edge_beams(ranges, edges, width, read):  # pragma: no cover (compiled)
     for side in range(2):
         for e in edges:
             for o in range(width):
-                b = (e - o) % n if side == 0 else (e + 1 + o) % n
+                b = e - o if side == 0 else e + 1 + o
+                if not cyclic and (b < 0 or b >= n):
+                    continue
+                b = b % n
                 if read[b]:
                     near[count] = b
                     across[count] = ranges[(e + 1) % n] if side == 0 else ranges[e]

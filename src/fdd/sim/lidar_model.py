@@ -82,28 +82,33 @@ def beam_returns(
                    float(white_range) ** 2, -1.0 / softness)  # fmt: skip
 
 
-def depth_edges(ranges: np.ndarray, geom: np.ndarray, min_step: float) -> np.ndarray:
-    """Indices ``i`` where beams i and i+1 (cyclically) see two surfaces a depth step apart."""
+def depth_edges(
+    ranges: np.ndarray, geom: np.ndarray, min_step: float, cyclic: bool = True
+) -> np.ndarray:
+    """Indices ``i`` where beams i and i+1 see two surfaces a depth step apart; the last and
+    the first beam are neighbours when the scan is ``cyclic`` (360 degrees)."""
     from fdd.sim.lidar_kernels import edges
 
-    return edges(np.asarray(ranges, float), np.asarray(geom), float(min_step))
+    return edges(np.asarray(ranges, float), np.asarray(geom), float(min_step), cyclic)
 
 
 def mixed_pixels(
     ranges: np.ndarray, edges: np.ndarray, width: int, probability: float,
     drop_share: float, rng: np.random.Generator, read: np.ndarray | None = None,
+    cyclic: bool = True,
 ) -> np.ndarray:  # fmt: skip
     """Beams within ``width`` of a depth edge, each with ``probability``, return a range
     between the two surfaces (uniform) or, for ``drop_share`` of them, nothing (NaN).
 
     A beam's footprint that straddles an edge mixes the two returns: the points a shadows
-    filter exists to remove. ``read`` (a mask) limits the model to the beams that are read.
+    filter exists to remove. ``read`` (a mask) limits the model to the beams that are read;
+    a scan that is not ``cyclic`` has no beams beyond its first and last.
     """
     from fdd.sim.lidar_kernels import blend, edge_beams
 
     ranges = np.asarray(ranges, float)
     read = np.ones(len(ranges), bool) if read is None else read
-    near, across = edge_beams(ranges, np.asarray(edges, np.int64), int(width), read)
+    near, across = edge_beams(ranges, np.asarray(edges, np.int64), int(width), read, cyclic)
     return blend(ranges, near, across, rng.random((3, len(near))), probability, drop_share)
 
 

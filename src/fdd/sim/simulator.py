@@ -50,9 +50,7 @@ class Simulator:
         self.drive = DiffDrive(
             self.handles, cfg.robot.max_wheel_speed, cfg.robot.max_wheel_accel, radius
         )
-        self.odometry = WheelOdometry(
-            radius, self.handles.wheel_separation, odometry_errors, rng
-        )
+        self.odometry = WheelOdometry(radius, self.handles.wheel_separation, odometry_errors, rng)
         self.lidar = Lidar(world, self.handles, cfg.lidar)
         self.imu = Imu(self.handles, cfg.imu)
         self._wheel_l, self._wheel_r = (int(i) for i in self.handles.wheel_qpos)
