@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 LOCK := requirements-lock.txt
 
-.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults detectability extended tell randomised report-png fault-figures realism-figures clean
+.PHONY: install lock test lint format bench demo paper sensitivity realism generalisation alarms unknown-faults detectability extended tell randomised transfer report-png fault-figures realism-figures clean
 
 install: $(STAMP)
 
@@ -254,13 +254,32 @@ randomised: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/randomised.yaml --out $(RAND_DATA)
 	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile randomised --out $(GEN)/randomised/calibration/raw
 	$(BIN)/fdd train --data $(RAND_DATA) --campaign configs/campaigns/randomised.yaml --artifacts artifacts --protocol grouped --models xgboost --trials $(EXT_TRIALS) --exp $(RAND) --alarm-data $(GEN)/randomised/calibration/raw
-	$(BIN)/fdd simulate --campaign configs/campaigns/randomised_fresh.yaml --out $(GEN)/randomised/fresh/raw
-	$(BIN)/fdd evaluate --exp $(RAND) --data $(GEN)/randomised/fresh/raw --name randomised-fresh
+	$(BIN)/fdd simulate --campaign configs/campaigns/randomised_fresh.yaml --out data/worlds/randomised/test/raw
+	$(BIN)/fdd evaluate --exp $(RAND) --data data/worlds/randomised/test/raw --name world-randomised
 	$(BIN)/fdd simulate --campaign configs/campaigns/long_normal.yaml --profile randomised --out $(GEN)/randomised/long/raw
 	$(BIN)/fdd evaluate --exp $(RAND) --data $(GEN)/randomised/long/raw --name randomised-long
 	$(BIN)/fdd simulate --campaign configs/campaigns/extended_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd evaluate --exp $(RAND) --data $(STRETCH_DATA) --campaign configs/campaigns/extended_stretch.yaml --name stretch-extended
 	$(BIN)/fdd report --exp $(RAND)
+
+# The transfer matrix (issue 29, README "One diagnoser for many worlds"): the randomised
+# campaign's scenarios and seeds simulated under ideal and stretch too, a grouped XGBoost
+# trained in each world (alarm thresholds on four hours of Normal in that world), and every
+# diagnoser scored unchanged on randomised_fresh.yaml's test runs simulated in every world:
+# ideal, stretch, fresh randomised draws, and the two worlds no diagnoser trains on
+# (unseen_lidar: a Hokuyo UST-10LX; unseen_base: a loaded base). The table goes into
+# reports/generalisation.md.
+WORLDS := ideal stretch randomised unseen_lidar unseen_base
+transfer: randomised
+	for p in ideal stretch; do \
+	  $(BIN)/fdd simulate --campaign configs/campaigns/randomised.yaml --profile $$p --out data/worlds/$$p/train/raw || exit 1; \
+	  $(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile $$p --out data/worlds/$$p/calibration/raw || exit 1; \
+	  $(BIN)/fdd train --data data/worlds/$$p/train/raw --artifacts artifacts --protocol grouped --models xgboost --trials $(EXT_TRIALS) --exp $$p-worlds-grouped --alarm-data data/worlds/$$p/calibration/raw || exit 1; done
+	for p in $(WORLDS); do \
+	  $(BIN)/fdd simulate --campaign configs/campaigns/randomised_fresh.yaml --profile $$p --out data/worlds/$$p/test/raw || exit 1; \
+	  for e in ideal-worlds-grouped stretch-worlds-grouped $(RAND); do \
+	    $(BIN)/fdd evaluate --exp $$e --data data/worlds/$$p/test/raw --name world-$$p || exit 1; done; done
+	$(BIN)/python scripts/generalisation.py --out reports/generalisation.md
 
 # Look at a report as a browser shows it: headless Chromium to a full-page PNG.
 REPORT ?= demo/report/index.html

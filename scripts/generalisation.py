@@ -34,6 +34,20 @@ SETS = {
     "long": "hours of Normal",
 }
 MODEL = "xgboost"
+# The transfer matrix (make transfer): a diagnoser per training world, each scored unchanged
+# on randomised_fresh.yaml's runs simulated in every world.
+TRAINED_IN = {
+    "ideal-worlds-grouped": "ideal",
+    "stretch-worlds-grouped": "stretch",
+    "randomised-grouped": "randomised",
+}
+WORLDS = {
+    "world-ideal": "ideal",
+    "world-stretch": "stretch",
+    "world-randomised": "randomised (fresh draws)",
+    "world-unseen_lidar": "unseen LiDAR (UST-10LX)",
+    "world-unseen_base": "unseen base (loaded)",
+}
 
 
 def _cell(value, interval) -> str:
@@ -122,6 +136,54 @@ def sizes(exp: Experiment, evals: dict[str, Evaluation]) -> list[str]:
     return ["Fault size (mean absolute error given the true class):", "", *out, ""]
 
 
+def transfer(artifacts: Path) -> list[str]:
+    """The transfer matrix (macro F1 [interval], Normal F1, alarms per hour of Normal driving)
+    and the randomised diagnoser per class in every world."""
+    found = {}
+    for name in TRAINED_IN:
+        try:
+            found[name] = read_experiment(artifacts / name)
+        except FddError:
+            continue
+    if not found:
+        return []
+    out = ["## Transfer across worlds (make transfer)", "",
+           "Each diagnoser is grouped XGBoost trained on `configs/campaigns/randomised.yaml`'s "
+           "scenarios and seeds simulated in its world (`--profile`), its alarm thresholds on "
+           "four hours of Normal driving in that world, and scored unchanged with `fdd "
+           "evaluate --name world-<profile>` on `randomised_fresh.yaml`'s runs (campaign seed "
+           "11000, fault sizes drawn, rooms per run) simulated in every world. Each cell: "
+           "macro F1 [95 % run-bootstrap interval]; Normal F1; alarms per hour of Normal "
+           "driving.", "",
+           "| trained in | " + " | ".join(WORLDS.values()) + " |",
+           "|---" * (1 + len(WORLDS)) + "|"]  # fmt: skip
+    for name, exp in found.items():
+        evals = {e.label: e for e in evaluations(exp)}
+        cells = []
+        for label in WORLDS:
+            if label not in evals:
+                cells.append("-")
+                continue
+            m = evals[label].metrics["models"][MODEL]
+            normal = _cell(m["per_class"].get("Normal", {}).get("f1"), None)
+            alarms = alarm_rate(m["alarms"]) if m.get("alarms") else "-"
+            macro = _cell(m["macro_f1"], m["intervals"]["macro_f1"])
+            cells.append(f"{macro}; {normal}; {alarms}")
+        out.append(f"| {TRAINED_IN[name]} (`{name}`) | " + " | ".join(cells) + " |")
+    rand = found.get("randomised-grouped")
+    if rand is not None:
+        evals = {e.label: e for e in evaluations(rand)}
+        classes = [c for c in CLASSES if c in rand.metrics["classes"]]
+        columns = {title: _column(evals[label].metrics["models"][MODEL],
+                                  evals[label].metrics["models"][MODEL]["intervals"], classes)
+                   for label, title in WORLDS.items() if label in evals}  # fmt: skip
+        out += ["", "The randomised diagnoser per class, F1 [95 % interval]:", "",
+                "| | " + " | ".join(columns) + " |", "|---" * (1 + len(columns)) + "|"]  # fmt: skip
+        for r in (*classes, *ROWS):
+            out.append(f"| {r} | " + " | ".join(col[r] for col in columns.values()) + " |")
+    return [*out, ""]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
@@ -153,9 +215,11 @@ def main() -> None:
         lines += [f"## {name}: {what}", "", *table(exp, evals), "",
                   f"(trained at commit {commit}; {exp.metrics['n_runs']} runs)", "",
                   *sizes(exp, evals)]  # fmt: skip
-    if not found:
-        sys.exit(f"error: none of {', '.join(DIAGNOSERS)} in {args.artifacts}; "
-                 "run make generalisation")  # fmt: skip
+    matrix = transfer(args.artifacts)
+    lines += matrix
+    if not found and not matrix:
+        sys.exit(f"error: none of {', '.join([*DIAGNOSERS, *TRAINED_IN])} in "
+                 f"{args.artifacts}; run make generalisation or make transfer")  # fmt: skip
     text = "\n".join(lines) + "\n"
     with atomic_path(args.out) as tmp:
         tmp.write_text(text)

@@ -160,3 +160,75 @@ def test_the_generalisation_table_puts_evaluations_beside_the_own_test(demo_expe
     alarms = macro["models"]["xgboost"]["alarms"]
     missed = next(line for line in text.splitlines() if line.startswith("| missed episodes"))
     assert f"{alarms['missed']} of {alarms['episodes']}" in missed
+
+
+def test_the_transfer_matrix_scores_each_world_trained_diagnoser_in_every_world(
+    demo_experiment, demo_raw, tmp_path
+):
+    """scripts/generalisation.py's transfer section: a row per training world, a column per
+    evaluation named world-<profile>, each cell that evaluation's macro-F1; the randomised
+    diagnoser's classes per world below it."""
+    import subprocess
+    import sys
+
+    from fdd.paths import REPO_ROOT
+
+    arts = tmp_path / "artifacts"
+    for name, worlds in (("ideal-worlds-grouped", ["ideal"]),
+                         ("randomised-grouped", ["ideal", "unseen_lidar"])):  # fmt: skip
+        exp = shutil.copytree(demo_experiment, arts / name)
+        for w in worlds:
+            assert evaluate(exp, demo_raw, "--name", f"world-{w}").exit_code == 0
+    out = tmp_path / "gen.md"
+    subprocess.run([sys.executable, str(REPO_ROOT / "scripts" / "generalisation.py"),
+                    "--artifacts", str(arts), "--out", str(out)], check=True,
+                   capture_output=True)  # fmt: skip
+    lines = out.read_text().splitlines()
+    assert "## Transfer across worlds (make transfer)" in lines
+    row = next(line for line in lines if line.startswith("| randomised (`randomised-grouped`)"))
+    cells = [c.strip() for c in row.split("|")[2:-1]]
+    metrics = json.loads((arts / "randomised-grouped/eval/world-ideal/metrics.json").read_text())
+    assert cells[0].startswith(f"{metrics['models']['xgboost']['macro_f1']:.2f} [")
+    assert cells[1] == "-" and cells[3] != "-"  # stretch not evaluated; the unseen LiDAR is
+    ideal = next(line for line in lines if line.startswith("| ideal (`ideal-worlds-grouped`)"))
+    assert [c.strip() for c in ideal.split("|")[2:-1]][1:] == ["-"] * 4
+    per_class = lines.index("The randomised diagnoser per class, F1 [95 % interval]:")
+    assert "unseen LiDAR (UST-10LX)" in lines[per_class + 2]
+
+
+def test_the_envelope_splits_an_evaluations_runs_by_what_their_worlds_drew(
+    demo_experiment, demo_raw, tmp_path
+):
+    """scripts/envelope.py: a row per drawn parameter, its runs in thirds by the drawn value,
+    each third's range of values and macro F1; runs of a fixed world are refused."""
+    import subprocess
+    import sys
+
+    import yaml
+
+    from fdd.dataset.batch import plan_request, run_campaign
+    from fdd.paths import REPO_ROOT
+
+    campaign = tmp_path / "c.yaml"
+    campaign.write_text(yaml.safe_dump({
+        "description": "six randomised runs", "seed": 3, "layout": "per_run",
+        "profile": "randomised", "duration": 20.0,
+        "scenarios": [{"scenario": "normal", "runs": 3}, {"scenario": "gaussian_noise", "runs": 3}],
+    }))  # fmt: skip
+    specs = plan_request(campaign=campaign)
+    raw = tmp_path / "raw"
+    assert run_campaign(specs, raw, workers=2).ok
+    exp = shutil.copytree(demo_experiment, tmp_path / "exp")
+    assert evaluate(exp, raw, "--name", "drawn").exit_code == 0
+    script = [sys.executable, str(REPO_ROOT / "scripts" / "envelope.py"), "--exp", str(exp)]
+    done = subprocess.run([*script, "--name", "drawn"], capture_output=True, text=True, check=True)
+    rows = {line.split("|")[1].strip(" `"): line for line in done.stdout.splitlines()
+            if line.startswith("| `")}  # fmt: skip
+    assert set(rows) == set(specs[0].sim.randomise)
+    noise = sorted(s.sim.drawn["lidar.noise_std"] for s in specs)
+    cells = rows["lidar.noise_std"].split("|")[2:-1]
+    assert cells[0].strip().startswith(f"{noise[0]:.3g}-{noise[1]:.3g}: ")
+    assert cells[2].strip().startswith(f"{noise[4]:.3g}-{noise[5]:.3g}: ")
+    assert evaluate(exp, demo_raw, "--name", "fixed").exit_code == 0
+    refused = subprocess.run([*script, "--name", "fixed"], capture_output=True, text=True)
+    assert refused.returncode == 1 and "its runs drew nothing" in refused.stderr
