@@ -1,6 +1,8 @@
 """Domain randomisation: the randomised profile's ranges, each run's draw, and where it is
 recorded (``fdd.config.randomise``)."""
 
+import json
+
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
@@ -12,6 +14,7 @@ from fdd.dataset.batch import plan_request, run_campaign
 from fdd.dataset.store import INDEX_NAME, read_metadata, run_path
 from fdd.errors import ConfigError
 from fdd.paths import CONFIG_DIR
+from fdd.report.card import write_card
 
 
 def _value(cfg, path: str):
@@ -132,7 +135,7 @@ def test_a_randomised_campaign_records_each_runs_draw(tmp_path):
     report = run_campaign(specs, tmp_path / "raw", workers=1)
     assert report.ok and report.finished == 2
     index = {
-        r["run_id"]: dict(r["drawn"])
+        r["run_id"]: json.loads(r["drawn"])
         for r in pq.read_table(tmp_path / "raw" / INDEX_NAME).to_pylist()
     }
     for spec in specs:
@@ -140,5 +143,9 @@ def test_a_randomised_campaign_records_each_runs_draw(tmp_path):
         assert meta.drawn == spec.sim.drawn == index[spec.run_id]
         assert meta.record()["drawn"] == meta.drawn
         assert meta.sim_config["amcl"]["max_particles"] == int(meta.drawn["amcl.max_particles"])
+    card, _ = write_card(tmp_path / "raw")
+    fields = json.loads(card.read_text())["recordSet"][0]["field"]
+    drawn = next(f for f in fields if f["name"] == "drawn")
+    assert drawn["dataType"] == "sc:Text" and "as JSON" in drawn["description"]
     again = plan_request(campaign=CONFIG_DIR / "campaigns" / "randomised.yaml", runs=1)
     assert all(s.sim.drawn for s in again)

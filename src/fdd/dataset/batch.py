@@ -270,7 +270,7 @@ def _index_row(spec: RunSpec, out: Path, outcome: RunOutcome) -> dict:
         "error": outcome.error,
         "config_hash": spec.config_hash,
         "path": str(path.relative_to(out)),
-        "drawn": spec.sim.drawn or None,
+        "drawn": canonical_json(spec.sim.drawn) if spec.sim.drawn else None,
     }
 
 

@@ -37,7 +37,7 @@ INDEX_SCHEMA = pa.schema(
         ("error", pa.string()),
         ("config_hash", pa.string()),
         ("path", pa.string()),
-        ("drawn", pa.map_(pa.string(), pa.float64())),  # a randomised profile's draw, else null
+        ("drawn", pa.string()),  # a randomised profile's draw as JSON (path -> value), else null
     ]
 )
 

@@ -72,7 +72,7 @@ def write_card(data: Path, *, license: str | None = None) -> tuple[Path, Path]:
         )
     )
     sets = [
-        _record_set(mlc, "runs", "run-index", "file_object", data / INDEX, {}),
+        _record_set(mlc, "runs", "run-index", "file_object", data / INDEX, _INDEX_TEXTS),
         _record_set(
             mlc,
             "samples",
@@ -156,6 +156,12 @@ _COLUMNS = {
     c.name: f"{c.description} [{c.unit or 'no unit'}{', frame ' + c.frame if c.frame else ''}; "
     f"role {c.role}: {ROLES[c.role]}]"
     for c in COLUMNS
+}
+
+
+_INDEX_TEXTS = {
+    "drawn": "a randomised profile's draw as JSON: sim-config parameter path -> the value the "
+    "run drew (a factor for a scale range); null for a run of a fixed world",
 }
 
 
