@@ -1,5 +1,7 @@
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fdd.localization.amcl import beam_subset
 from fdd.localization.likelihood import LikelihoodField
@@ -50,6 +52,40 @@ def test_beam_on_the_wall_scores_its_analytic_value(wall_grid):
     assert factor[0] == pytest.approx(1 + p_wall**3 + 4 * p_off**3, rel=1e-5)
     factor = field.weight_factors(poses, (0.0, 0.0, 0.0), ranges[:1], bearings[:1])
     assert factor[0] == pytest.approx(1 + pz(0.0) ** 3, rel=1e-5)
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(0, 5000), seed=st.integers(0, 2**32 - 1), wide=st.booleans())
+def test_the_compiled_sum_adds_as_numpy_does(n, seed, wide):
+    # Bit for bit, float32 terms or float64, across numpy's 8-term blocks and its halving
+    # above 128 terms: the weights, and so every run's bytes, do not move.
+    from fdd.localization.kernels import pairwise_sum
+
+    rng = np.random.default_rng(seed)
+    a = rng.random(n) ** 3 * (1e4 if wide else 1.0)
+    for x in (a.astype(np.float32), a - (a.mean() if n else 0.0)):
+        assert pairwise_sum(x, 0, n) == np.add.reduce(x, dtype=np.float64)
+
+
+def test_every_beam_scores_the_cell_of_its_endpoint(wall_grid):
+    # The compiled loop against the rule it states, per particle and beam: the endpoint's
+    # padded cell (float32 coordinates, floor after clipping into the padded map).
+    field = LikelihoodField.build(wall_grid, **PARAMS)
+    rng = np.random.default_rng(4)
+    poses = np.column_stack([rng.uniform(-1, 5, 300), rng.uniform(-1, 5, 300),
+                             rng.uniform(-7, 7, 300)])  # fmt: skip
+    ranges, bearings = rng.uniform(0.2, 11.0, 40), rng.uniform(-np.pi, np.pi, 40)
+    laser = (0.1, -0.05, np.pi)
+    got = field.weight_factors(poses, laser, ranges, bearings)
+    yaw = poses[:, 2]
+    ox = poses[:, 0] + np.cos(yaw) * laser[0] - np.sin(yaw) * laser[1]
+    oy = poses[:, 1] + np.sin(yaw) * laser[0] + np.cos(yaw) * laser[1]
+    ex = ox[:, None] + ranges * np.cos(yaw[:, None] + laser[2] + bearings)
+    ey = oy[:, None] + ranges * np.sin(yaw[:, None] + laser[2] + bearings)
+    col = np.clip(np.floor(ex / 0.1) + 1, 0, 41).astype(int)
+    row = np.clip(np.floor(ey / 0.1) + 1, 0, 41).astype(int)
+    want = 1.0 + field.table[row * 42 + col].astype(float).sum(axis=1)
+    np.testing.assert_allclose(got, want, rtol=1e-6)
 
 
 def test_all_invalid_beams_leave_weights_alone(wall_grid):

@@ -80,26 +80,18 @@ class LikelihoodField:
         r, b = ranges[use], bearings[use]
         if len(r) == 0:
             return np.ones(len(poses))
+        from fdd.localization.kernels import field_factors
+
         rc = (r * np.cos(b)).astype(np.float32)
         rs = (r * np.sin(b)).astype(np.float32)
         yaw = poses[:, 2]
         cb, sb = np.cos(yaw), np.sin(yaw)
         inv = 1.0 / self.resolution
-        h, w = self.shape
-        # Laser origins in padded-cell units (+1 for the border), then endpoints (N, M).
+        # Laser origins in padded-cell units (+1 for the border); the kernel places each
+        # beam's endpoint (truncation is floor: both coordinates are >= 0 after the clip).
         lx = (poses[:, 0] + cb * laser[0] - sb * laser[1] - self.origin[0]) * inv + 1.0
         ly = (poses[:, 1] + sb * laser[0] + cb * laser[1] - self.origin[1]) * inv + 1.0
-        c = (np.cos(yaw + laser[2]) * inv).astype(np.float32)[:, None]
-        s = (np.sin(yaw + laser[2]) * inv).astype(np.float32)[:, None]
-        col = c * rc
-        col -= s * rs
-        col += lx.astype(np.float32)[:, None]
-        row = s * rc
-        row += c * rs
-        row += ly.astype(np.float32)[:, None]
-        np.clip(col, 0, w + 1, out=col)
-        np.clip(row, 0, h + 1, out=row)
-        idx = row.astype(np.int32)  # truncation is floor: both are >= 0 after the clip
-        idx *= w + 2
-        idx += col.astype(np.int32)
-        return 1.0 + self.table[idx].sum(axis=1, dtype=np.float64)
+        c = (np.cos(yaw + laser[2]) * inv).astype(np.float32)
+        s = (np.sin(yaw + laser[2]) * inv).astype(np.float32)
+        return field_factors(lx.astype(np.float32), ly.astype(np.float32), c, s, rc, rs,
+                             self.table, *self.shape)  # fmt: skip
