@@ -28,8 +28,3 @@ def rotate_rows(v: np.ndarray, rot: np.ndarray, out: np.ndarray | None = None) -
     out += v[:, 1:2] * rot[:, 1]
     out += v[:, 2:3] * rot[:, 2]
     return out
-
-
-def weighted_sum(w: np.ndarray, x: np.ndarray) -> float:
-    """sum(w * x) of two vectors by numpy's pairwise summation (``w @ x`` would be BLAS)."""
-    return float(np.sum(w * x))

@@ -102,3 +102,30 @@ def test_yaw_mean_is_circular():
 def test_bin_keys_floor_every_axis():
     keys = bin_keys(np.array([[0.49, -0.01, math.radians(10.5)]]), BINS)
     np.testing.assert_array_equal(keys, [[0, -1, 1]])
+
+
+@settings(max_examples=80, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 600), spread=st.floats(0.05, 3.0))
+def test_clusters_are_scipys_labels_and_bincounts(seed, n, spread):
+    # The compiled union-find numbers the 26-connected clusters of occupied bins as
+    # scipy.ndimage.label does (row-major order of each cluster's first bin), and sums each
+    # cluster's weight in the particles' order, as np.bincount does: bit for bit.
+    from scipy import ndimage
+
+    from fdd.localization.kernels import clusters, first_seen
+    from fdd.localization.resample import _flat_keys, bin_keys
+
+    rng = np.random.default_rng(seed)
+    poses = rng.normal(0.0, spread, (n, 3)) + rng.choice([-2.0, 0.0, 2.0], (n, 1))
+    w = rng.random(n)
+    flat, shape = _flat_keys(bin_keys(poses, (0.5, 0.5, 0.1745)))
+    occupied = np.zeros(shape, dtype=bool)
+    occupied.ravel()[flat] = True
+    labels, count = ndimage.label(occupied, structure=np.ones((3, 3, 3), dtype=bool))
+    member, weight, got = clusters(flat, np.array(shape), w)
+    assert got == count
+    np.testing.assert_array_equal(member, labels.ravel()[flat] - 1)
+    np.testing.assert_array_equal(weight, np.bincount(member, weights=w, minlength=count))
+    expected = np.zeros(n, dtype=bool)
+    expected[np.unique(flat, return_index=True)[1]] = True  # each bin's first particle
+    np.testing.assert_array_equal(first_seen(flat, occupied.size), expected)

@@ -102,3 +102,106 @@ def field_factors(lx, ly, c, s, rc, rs, table, h, w):  # pragma: no cover (compi
             values[j] = table[np.int32(row) * np.int32(w + 2) + np.int32(col)]
         out[k] = 1.0 + pairwise_sum(values, 0, m)
     return out
+
+
+@numba.njit(cache=True)
+def first_seen(flat, size):  # pragma: no cover (compiled)
+    """True where a particle's histogram bin (``flat``, an index below ``size``) appears
+    for the first time in the particles' order."""
+    seen = np.zeros(size, dtype=np.bool_)
+    out = np.empty(len(flat), dtype=np.bool_)
+    for i in range(len(flat)):
+        out[i] = not seen[flat[i]]
+        seen[flat[i]] = True
+    return out
+
+
+@numba.njit(cache=True)
+def _root(parent, i):  # pragma: no cover (compiled)
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+@numba.njit(cache=True)
+def clusters(flat, shape, w):  # pragma: no cover (compiled)
+    """The particles' clusters, as ``scipy.ndimage.label`` numbers them on the occupied bins
+    of the box ``shape`` with all 26 neighbours (in the row-major order of each cluster's
+    first bin): per particle its cluster (from 0), each cluster's summed weight (in the
+    particles' order, as ``np.bincount``), and the number of clusters."""
+    nx, ny, nz = shape[0], shape[1], shape[2]
+    size = nx * ny * nz
+    occupied = np.zeros(size, dtype=np.bool_)
+    for i in range(len(flat)):
+        occupied[flat[i]] = True
+    parent = np.arange(size)
+    for c in range(size):
+        if not occupied[c]:
+            continue
+        x, rest = divmod(c, ny * nz)
+        y, z = divmod(rest, nz)
+        for dx in range(-1, 2):
+            for dy in range(-1, 2):
+                for dz in range(-1, 2):
+                    u, v, t = x + dx, y + dy, z + dz
+                    if 0 <= u < nx and 0 <= v < ny and 0 <= t < nz:
+                        d = (u * ny + v) * nz + t
+                        if d < c and occupied[d]:
+                            a, b = _root(parent, c), _root(parent, d)
+                            if a != b:
+                                parent[max(a, b)] = min(a, b)
+    label = np.full(size, -1)
+    n = 0
+    for c in range(size):
+        if occupied[c]:
+            r = _root(parent, c)
+            if label[r] < 0:
+                label[r] = n
+                n += 1
+            label[c] = label[r]
+    member = np.empty(len(flat), dtype=np.int64)
+    weight = np.zeros(n)
+    for i in range(len(flat)):
+        member[i] = label[flat[i]]
+        weight[member[i]] += w[i]
+    return member, weight, n
+
+
+@numba.njit(cache=True)
+def _masked_sum(w, x, mask, scratch):  # pragma: no cover (compiled)
+    """sum(w[mask] * x[mask]) (or sum(w[mask]) when x is empty), numpy's way."""
+    k = 0
+    for i in range(len(w)):
+        if mask[i]:
+            scratch[k] = w[i] * x[i] if len(x) else w[i]
+            k += 1
+    return pairwise_sum(scratch, 0, k)
+
+
+@numba.njit(cache=True)
+def pose_sums(poses, w, cos, sin, best):  # pragma: no cover (compiled)
+    """What ``resample.set_stats`` divides and takes angles of, each as numpy summed it:
+    over the heaviest cluster (``best``) and over every particle, sum(w), sum(w x),
+    sum(w y), sum(w sin), sum(w cos); then about the whole set's mean, sum(w dx^2),
+    sum(w dx dy), sum(w dy^2)."""
+    n = len(w)
+    scratch = np.empty(n)
+    every = np.ones(n, dtype=np.bool_)
+    none = np.empty(0)
+    out = np.empty(13)
+    for part, mask in enumerate((best, every)):
+        out[5 * part] = _masked_sum(w, none, mask, scratch)
+        out[5 * part + 1] = _masked_sum(w, poses[:, 0].copy(), mask, scratch)
+        out[5 * part + 2] = _masked_sum(w, poses[:, 1].copy(), mask, scratch)
+        out[5 * part + 3] = _masked_sum(w, sin, mask, scratch)
+        out[5 * part + 4] = _masked_sum(w, cos, mask, scratch)
+    mx, my = out[6] / out[5], out[7] / out[5]
+    dxx, dxy, dyy = np.empty(n), np.empty(n), np.empty(n)
+    for i in range(n):
+        dx, dy = poses[i, 0] - mx, poses[i, 1] - my
+        dxx[i], dxy[i], dyy[i] = dx * dx, dx * dy, dy * dy
+    out[10] = _masked_sum(w, dxx, every, scratch)
+    out[11] = _masked_sum(w, dxy, every, scratch)
+    out[12] = _masked_sum(w, dyy, every, scratch)
+    return out

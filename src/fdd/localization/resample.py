@@ -6,9 +6,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
-
-from fdd.portable import weighted_sum
 
 
 def kld_limit(k, pf_err: float, pf_z: float, n_min: int, n_max: int) -> np.ndarray:
@@ -37,11 +34,10 @@ def _flat_keys(keys: np.ndarray) -> tuple[np.ndarray, tuple[int, int, int]]:
 
 def _first_occurrences(keys: np.ndarray) -> np.ndarray:
     """Boolean (N,): True where a row's key appears for the first time in sequence order."""
+    from fdd.localization.kernels import first_seen
+
     flat, shape = _flat_keys(keys)
-    order = np.arange(len(flat))
-    first = np.full(shape[0] * shape[1] * shape[2], len(flat))
-    np.minimum.at(first, flat, order)
-    return first[flat] == order
+    return first_seen(flat, shape[0] * shape[1] * shape[2])
 
 
 def _multinomial(cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -98,36 +94,23 @@ class SetStats:
 
 
 def set_stats(poses: np.ndarray, weights: np.ndarray, bins) -> SetStats:
-    """Clusters (bins connected in their 26-neighbourhood) and whole-set statistics."""
+    """Clusters (bins connected in their 26-neighbourhood, numbered as
+    ``scipy.ndimage.label`` numbers them) and whole-set statistics; weighted means are the
+    weighted sums over the summed weights, yaw from the summed sines and cosines, each sum
+    numpy's pairwise one (``kernels.pose_sums``)."""
+    from fdd.localization.kernels import clusters, pose_sums
+
     w = weights / weights.sum()
     flat, shape = _flat_keys(bin_keys(poses, bins))
-    occupied = np.zeros(shape, dtype=bool)
-    occupied.ravel()[flat] = True
-    labels, n_clusters = ndimage.label(occupied, structure=np.ones((3, 3, 3), dtype=bool))
-    member = labels.ravel()[flat] - 1
-    cluster_w = np.bincount(member, weights=w, minlength=n_clusters)
+    member, cluster_w, n_clusters = clusters(flat, np.array(shape), w)
     best = member == int(np.argmax(cluster_w))
-    cos, sin = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-
-    def mean_pose(mask):
-        wm = w[mask]
-        return np.array(
-            [
-                weighted_sum(wm, poses[mask, 0]) / wm.sum(),
-                weighted_sum(wm, poses[mask, 1]) / wm.sum(),
-                np.arctan2(weighted_sum(wm, sin[mask]), weighted_sum(wm, cos[mask])),
-            ]
-        )
-
-    everything = np.ones(len(w), dtype=bool)
-    mean = mean_pose(everything)
-    dx, dy = poses[:, 0] - mean[0], poses[:, 1] - mean[1]
-    cov_xx, cov_xy = weighted_sum(w, dx * dx), weighted_sum(w, dx * dy)
-    cov_yy = weighted_sum(w, dy * dy)
-    resultant = min(float(np.hypot(weighted_sum(w, cos), weighted_sum(w, sin))), 1.0)
+    s = pose_sums(poses, w, np.cos(poses[:, 2]), np.sin(poses[:, 2]), best)
+    mean = np.array([s[6] / s[5], s[7] / s[5], np.arctan2(s[8], s[9])])
+    cov_xx, cov_xy, cov_yy = float(s[10]), float(s[11]), float(s[12])
+    resultant = min(float(np.hypot(s[9], s[8])), 1.0)
     cov_yaw = -2.0 * np.log(max(resultant, 1e-300))
     return SetStats(
-        best_pose=mean_pose(best),
+        best_pose=np.array([s[1] / s[0], s[2] / s[0], np.arctan2(s[3], s[4])]),
         n_clusters=int(n_clusters),
         mean=mean,
         std=np.sqrt([cov_xx, cov_yy, cov_yaw]),
