@@ -112,17 +112,20 @@ def test_clusters_are_scipys_labels_and_bincounts(seed, n, spread):
     # cluster's weight in the particles' order, as np.bincount does: bit for bit.
     from scipy import ndimage
 
-    from fdd.localization.kernels import clusters, first_seen
-    from fdd.localization.resample import _flat_keys, bin_keys
+    from fdd.localization.kernels import box_indices, clusters, first_seen
 
     rng = np.random.default_rng(seed)
     poses = rng.normal(0.0, spread, (n, 3)) + rng.choice([-2.0, 0.0, 2.0], (n, 1))
     w = rng.random(n)
-    flat, shape = _flat_keys(bin_keys(poses, (0.5, 0.5, 0.1745)))
-    occupied = np.zeros(shape, dtype=bool)
+    keys = bin_keys(poses, (0.5, 0.5, 0.1745))
+    flat, shape = box_indices(keys)
+    local = keys - keys.min(axis=0)  # the bounding box, row-major
+    np.testing.assert_array_equal(shape, local.max(axis=0) + 1)
+    np.testing.assert_array_equal(flat, np.ravel_multi_index(local.T, tuple(shape)))
+    occupied = np.zeros(tuple(shape), dtype=bool)
     occupied.ravel()[flat] = True
     labels, count = ndimage.label(occupied, structure=np.ones((3, 3, 3), dtype=bool))
-    member, weight, got = clusters(flat, np.array(shape), w)
+    member, weight, got = clusters(flat, shape, w)
     assert got == count
     np.testing.assert_array_equal(member, labels.ravel()[flat] - 1)
     np.testing.assert_array_equal(weight, np.bincount(member, weights=w, minlength=count))

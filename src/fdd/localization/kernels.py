@@ -205,3 +205,27 @@ def pose_sums(poses, w, cos, sin, best):  # pragma: no cover (compiled)
     out[11] = _masked_sum(w, dxy, every, scratch)
     out[12] = _masked_sum(w, dyy, every, scratch)
     return out
+
+
+@numba.njit(cache=True)
+def box_indices(keys):  # pragma: no cover (compiled)
+    """Row-major indices (N,) of integer keys (N, 3) in their bounding box, and its shape."""
+    low = keys[0].copy()
+    high = keys[0].copy()
+    for i in range(1, len(keys)):
+        for j in range(3):
+            low[j] = min(low[j], keys[i, j])
+            high[j] = max(high[j], keys[i, j])
+    shape = high - low + 1
+    flat = np.empty(len(keys), dtype=np.int64)
+    for i in range(len(keys)):
+        x, y, z = keys[i, 0] - low[0], keys[i, 1] - low[1], keys[i, 2] - low[2]
+        flat[i] = (x * shape[1] + y) * shape[2] + z
+    return flat, shape
+
+
+@numba.njit(cache=True)
+def draw_indices(cdf, u):  # pragma: no cover (compiled)
+    """Per draw u, the i with cdf[i-1] <= u < cdf[i] (the last index at most)."""
+    idx = np.searchsorted(cdf, u, side="right")
+    return np.minimum(idx, len(cdf) - 1)

@@ -25,27 +25,12 @@ def bin_keys(poses: np.ndarray, bins) -> np.ndarray:
     return np.floor(poses / np.asarray(bins)).astype(np.int64)
 
 
-def _flat_keys(keys: np.ndarray) -> tuple[np.ndarray, tuple[int, int, int]]:
-    """Row-major indices (N,) of keys (N, 3) in their bounding box, and the box's shape."""
-    local = keys - keys.min(axis=0)
-    nx, ny, nz = (int(v) + 1 for v in local.max(axis=0))
-    return (local[:, 0] * ny + local[:, 1]) * nz + local[:, 2], (nx, ny, nz)
-
-
 def _first_occurrences(keys: np.ndarray) -> np.ndarray:
     """Boolean (N,): True where a row's key appears for the first time in sequence order."""
-    from fdd.localization.kernels import first_seen
+    from fdd.localization.kernels import box_indices, first_seen
 
-    flat, shape = _flat_keys(keys)
-    return first_seen(flat, shape[0] * shape[1] * shape[2])
-
-
-def _multinomial(cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Indices i with cdf[i-1] <= u < cdf[i], in the order of ``u`` (sorted lookups are faster)."""
-    order = np.argsort(u)
-    idx = np.empty(len(u), dtype=np.int64)
-    idx[order] = np.searchsorted(cdf, u[order], side="right")
-    return np.minimum(idx, len(cdf) - 1)
+    flat, shape = box_indices(keys)
+    return first_seen(flat, int(shape.prod()))
 
 
 def kld_resample(
@@ -67,8 +52,10 @@ def kld_resample(
     Draws are made all at once and the sequential stopping rule of pf.c is applied to them,
     which gives the same set as drawing one at a time.
     """
+    from fdd.localization.kernels import draw_indices
+
     cdf = np.cumsum(weights)
-    drawn = poses[_multinomial(cdf, rng.random(n_max) * cdf[-1])]
+    drawn = poses[draw_indices(cdf, rng.random(n_max) * cdf[-1])]
     if w_diff > 0.0 and random_poses is not None:
         inject = rng.random(n_max) < w_diff
         if inject.any():
@@ -98,11 +85,10 @@ def set_stats(poses: np.ndarray, weights: np.ndarray, bins) -> SetStats:
     ``scipy.ndimage.label`` numbers them) and whole-set statistics; weighted means are the
     weighted sums over the summed weights, yaw from the summed sines and cosines, each sum
     numpy's pairwise one (``kernels.pose_sums``)."""
-    from fdd.localization.kernels import clusters, pose_sums
+    from fdd.localization.kernels import box_indices, clusters, pose_sums
 
     w = weights / weights.sum()
-    flat, shape = _flat_keys(bin_keys(poses, bins))
-    member, cluster_w, n_clusters = clusters(flat, np.array(shape), w)
+    member, cluster_w, n_clusters = clusters(*box_indices(bin_keys(poses, bins)), w)
     best = member == int(np.argmax(cluster_w))
     s = pose_sums(poses, w, np.cos(poses[:, 2]), np.sin(poses[:, 2]), best)
     mean = np.array([s[6] / s[5], s[7] / s[5], np.arctan2(s[8], s[9])])
