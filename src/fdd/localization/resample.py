@@ -61,7 +61,9 @@ def kld_resample(
         if inject.any():
             drawn[inject] = random_poses(int(inject.sum()))
     k = np.cumsum(_first_occurrences(bin_keys(drawn, bins)))
-    over = np.arange(1, n_max + 1) > kld_limit(k, pf_err, pf_z, n_min, n_max)
+    # The limit of each count of bins once (a few dozen counts, not n_max draws)
+    limits = kld_limit(np.arange(int(k[-1]) + 1), pf_err, pf_z, n_min, n_max)
+    over = np.arange(1, n_max + 1) > limits[k]
     n = int(np.argmax(over)) + 1 if over.any() else n_max
     return drawn[:n]
 
