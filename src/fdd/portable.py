@@ -20,11 +20,3 @@ def dot_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     for i in range(1, a.shape[1]):
         out += a[:, i] * b[:, i]
     return out
-
-
-def rotate_rows(v: np.ndarray, rot: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """``v @ rot.T`` for (n, 3) vectors ``v`` and a 3 x 3 rotation ``rot``, in column order."""
-    out = np.multiply(v[:, :1], rot[:, 0], out=out)
-    out += v[:, 1:2] * rot[:, 1]
-    out += v[:, 2:3] * rot[:, 2]
-    return out

@@ -21,7 +21,6 @@ import mujoco
 import numpy as np
 
 from fdd.config.sim import LidarConfig, SensorLayout
-from fdd.portable import rotate_rows
 from fdd.rep117 import INVALID, NO_RETURN, RETURN, TOO_CLOSE
 from fdd.se2 import wrap_angle
 from fdd.sim import lidar_model as lm
@@ -140,18 +139,16 @@ class Lidar:
         pos, rot = self.origin(d)
         if self.realistic:
             return self._realistic_scan(pos, rot, rng)
-        read = self.read
-        k = len(read)
-        dirs = self._dirs.reshape(-1, 3)
-        rotate_rows(self._local[read], rot, out=dirs[:k])
-        self._cast(pos, k)
-        r = np.full(self.n_raw, -1.0)  # the beams nobody reads: no return, unseen
-        r[read] = self._dist[:k]
-        valid = (r >= self.cfg.range_min) & (r <= self.cfg.range_max)
-        self._codes(valid, (r >= 0) & (r < self.cfg.range_min), None)
-        if rng is not None and self.cfg.noise_std > 0:
-            r += rng.normal(0.0, self.cfg.noise_std, r.shape)
-        r[~valid] = self.cfg.r_inf
+        from fdd.sim.lidar_kernels import ideal_returns, packed_directions
+
+        c, read = self.cfg, self.read
+        packed_directions(self._local, read, rot, self._dirs.reshape(-1, 3))
+        self._cast(pos, len(read))
+        # One draw per raw beam, read or not, so the stream is every beam's
+        noisy = rng is not None and c.noise_std > 0
+        noise = rng.normal(0.0, c.noise_std, self.n_raw) if noisy else np.empty(0)
+        r, self.code = ideal_returns(self._dist, read, self.n_raw, c.range_min, c.range_max,
+                                     noise, c.r_inf)  # fmt: skip
         return r
 
     def _cast(self, pos: np.ndarray, n: int | None = None) -> None:

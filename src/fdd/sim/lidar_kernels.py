@@ -1,4 +1,5 @@
-"""The stretch LiDAR models' per-beam loops, compiled (``lidar_model`` states each model).
+"""The LiDAR's per-beam loops, compiled: the stretch models' (``lidar_model`` states each)
+and the ideal scan's directions and returns (``lidar.Lidar.scan``).
 
 A scan's few hundred to 2,000 beams went through some fifty numpy calls per scan, whose call
 overhead was most of a realistic scan's time. Each kernel does numpy's operations in numpy's
@@ -15,6 +16,8 @@ import math
 import mujoco
 import numba
 import numpy as np
+
+from fdd.rep117 import NO_RETURN, RETURN, TOO_CLOSE
 
 BOX = int(mujoco.mjtGeom.mjGEOM_BOX)  # module constants: numba freezes them when it compiles
 CYLINDER = int(mujoco.mjtGeom.mjGEOM_CYLINDER)
@@ -110,7 +113,8 @@ def edges(ranges, geom, min_step, cyclic):  # pragma: no cover (compiled)
 def directions(local, read, jitter, rot, out):  # pragma: no cover (compiled)
     """World directions (N, 3) of the laser-frame beams ``local`` (N, 3), the ``read`` ones
     turned by ``jitter`` (rad, first order: x - d y, y + d x; none when it is empty), then
-    rotated by ``rot``: ``portable.rotate_rows``'s sums in its order."""
+    rotated by ``rot``: each component v0 r0 + v1 r1 + v2 r2, left to right, as numpy's
+    column-by-column products summed them."""
     n = len(local)
     v = local.copy()
     if len(jitter):
@@ -161,3 +165,32 @@ def blend(ranges, near, across, draws, probability, drop_share):  # pragma: no c
             b = own
         out[near[k]] = np.nan if draws[1, k] < drop_share else b
     return out
+
+
+@numba.njit(cache=True)
+def packed_directions(local, read, rot, out):  # pragma: no cover (compiled)
+    """World directions of the ``read`` beams only, packed into ``out[:len(read)]``, summed
+    as ``directions`` sums them."""
+    for k in range(len(read)):
+        i = read[k]
+        for j in range(3):
+            out[k, j] = local[i, 0] * rot[j, 0] + local[i, 1] * rot[j, 1] + local[i, 2] * rot[j, 2]
+
+
+@numba.njit(cache=True)
+def ideal_returns(dist, read, n, range_min, range_max, noise, r_inf):  # pragma: no cover
+    """The paper's scan from the cast distances of the ``read`` beams (``dist[k]`` for beam
+    ``read[k]``, -1 where nothing was hit): a range in [range_min, range_max] plus its noise
+    draw (``noise``, one per raw beam, or none), r_inf elsewhere; and every beam's REP 117
+    code (a return, too close, or no return, the unread beams among them)."""
+    r = np.full(n, r_inf)
+    code = np.full(n, NO_RETURN, dtype=np.uint8)
+    noisy = len(noise) > 0
+    for k in range(len(read)):
+        i, d = read[k], dist[k]
+        if d >= range_min and d <= range_max:
+            r[i] = d + noise[i] if noisy else d
+            code[i] = RETURN
+        elif d >= 0 and d < range_min:
+            code[i] = TOO_CLOSE
+    return r, code
