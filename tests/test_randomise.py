@@ -7,7 +7,9 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 import yaml
+from typer.testing import CliRunner
 
+from fdd.cli import app
 from fdd.config.randomise import draw_world
 from fdd.config.sim import load_sim_config
 from fdd.dataset.batch import plan_request, run_campaign
@@ -143,6 +145,11 @@ def test_a_randomised_campaign_records_each_runs_draw(tmp_path):
         assert meta.drawn == spec.sim.drawn == index[spec.run_id]
         assert meta.record()["drawn"] == meta.drawn
         assert meta.sim_config["amcl"]["max_particles"] == int(meta.drawn["amcl.max_particles"])
+    shown = CliRunner().invoke(app, ["info", str(tmp_path / "raw"), "--json"])
+    noise = json.loads(shown.stdout)["drawn"]["lidar.noise_std"]
+    values = sorted(s.sim.drawn["lidar.noise_std"] for s in specs)
+    assert (noise["runs"], noise["min"], noise["max"]) == (2, values[0], values[1])
+    assert "drawn per run" in CliRunner().invoke(app, ["info", str(tmp_path / "raw")]).stdout
     card, _ = write_card(tmp_path / "raw")
     fields = json.loads(card.read_text())["recordSet"][0]["field"]
     drawn = next(f for f in fields if f["name"] == "drawn")

@@ -595,7 +595,7 @@ def info(
 ) -> None:
     """Summarise a dataset: runs, samples, contact with walls, runs stopped early (stuck or in a
     collision), simulated hours, disk size and failures."""
-    from fdd.dataset.info import profiles, summarize, total
+    from fdd.dataset.info import drawn_ranges, profiles, summarize, total
     from fdd.tables import Table, show
 
     try:
@@ -620,7 +620,14 @@ def info(
     # Compact on a terminal, so that nine columns fit 80 characters without cutting a cell.
     table = Table(f"dataset {data} (profile {', '.join(names)})", cols, rows, formats=formats,
                   right=frozenset(cols[2:]), compact=True, bold_last=True)  # fmt: skip
-    show(table, as_json=as_json, extra={"profiles": names})
+    drawn = drawn_ranges(data)
+    show(table, as_json=as_json, extra={"profiles": names} | (
+        {"drawn": {p: {"runs": n, "min": lo, "median": mid, "max": hi}
+                   for p, n, lo, mid, hi in drawn}} if drawn else {}))  # fmt: skip
+    if drawn and not as_json:
+        show(Table("drawn per run (randomised profile)", ("parameter", "runs", "min", "median",
+                   "max"), drawn, formats=dict.fromkeys(("min", "median", "max"), "{:.4g}".format),
+                   right=frozenset(("runs", "min", "median", "max")), compact=True))  # fmt: skip
     err.print(
         "contact%: share of samples in contact with a wall or obstacle; stop: runs that "
         "ended stuck or in a collision before their time limit; fail: runs that failed",

@@ -67,6 +67,21 @@ def profiles(out: Path) -> list[str]:
     return sorted({r.get("profile") or "?" for r in finished_runs(out)})
 
 
+def drawn_ranges(out: Path) -> list[tuple[str, int, float, float, float]]:
+    """Per parameter a randomised profile drew: (path, runs, min, median, max) over the
+    finished runs in ``out``, from the run index; empty for runs of fixed worlds."""
+    import json
+
+    import numpy as np
+
+    values: dict[str, list[float]] = {}
+    for r in finished_runs(out):
+        for path, v in json.loads(r.get("drawn") or "{}").items():
+            values.setdefault(path, []).append(float(v))
+    return [(p, len(v), float(np.min(v)), float(np.median(v)), float(np.max(v)))
+            for p, v in sorted(values.items())]  # fmt: skip
+
+
 def finished_runs(out: Path) -> list[dict]:
     """Index rows of the finished runs in ``out`` (run_id, scenario, class, rows, config_hash)."""
     return [r for r in _index_rows(Path(out)) if r["status"] == "ok"]
