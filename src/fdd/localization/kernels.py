@@ -169,12 +169,12 @@ def clusters(flat, shape, w):  # pragma: no cover (compiled)
 
 
 @numba.njit(cache=True)
-def _masked_sum(w, x, mask, scratch):  # pragma: no cover (compiled)
-    """sum(w[mask] * x[mask]) (or sum(w[mask]) when x is empty), numpy's way."""
+def _weighted(w, x, mask, scratch):  # pragma: no cover (compiled)
+    """sum(w[mask] * x[mask]), numpy's way (the products, then their pairwise sum)."""
     k = 0
     for i in range(len(w)):
         if mask[i]:
-            scratch[k] = w[i] * x[i] if len(x) else w[i]
+            scratch[k] = w[i] * x[i]
             k += 1
     return pairwise_sum(scratch, 0, k)
 
@@ -187,23 +187,20 @@ def pose_sums(poses, w, cos, sin, best):  # pragma: no cover (compiled)
     sum(w dx dy), sum(w dy^2)."""
     n = len(w)
     scratch = np.empty(n)
+    ones = np.ones(n)  # w * 1.0 is w, exactly
     every = np.ones(n, dtype=np.bool_)
-    none = np.empty(0)
+    x, y = poses[:, 0].copy(), poses[:, 1].copy()
     out = np.empty(13)
-    for part, mask in enumerate((best, every)):
-        out[5 * part] = _masked_sum(w, none, mask, scratch)
-        out[5 * part + 1] = _masked_sum(w, poses[:, 0].copy(), mask, scratch)
-        out[5 * part + 2] = _masked_sum(w, poses[:, 1].copy(), mask, scratch)
-        out[5 * part + 3] = _masked_sum(w, sin, mask, scratch)
-        out[5 * part + 4] = _masked_sum(w, cos, mask, scratch)
+    for part in range(2):
+        mask = best if part == 0 else every
+        for j, v in enumerate((ones, x, y, sin, cos)):
+            out[5 * part + j] = _weighted(w, v, mask, scratch)
     mx, my = out[6] / out[5], out[7] / out[5]
-    dxx, dxy, dyy = np.empty(n), np.empty(n), np.empty(n)
-    for i in range(n):
-        dx, dy = poses[i, 0] - mx, poses[i, 1] - my
-        dxx[i], dxy[i], dyy[i] = dx * dx, dx * dy, dy * dy
-    out[10] = _masked_sum(w, dxx, every, scratch)
-    out[11] = _masked_sum(w, dxy, every, scratch)
-    out[12] = _masked_sum(w, dyy, every, scratch)
+    for j in range(3):
+        for i in range(n):
+            dx, dy = x[i] - mx, y[i] - my
+            scratch[i] = w[i] * (dx * dx if j == 0 else (dx * dy if j == 1 else dy * dy))
+        out[10 + j] = pairwise_sum(scratch, 0, n)
     return out
 
 
@@ -222,10 +219,3 @@ def box_indices(keys):  # pragma: no cover (compiled)
         x, y, z = keys[i, 0] - low[0], keys[i, 1] - low[1], keys[i, 2] - low[2]
         flat[i] = (x * shape[1] + y) * shape[2] + z
     return flat, shape
-
-
-@numba.njit(cache=True)
-def draw_indices(cdf, u):  # pragma: no cover (compiled)
-    """Per draw u, the i with cdf[i-1] <= u < cdf[i] (the last index at most)."""
-    idx = np.searchsorted(cdf, u, side="right")
-    return np.minimum(idx, len(cdf) - 1)

@@ -33,6 +33,14 @@ def _first_occurrences(keys: np.ndarray) -> np.ndarray:
     return first_seen(flat, int(shape.prod()))
 
 
+def _multinomial(cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Indices i with cdf[i-1] <= u < cdf[i], in the order of ``u`` (sorted lookups are faster)."""
+    order = np.argsort(u)
+    idx = np.empty(len(u), dtype=np.int64)
+    idx[order] = np.searchsorted(cdf, u[order], side="right")
+    return np.minimum(idx, len(cdf) - 1)
+
+
 def kld_resample(
     poses: np.ndarray,
     weights: np.ndarray,
@@ -52,10 +60,8 @@ def kld_resample(
     Draws are made all at once and the sequential stopping rule of pf.c is applied to them,
     which gives the same set as drawing one at a time.
     """
-    from fdd.localization.kernels import draw_indices
-
     cdf = np.cumsum(weights)
-    drawn = poses[draw_indices(cdf, rng.random(n_max) * cdf[-1])]
+    drawn = poses[_multinomial(cdf, rng.random(n_max) * cdf[-1])]
     if w_diff > 0.0 and random_poses is not None:
         inject = rng.random(n_max) < w_diff
         if inject.any():
