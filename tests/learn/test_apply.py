@@ -197,7 +197,7 @@ def test_the_transfer_matrix_scores_each_world_trained_diagnoser_in_every_world(
 
 
 def test_the_envelope_splits_an_evaluations_runs_by_what_their_worlds_drew(
-    demo_experiment, demo_raw, tmp_path
+    demo_experiment, tmp_path
 ):
     """scripts/envelope.py: a row per drawn parameter, its runs in thirds by the drawn value,
     each third's range of values and macro F1; runs of a fixed world are refused."""
@@ -229,6 +229,10 @@ def test_the_envelope_splits_an_evaluations_runs_by_what_their_worlds_drew(
     cells = rows["lidar.noise_std"].split("|")[2:-1]
     assert cells[0].strip().startswith(f"{noise[0]:.3g}-{noise[1]:.3g}: ")
     assert cells[2].strip().startswith(f"{noise[4]:.3g}-{noise[5]:.3g}: ")
-    assert evaluate(exp, demo_raw, "--name", "fixed").exit_code == 0
-    refused = subprocess.run([*script, "--name", "fixed"], capture_output=True, text=True)
+    dataset = exp / "eval" / "drawn" / "dataset.json"  # the same runs, of a fixed world
+    doc = json.loads(dataset.read_text())
+    for r in doc["runs"]:
+        del r["drawn"]
+    dataset.write_text(json.dumps(doc))
+    refused = subprocess.run([*script, "--name", "drawn"], capture_output=True, text=True)
     assert refused.returncode == 1 and "its runs drew nothing" in refused.stderr
