@@ -12,15 +12,16 @@ from __future__ import annotations
 
 import math
 import zlib
-from typing import TYPE_CHECKING, Any
+from typing import Any, TypeVar
 
 import numpy as np
 from pydantic import model_validator
 
 from fdd.params import Strict
 
-if TYPE_CHECKING:
-    from fdd.config.sim import SimConfig
+# A SimConfig (its ``randomise`` and ``drawn`` fields); bound to the base, so that this module,
+# which sim.py imports for ``Draw``, need not import sim.py back.
+Config = TypeVar("Config", bound=Strict)
 
 KINDS = ("uniform", "log_uniform", "integers", "scale")
 
@@ -104,7 +105,7 @@ def _apply(data: dict[str, Any], path: str, draw: Draw, value: float) -> None:
         node[leaf] = value
 
 
-def with_values(cfg: SimConfig, values: dict[str, float]) -> SimConfig:
+def with_values(cfg: Config, values: dict[str, float]) -> Config:
     """``cfg`` with ``values`` (path -> drawn value or factor) applied and recorded in
     ``drawn``; a ValueError names the path whose value breaks the config."""
     data = cfg.model_dump(mode="json")
@@ -114,7 +115,7 @@ def with_values(cfg: SimConfig, values: dict[str, float]) -> SimConfig:
     return type(cfg).model_validate(data)
 
 
-def draw_world(cfg: SimConfig, seed: int) -> SimConfig:
+def draw_world(cfg: Config, seed: int) -> Config:
     """The config of the run with ``seed``: every ``randomise`` path drawn; ``cfg`` itself
     when it randomises nothing or is already one run's draw."""
     if not cfg.randomise or cfg.drawn:
@@ -126,7 +127,7 @@ def draw_world(cfg: SimConfig, seed: int) -> SimConfig:
     return with_values(cfg, values)
 
 
-def corners(cfg: SimConfig) -> None:
+def corners(cfg: Strict) -> None:
     """Validate the config with every range at its low end, then at its high end, so a range
     that breaks the config (``max_particles`` below ``min_particles``) fails at load, not in
     the run that happens to draw it."""
