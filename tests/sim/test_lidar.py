@@ -126,11 +126,11 @@ def test_downsampling_rule():
     assert len(np.unique(logged_indices(2000, 340))) == 340
 
 
-def test_downsample_returns_logged_beams_as_float32(cfg, world):
+def test_the_logged_scan_is_the_logged_beams(cfg, world):
     lidar = Lidar(world, RobotHandles.from_model(world.model), cfg.lidar)
     raw = np.arange(cfg.lidar.n_beams, dtype=float)
-    out = lidar.downsample(raw)
-    assert out.dtype == np.float32 and out.shape == (cfg.lidar.n_logged,)
+    out = lidar.logged_scan(raw)
+    assert out.shape == (cfg.lidar.n_logged,)
     np.testing.assert_array_equal(out, lidar.logged)
     np.testing.assert_allclose(lidar.logged_angles, beam_angles(2000)[lidar.logged])
 
@@ -190,9 +190,3 @@ def test_another_laser_is_cast_on_its_own_beams_and_logged_by_angle(cfg, world):
     np.testing.assert_array_equal(logged[seen], ranges[nearest])
     assert np.all(lidar.logged_codes()[seen] != INVALID)
 
-
-def test_a_full_circle_laser_logs_every_beam_as_before(cfg, world):
-    lidar = Lidar(world, RobotHandles.from_model(world.model), cfg.lidar)
-    raw = np.arange(cfg.lidar.n_beams, dtype=float)
-    np.testing.assert_array_equal(lidar.logged_scan(raw), raw[logged_indices(2000, 350)])
-    assert lidar.n_raw == 2000

@@ -67,8 +67,8 @@ COLUMNS: tuple[Column, ...] = (
     Column("fault_magnitude", F64, "fault unit", "", LABEL,
            "magnitude of the labelled fault (m, p, %, m/s^2); 0 if Normal"),
     Column("ranges", None, "m", "laser", INPUT,
-           "the logged scan: the faulty raw scan downsampled to n_logged beams; "
-           "r_inf (20 m) where no measurement (range_code says why)"),
+           "the logged scan: the faulty raw scan at the n_logged beams (another laser's "
+           "resampled by angle); r_inf (20 m) where no measurement (range_code says why)"),
     Column("range_code", None, "", "laser", INPUT,
            "per logged beam, why it has no range (fdd.rep117, REP 117): 0 a measurement, "
            "1 nothing within range_max (+inf), 2 closer than range_min (-inf), 3 invalid, "

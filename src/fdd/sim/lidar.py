@@ -237,7 +237,3 @@ class Lidar:
         if self._outside is not None:
             out[self._outside] = INVALID
         return out
-
-    def downsample(self, ranges: np.ndarray) -> np.ndarray:
-        """The logged beams of a raw scan, as float32 (n_logged,)."""
-        return self.logged_scan(ranges).astype(np.float32)
