@@ -32,8 +32,10 @@ SimConfigOption = Annotated[
 ProfileOption = Annotated[
     str | None,
     typer.Option(
-        help="Simulation profile: ideal (the paper's world) or stretch (a real Stretch's "
-        "sensors, odometry and rooms), or a profile YAML; default: the campaign's, else ideal."
+        help="Simulation profile: ideal (the paper's world), stretch (a real Stretch's "
+        "sensors, odometry and rooms), randomised (stretch's uncertain parameters drawn per "
+        "run), unseen_lidar, unseen_base (docs/realism.md), or a profile YAML; default: the "
+        "campaign's, else ideal."
     ),
 ]
 DataOption = Annotated[Path, typer.Option(help="Folder of run files.")]
