@@ -154,7 +154,8 @@ class Amcl:
         odom_pose = np.asarray(odom_pose, dtype=float)
         first = self._odom_at_update is None
         if not first and not self._moved(odom_pose):
-            self.estimate = replace(self.estimate, updated=False)
+            if self.estimate.updated:  # the same estimate, held; frozen, so shared until then
+                self.estimate = replace(self.estimate, updated=False)
             return self.estimate
         if not first:
             self.particles = self.motion.sample(
