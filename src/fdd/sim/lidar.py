@@ -21,7 +21,7 @@ import mujoco
 import numpy as np
 
 from fdd.config.sim import LidarConfig, SensorLayout
-from fdd.rep117 import INVALID, NO_RETURN, RETURN, TOO_CLOSE
+from fdd.rep117 import INVALID, NO_RETURN
 from fdd.se2 import wrap_angle
 from fdd.sim import lidar_model as lm
 from fdd.sim.robot import RobotHandles
@@ -197,32 +197,13 @@ class Lidar:
             edges = lm.depth_edges(r, geom, mp.min_step, cyclic=c.sensor is None)
             r = lm.mixed_pixels(r, edges, mp.width, mp.probability, mp.drop_share, rng,
                                 self._read_mask, cyclic=c.sensor is None)  # fmt: skip
-        r = r[read]
-        if c.speckle_probability:
-            r = lm.speckle(r, c.speckle_probability, c.range_min, rng)
-        r = r + rng.normal(0.0, 1.0, len(r)) * lm.range_sigma(r, c.noise_std, c.noise_per_m)
-        r = r + self.bias
-        if c.quantum:
-            r = lm.quantise(r, c.quantum)
-        valid = np.isfinite(r) & (r >= c.range_min) & (r <= c.range_max) & ~self._occluded[read]
-        out = np.full(self.n_raw, c.r_inf)
-        out[read] = np.where(valid, r, c.r_inf)
-        self._codes(self._scatter(valid), self._scatter(r < c.range_min), self._occluded)
+        out, self.code = lm.finish(
+            r, read, self.n_raw, rng, speckle=c.speckle_probability, noise_std=c.noise_std,
+            noise_per_m=c.noise_per_m, bias=self.bias, quantum=c.quantum,
+            range_min=c.range_min, range_max=c.range_max, occluded=self._occluded,
+            r_inf=c.r_inf,
+        )  # fmt: skip
         return out
-
-    def _scatter(self, values: np.ndarray) -> np.ndarray:
-        """A mask over the read beams as one over every raw beam (False elsewhere)."""
-        out = np.zeros(self.n_raw, bool)
-        out[self.read] = values
-        return out
-
-    def _codes(self, valid: np.ndarray, close: np.ndarray, filtered: np.ndarray | None) -> None:
-        """``code`` of the scan just cast (REP 117): a measurement, too close, a beam the
-        body's sector filters, or no return (every other beam without a range)."""
-        code = np.where(valid, RETURN, np.where(close, TOO_CLOSE, NO_RETURN))
-        if filtered is not None:
-            code = np.where(filtered, INVALID, code)
-        self.code = code.astype(np.uint8)
 
     def logged_scan(self, ranges: np.ndarray) -> np.ndarray:
         """The logged beams of a raw scan (n_logged,): r_inf where the laser has none."""

@@ -17,7 +17,7 @@ import mujoco
 import numba
 import numpy as np
 
-from fdd.rep117 import NO_RETURN, RETURN, TOO_CLOSE
+from fdd.rep117 import INVALID, NO_RETURN, RETURN, TOO_CLOSE
 
 BOX = int(mujoco.mjtGeom.mjGEOM_BOX)  # module constants: numba freezes them when it compiles
 CYLINDER = int(mujoco.mjtGeom.mjGEOM_CYLINDER)
@@ -194,3 +194,34 @@ def ideal_returns(dist, read, n, range_min, range_max, noise, r_inf):  # pragma:
         elif d >= 0 and d < range_min:
             code[i] = TOO_CLOSE
     return r, code
+
+
+@numba.njit(cache=True)
+def finish(r, read, n, pick, where, z, p_speckle, sigma0, per_m, bias, quantum,
+           range_min, range_max, occluded, r_inf):  # pragma: no cover (compiled)  # fmt: skip
+    """``lidar_model.finish``, beam by beam in its order: speckle, noise, bias, quantum, the
+    limits, and every raw beam's range (r_inf unless valid) and REP 117 code."""
+    out = np.full(n, r_inf)
+    code = np.full(n, NO_RETURN, dtype=np.uint8)
+    speckled = len(pick) > 0
+    for k in range(len(read)):
+        i = read[k]
+        x = r[i]
+        seen = np.isfinite(x)
+        if speckled and pick[k] < p_speckle and seen:
+            x = range_min + where[k] * (x - range_min)
+        x = x + z[k] * (sigma0 + per_m * (x if seen else 0.0))
+        x = x + bias
+        if quantum:
+            x = np.rint(x / quantum) * quantum
+        if occluded[i]:
+            code[i] = INVALID
+        elif np.isfinite(x) and x >= range_min and x <= range_max:
+            out[i] = x
+            code[i] = RETURN
+        elif x < range_min:
+            code[i] = TOO_CLOSE
+    for i in range(n):
+        if occluded[i]:
+            code[i] = INVALID
+    return out, code

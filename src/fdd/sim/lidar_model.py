@@ -3,27 +3,13 @@
 ``sim/lidar.py`` casts the rays and chains these; each is the model of one effect, stated
 with its source in docs/realism.md and its parameters in ``configs/profiles/stretch.yaml``.
 Every function takes the cast's ranges (N,) in m (NaN where a ray hit nothing) or its hits
-and returns a new array or a mask; draws come from the generator passed in, in a fixed order,
+and returns new arrays or a mask; draws come from the generator passed in, in a fixed order,
 so a run is a function of its seed. The per-beam loops are compiled (``lidar_kernels``).
 """
 
 from __future__ import annotations
 
 import numpy as np
-
-
-def range_sigma(ranges: np.ndarray, noise_std: float, noise_per_m: float) -> np.ndarray:
-    """Range noise (m) growing linearly with range: sigma = sigma_0 + k r.
-
-    Triangulation error grows with range; Slamtec bounds the A1M8's resolution by 1 % of the
-    distance, and a linear law is that bound's shape (docs/realism.md).
-    """
-    return noise_std + noise_per_m * np.nan_to_num(ranges, nan=0.0)
-
-
-def quantise(ranges: np.ndarray, quantum: float) -> np.ndarray:
-    """Ranges rounded to multiples of ``quantum`` (the driver reports quarter millimetres)."""
-    return np.round(ranges / quantum) * quantum
 
 
 def surface_normals(
@@ -112,17 +98,34 @@ def mixed_pixels(
     return blend(ranges, near, across, rng.random((3, len(near))), probability, drop_share)
 
 
-def speckle(
-    ranges: np.ndarray, probability: float, range_min: float, rng: np.random.Generator
-) -> np.ndarray:
-    """Isolated outliers: each beam with ``probability`` returns short of its surface, at a
-    uniform range between ``range_min`` and its own (dust, a stray reflection)."""
-    n = len(ranges)
-    pick, where = rng.random(n), rng.random(n)
-    out = ranges.copy()
-    hit = (pick < probability) & np.isfinite(ranges)
-    out[hit] = range_min + where[hit] * (ranges[hit] - range_min)
-    return out
+def finish(
+    ranges: np.ndarray, read: np.ndarray, n_raw: int, rng: np.random.Generator, *,
+    speckle: float, noise_std: float, noise_per_m: float, bias: float, quantum: float,
+    range_min: float, range_max: float, occluded: np.ndarray, r_inf: float,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The end of the chain, per read beam in this order (docs/realism.md):
+
+    - speckle: with probability ``speckle`` a beam that saw a surface returns short of it, at
+      a uniform range between ``range_min`` and its own (dust, a stray reflection);
+    - range noise growing linearly with range, sigma = ``noise_std`` + ``noise_per_m`` r
+      (triangulation error grows with range; Slamtec bounds the A1M8's resolution by 1 % of
+      the distance, and a linear law is that bound's shape);
+    - the run's calibration ``bias``, then rounding to multiples of ``quantum`` (the driver
+      reports quarter millimetres);
+    - the limits: a range in [range_min, range_max] outside the ``occluded`` beams (a mask
+      over the raw beams) is kept, every other beam is r_inf.
+
+    ``ranges`` holds the raw beams (NaN: nothing hit or nothing returned). Returns the raw
+    scan (n_raw,) and every beam's REP 117 code. Draws: the speckle's two uniforms per beam
+    (when it is on), then one normal per beam.
+    """
+    from fdd.sim.lidar_kernels import finish as kernel
+
+    n = len(read)
+    pick, where = (rng.random(n), rng.random(n)) if speckle else (np.empty(0), np.empty(0))
+    z = rng.normal(0.0, 1.0, n)
+    return kernel(np.asarray(ranges, float), read, n_raw, pick, where, z, speckle, noise_std,
+                  noise_per_m, bias, quantum, range_min, range_max, occluded, r_inf)  # fmt: skip
 
 
 def in_sectors(angles: np.ndarray, sectors: list[tuple[float, float]]) -> np.ndarray:
