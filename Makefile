@@ -248,12 +248,14 @@ tell: install
 # its alarm thresholds on four hours of randomised Normal driving, scored unchanged on fresh
 # randomised worlds, four hours of randomised Normal driving from another seed, and the
 # extended stretch campaign (the one guess at a Stretch).
-RAND_DATA := data/randomised/raw
-RAND := randomised-grouped
+# RAND_CAMPAIGN=randomised_4x RAND=randomised4x-grouped: the same on four times the runs.
+RAND_CAMPAIGN ?= randomised
+RAND ?= randomised-grouped
+RAND_DATA := data/$(RAND_CAMPAIGN)/raw
 randomised: install
-	$(BIN)/fdd simulate --campaign configs/campaigns/randomised.yaml --out $(RAND_DATA)
+	$(BIN)/fdd simulate --campaign configs/campaigns/$(RAND_CAMPAIGN).yaml --out $(RAND_DATA)
 	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile randomised --out $(GEN)/randomised/calibration/raw
-	$(BIN)/fdd train --data $(RAND_DATA) --campaign configs/campaigns/randomised.yaml --artifacts artifacts --protocol grouped --models xgboost --trials $(EXT_TRIALS) --exp $(RAND) --alarm-data $(GEN)/randomised/calibration/raw
+	$(BIN)/fdd train --data $(RAND_DATA) --campaign configs/campaigns/$(RAND_CAMPAIGN).yaml --artifacts artifacts --protocol grouped --models xgboost --trials $(EXT_TRIALS) --exp $(RAND) --alarm-data $(GEN)/randomised/calibration/raw
 	$(BIN)/fdd simulate --campaign configs/campaigns/randomised_fresh.yaml --out data/worlds/randomised/test/raw
 	$(BIN)/fdd evaluate --exp $(RAND) --data data/worlds/randomised/test/raw --name world-randomised
 	$(BIN)/fdd simulate --campaign configs/campaigns/long_normal.yaml --profile randomised --out $(GEN)/randomised/long/raw

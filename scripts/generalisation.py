@@ -40,6 +40,7 @@ TRAINED_IN = {
     "ideal-worlds-grouped": "ideal",
     "stretch-worlds-grouped": "stretch",
     "randomised-grouped": "randomised",
+    "randomised4x-grouped": "randomised, four times the runs",
 }
 WORLDS = {
     "world-ideal": "ideal",
