@@ -189,4 +189,3 @@ def test_another_laser_is_cast_on_its_own_beams_and_logged_by_angle(cfg, world):
     nearest = np.argmin(np.abs(wrap(grid[seen, None] - lidar.angles[None, :])), axis=1)
     np.testing.assert_array_equal(logged[seen], ranges[nearest])
     assert np.all(lidar.logged_codes()[seen] != INVALID)
-
