@@ -397,7 +397,8 @@ class SimConfig(Strict):
 
     @model_validator(mode="after")
     def _randomised_paths(self) -> SimConfig:
-        check_paths(self.model_dump(mode="json"), self.randomise)
+        if self.randomise:
+            check_paths(self.model_dump(mode="json"), self.randomise)
         unknown = set(self.drawn) - set(self.randomise)
         if unknown:
             raise ValueError(f"drawn: {sorted(unknown)[0]} is not a randomise path")

@@ -1,4 +1,5 @@
-"""A 2D 360-degree LiDAR: one ``mj_multiRay`` per scan into the room's walls and obstacles.
+"""A 2D LiDAR (360 degrees, or another laser's field of view): one ``mj_multiRay`` per scan
+into the room's walls and obstacles.
 
 Rays are cast in the world's ray model (walls and obstacles only, see ``build_ray_spec``), so
 the robot and floor can never be hit and cost nothing.
@@ -8,7 +9,8 @@ laser, which is yawed 180 deg on Stretch, so theta = 0 looks behind the robot). 
 [range_min, range_max] and no-returns are stored as ``r_inf``, each with its REP 117 reason in
 ``code`` (``fdd.rep117``). The logged scan keeps beams
 ``floor(linspace(0, N - 1, M))`` (the predecessor's rule: first and last raw beams kept, no
-averaging).
+averaging). Another laser (``lidar.sensor``: its own beam count, field of view and centre) is
+cast on its own beams, and its logged scan is its nearest beam at each of those angles.
 
 Beyond the paper's constant noise, the realism models of ``sim/lidar_model.py`` run when the
 config turns them on (the ``stretch`` profile); with all of them off (``ideal``) a scan is
@@ -130,7 +132,7 @@ class Lidar:
         return d.site_xpos[self._site].copy(), d.site_xmat[self._site].reshape(3, 3).copy()
 
     def scan(self, d: mujoco.MjData, rng: np.random.Generator | None = None) -> np.ndarray:
-        """Raw ranges (n_beams,) in m, with baseline noise on valid returns when ``rng`` is given.
+        """Raw ranges (n_raw,) in m, with baseline noise on valid returns when ``rng`` is given.
 
         ``d`` is the robot model's data; its kinematics are refreshed first, since after
         ``mj_step`` the site pose is one step stale.
