@@ -142,8 +142,8 @@ def run(machine: str) -> str:
     return f"""## Simulation: physics and LiDAR (`python benchmarks/run.py sim`)
 
 One process, `OMP_NUM_THREADS=1`, best of {REPEATS}; {machine}. Targets (DESIGN section 7):
-physics + ray casting about 200x real time per core; the whole closed loop >= 150x; the
-stretch profile within 20 % of ideal's closed loop (the realism issue). Timings on this
+the whole closed loop >= 200x real time per core under ideal, and the stretch profile's
+>= 80 % of ideal's (issue 30). Timings on this
 shared virtual machine vary by up to 30 % between runs of the same command.
 
 | what | time | real-time factor |
