@@ -206,7 +206,8 @@ def test_the_envelope_splits_an_evaluations_runs_by_what_their_worlds_drew(
 
     import yaml
 
-    from fdd.dataset.batch import plan_request, run_campaign
+    from fdd.dataset.batch import plan_request, simulate_run
+    from fdd.dataset.store import run_path, write_bytes
     from fdd.paths import REPO_ROOT
 
     campaign = tmp_path / "c.yaml"
@@ -217,7 +218,10 @@ def test_the_envelope_splits_an_evaluations_runs_by_what_their_worlds_drew(
     }))  # fmt: skip
     specs = plan_request(campaign=campaign)
     raw = tmp_path / "raw"
-    assert run_campaign(specs, raw, workers=2).ok
+    for spec in specs:  # in this process: a pool's start would cost more than the runs
+        outcome = simulate_run(spec)
+        assert outcome.ok, outcome.error
+        write_bytes(run_path(raw, spec.scenario.name, spec.run_id), outcome.data)
     exp = shutil.copytree(demo_experiment, tmp_path / "exp")
     assert evaluate(exp, raw, "--name", "drawn").exit_code == 0
     script = [sys.executable, str(REPO_ROOT / "scripts" / "envelope.py"), "--exp", str(exp)]
