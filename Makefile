@@ -10,12 +10,14 @@ LOCK := requirements-lock.txt
 install: $(STAMP)
 
 # Every dependency at the version and hash of the lock (the versions the digests and the feature
-# reference were recorded under), then fdd itself without dependencies. Reinstall only when the
+# reference were recorded under), then fdd itself without dependencies, then its numba kernels
+# compiled into their cache (about 20 s, once: src/fdd/precompile.py). Reinstall only when the
 # lock or the project changes; otherwise this is instant.
 $(STAMP): $(LOCK) pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes -r $(LOCK)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	$(BIN)/python -m fdd.precompile
 	touch $(STAMP)
 
 # Resolve the lock again for Python 3.11 on Linux x86_64 (whatever machine runs it), keeping every

@@ -10,6 +10,10 @@ from fdd.config.sim import load_sim_config
 from fdd.sim.world import make_world
 from tests.guards import strict
 
+# Each xdist worker has a core: the pipeline's own pools default to one process, not one per
+# core beside the other worker's (the tests that check pools pass --workers / workers=).
+os.environ.setdefault("FDD_WORKERS", "1")
+
 
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_makereport(item, call):
@@ -55,7 +59,9 @@ def _simulate_demo(folder: Path) -> None:
     from fdd.paths import CONFIG_DIR
 
     demo = str(CONFIG_DIR / "campaigns" / "demo.yaml")
-    args = ["simulate", "--campaign", demo, "--duration", "30", "--out", str(folder / "raw")]
+    # Both cores: the other xdist worker may be waiting for it.
+    args = ["simulate", "--campaign", demo, "--duration", "30", "--out", str(folder / "raw"),
+            "--workers", "2"]  # fmt: skip
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
 

@@ -1,3 +1,5 @@
+import os
+
 import pytest
 from typer.testing import CliRunner
 
@@ -106,3 +108,22 @@ def test_options_are_checked_before_anything_is_written(tmp_path):
     assert not out.exists()
     result = runner.invoke(app, ["features", "--policy", "mostly", "--out", str(out / "w.pq")])
     assert result.exit_code == 2 and "--policy" in result.output and not out.exists()
+
+
+def test_the_default_worker_count_follows_fdd_workers(monkeypatch):
+    from fdd.threads import default_workers
+
+    monkeypatch.setenv("FDD_WORKERS", "3")
+    assert default_workers() == 3
+    monkeypatch.delenv("FDD_WORKERS")
+    assert default_workers() == len(os.sched_getaffinity(0))
+
+
+@pytest.mark.parametrize("value", ["0", "two", "-1"])
+def test_a_bad_fdd_workers_is_named_before_any_work(monkeypatch, tmp_path, value):
+    monkeypatch.setenv("FDD_WORKERS", value)
+    out = tmp_path / "never"
+    result = runner.invoke(app, ["simulate", "--fault", "normal", "--duration", "2", "--out",
+                                 str(out)])  # fmt: skip
+    _one_line_exit_2(result, "FDD_WORKERS", repr(value))
+    assert not out.exists()

@@ -41,7 +41,8 @@ ProfileOption = Annotated[
 DataOption = Annotated[Path, typer.Option(help="Folder of run files.")]
 ArtifactsOption = Annotated[Path, typer.Option(help="Folder of experiments.")]
 WorkersOption = Annotated[
-    int | None, typer.Option(min=1, help="Parallel workers (default: one per core).")
+    int | None,
+    typer.Option(min=1, help="Parallel workers (default: FDD_WORKERS, else one per core)."),
 ]
 JsonOption = Annotated[
     bool, typer.Option("--json", help="Print the table as JSON (values, not display text).")
@@ -219,6 +220,7 @@ def simulate(
 
     from fdd.atomic import check_writable
     from fdd.dataset.batch import check_backend, plan_request, run_campaign
+    from fdd.threads import default_workers
 
     progress = _progress(
         "simulating",
@@ -239,6 +241,7 @@ def simulate(
             sim_config=config, profile=profile,
         )  # fmt: skip
         check_backend(backend)
+        workers = workers or default_workers()
         check_writable(out, "--out")
         with progress:
             progress.add_task("runs", total=len(specs), samples=0, rate="-")

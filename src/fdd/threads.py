@@ -1,4 +1,4 @@
-"""One BLAS and OpenMP thread per worker process.
+"""Worker processes, one per core, and one BLAS and OpenMP thread in each.
 
 fdd runs its parallel work (simulation, features, training) as processes, one per core; a
 BLAS that also starts a thread per core inside each of them puts two threads on every core,
@@ -10,6 +10,10 @@ from __future__ import annotations
 
 import os
 
+from fdd.errors import ConfigError
+
+WORKERS = "FDD_WORKERS"
+
 VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
@@ -18,3 +22,18 @@ def one_thread_per_child() -> None:
     the user set a count."""
     for name in VARIABLES:
         os.environ.setdefault(name, "1")
+
+
+def default_workers() -> int:
+    """Worker processes when ``--workers`` is not given: ``FDD_WORKERS``, else the cores this
+    process may run on (its CPU affinity, so a container's or ``taskset``'s limit holds)."""
+    value = os.environ.get(WORKERS)
+    if value is None:
+        return len(os.sched_getaffinity(0))
+    try:
+        workers = int(value)
+    except ValueError:
+        workers = 0
+    if workers < 1:
+        raise ConfigError(f"{WORKERS}={value!r}: give a whole number of workers, 1 or more")
+    return workers

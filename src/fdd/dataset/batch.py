@@ -8,7 +8,6 @@ writes, atomically, so a killed worker can leave nothing behind that looks compl
 from __future__ import annotations
 
 import hashlib
-import os
 import time
 import traceback
 import zlib
@@ -42,7 +41,7 @@ from fdd.dataset.store import (
 )
 from fdd.errors import ConfigError, DataContractError
 from fdd.provenance import provenance
-from fdd.threads import one_thread_per_child
+from fdd.threads import default_workers, one_thread_per_child
 
 BACKENDS = ("pool", "dask")
 
@@ -382,7 +381,7 @@ def run_campaign(
         if index.rows.get(spec.run_id, {}).get("status") != "ok":
             index.record(_index_row(spec, out, _stored_outcome(spec, out)))
     by_id = {s.run_id: s for s in todo}
-    workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
+    workers = max(1, min(workers or default_workers(), len(todo) or 1))
     one_thread_per_child()  # the workers: one core each
     if on_progress:
         on_progress(None, report)

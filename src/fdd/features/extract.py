@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import functools
 import json
-import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -43,7 +42,7 @@ from fdd.sim.layout import make_layout
 from fdd.sim.lidar import beam_angles, logged_indices
 from fdd.sim.occupancy import OccupancyGrid, grid_from_record, rasterize
 from fdd.sim.robot import mounted_laser
-from fdd.threads import one_thread_per_child
+from fdd.threads import default_workers, one_thread_per_child
 
 RECOVERY_MODES = ("spin", "backup")  # navigator modes that count as a recovery
 
@@ -181,7 +180,7 @@ def extract_features(
         raise ConfigError(f"{out}: is a directory; give the features table a file name")
     files = run_files(data)
     code = provenance()  # as extraction starts: the code that computes the features
-    workers = max(1, min(workers or os.cpu_count() or 1, len(files)))
+    workers = max(1, min(workers or default_workers(), len(files)))
     one_thread_per_child()  # each worker one core, its Gram and eigh included
     executor = None
     if scheduler:

@@ -10,7 +10,6 @@ scores leak, and every output says ``leaky: true``.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from fnmatch import fnmatch
 from pathlib import Path
@@ -40,6 +39,7 @@ from fdd.learn.models import MODELS, check_models, load_train_config
 from fdd.learn.novelty import Novelty
 from fdd.learn.studies import Plan, fit_all
 from fdd.learn.tune import Part
+from fdd.threads import default_workers
 
 
 def check_windows(df: pd.DataFrame, cfg: TrainConfig) -> list[str]:
@@ -170,7 +170,7 @@ def train(
     parts = {f"fold{k}": train_part.take(tr) for k, (tr, _) in enumerate(outer)}
     parts["final"] = train_part
     plan = Plan(features, classes, cfg, Path(exp_dir), storage_url)
-    fitted = fit_all(parts, plan, workers or os.cpu_count() or 1, step)
+    fitted = fit_all(parts, plan, workers or default_workers(), step)
     for k, (tr, va) in enumerate(outer):
         rows, fold = train_idx[va], train_idx[tr]
         scored: dict[tuple[int, ...], np.ndarray] = {}  # novelty by its columns: fitted once
