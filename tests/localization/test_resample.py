@@ -112,7 +112,7 @@ def test_clusters_are_scipys_labels_and_bincounts(seed, n, spread):
     # cluster's weight in the particles' order, as np.bincount does: bit for bit.
     from scipy import ndimage
 
-    from fdd.localization.kernels import box_indices, clusters, first_seen
+    from fdd.localization.kernels import box_indices, clusters
 
     rng = np.random.default_rng(seed)
     poses = rng.normal(0.0, spread, (n, 3)) + rng.choice([-2.0, 0.0, 2.0], (n, 1))
@@ -129,6 +129,3 @@ def test_clusters_are_scipys_labels_and_bincounts(seed, n, spread):
     assert got == count
     np.testing.assert_array_equal(member, labels.ravel()[flat] - 1)
     np.testing.assert_array_equal(weight, np.bincount(member, weights=w, minlength=count))
-    expected = np.zeros(n, dtype=bool)
-    expected[np.unique(flat, return_index=True)[1]] = True  # each bin's first particle
-    np.testing.assert_array_equal(first_seen(flat, occupied.size), expected)

@@ -105,18 +105,6 @@ def field_factors(lx, ly, c, s, rc, rs, table, h, w):  # pragma: no cover (compi
 
 
 @numba.njit(cache=True)
-def first_seen(flat, size):  # pragma: no cover (compiled)
-    """True where a particle's histogram bin (``flat``, an index below ``size``) appears
-    for the first time in the particles' order."""
-    seen = np.zeros(size, dtype=np.bool_)
-    out = np.empty(len(flat), dtype=np.bool_)
-    for i in range(len(flat)):
-        out[i] = not seen[flat[i]]
-        seen[flat[i]] = True
-    return out
-
-
-@numba.njit(cache=True)
 def _root(parent, i):  # pragma: no cover (compiled)
     while parent[i] != i:
         parent[i] = parent[parent[i]]
@@ -219,3 +207,41 @@ def box_indices(keys):  # pragma: no cover (compiled)
         x, y, z = keys[i, 0] - low[0], keys[i, 1] - low[1], keys[i, 2] - low[2]
         flat[i] = (x * shape[1] + y) * shape[2] + z
     return flat, shape
+
+
+@numba.njit(cache=True)
+def multinomial(cdf, u):  # pragma: no cover (compiled)
+    """Per draw ``u``, the index i with cdf[i-1] <= u < cdf[i] (``np.searchsorted``'s
+    side="right", by bisection), the last index for draws at or past the end."""
+    n = len(cdf)
+    out = np.empty(len(u), dtype=np.int64)
+    for k in range(len(u)):
+        lo, hi = 0, n
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if cdf[mid] <= u[k]:
+                lo = mid + 1
+            else:
+                hi = mid
+        out[k] = min(lo, n - 1)
+    return out
+
+
+@numba.njit(cache=True)
+def kld_stop(drawn, bins, limits):  # pragma: no cover (compiled)
+    """How many of the draws pf.c keeps: the first count exceeding ``limits`` (the KLD limit
+    per number of occupied histogram bins) of the bins filled so far, else all of them."""
+    keys = np.empty((len(drawn), 3), dtype=np.int64)
+    for i in range(len(drawn)):
+        for j in range(3):
+            keys[i, j] = np.int64(np.floor(drawn[i, j] / bins[j]))
+    flat, shape = box_indices(keys)
+    seen = np.zeros(shape[0] * shape[1] * shape[2], dtype=np.bool_)
+    k = 0
+    for i in range(len(flat)):
+        if not seen[flat[i]]:
+            seen[flat[i]] = True
+            k += 1
+        if i + 1 > limits[k]:
+            return i + 1
+    return len(flat)

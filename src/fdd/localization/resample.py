@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -25,20 +26,12 @@ def bin_keys(poses: np.ndarray, bins) -> np.ndarray:
     return np.floor(poses / np.asarray(bins)).astype(np.int64)
 
 
-def _first_occurrences(keys: np.ndarray) -> np.ndarray:
-    """Boolean (N,): True where a row's key appears for the first time in sequence order."""
-    from fdd.localization.kernels import box_indices, first_seen
-
-    flat, shape = box_indices(keys)
-    return first_seen(flat, int(shape.prod()))
-
-
-def _multinomial(cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Indices i with cdf[i-1] <= u < cdf[i], in the order of ``u`` (sorted lookups are faster)."""
-    order = np.argsort(u)
-    idx = np.empty(len(u), dtype=np.int64)
-    idx[order] = np.searchsorted(cdf, u[order], side="right")
-    return np.minimum(idx, len(cdf) - 1)
+@functools.cache
+def _limits(pf_err: float, pf_z: float, n_min: int, n_max: int) -> np.ndarray:
+    """The KLD limit for every bin count a set of at most ``n_max`` draws can fill."""
+    out = kld_limit(np.arange(n_max + 1), pf_err, pf_z, n_min, n_max)
+    out.flags.writeable = False
+    return out
 
 
 def kld_resample(
@@ -57,21 +50,19 @@ def kld_resample(
     """Draw a new set: multinomial draws (with probability ``w_diff`` a random pose instead),
     stopping at the first count exceeding the KLD limit of the bins filled so far.
 
-    Draws are made all at once and the sequential stopping rule of pf.c is applied to them,
-    which gives the same set as drawing one at a time.
+    Draws are made all at once and the sequential stopping rule of pf.c is applied to them
+    (``kernels.kld_stop``), which gives the same set as drawing one at a time.
     """
+    from fdd.localization.kernels import kld_stop, multinomial
+
     cdf = np.cumsum(weights)
-    drawn = poses[_multinomial(cdf, rng.random(n_max) * cdf[-1])]
+    drawn = poses[multinomial(cdf, rng.random(n_max) * cdf[-1])]
     if w_diff > 0.0 and random_poses is not None:
         inject = rng.random(n_max) < w_diff
         if inject.any():
             drawn[inject] = random_poses(int(inject.sum()))
-    k = np.cumsum(_first_occurrences(bin_keys(drawn, bins)))
-    # The limit of each count of bins once (a few dozen counts, not n_max draws)
-    limits = kld_limit(np.arange(int(k[-1]) + 1), pf_err, pf_z, n_min, n_max)
-    over = np.arange(1, n_max + 1) > limits[k]
-    n = int(np.argmax(over)) + 1 if over.any() else n_max
-    return drawn[:n]
+    limits = _limits(float(pf_err), float(pf_z), int(n_min), int(n_max))
+    return drawn[: kld_stop(drawn, np.asarray(bins, dtype=float), limits)]
 
 
 @dataclass(frozen=True)

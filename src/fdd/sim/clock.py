@@ -5,15 +5,16 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from fdd.timing import substeps
 
 
-@dataclass(frozen=True)
-class Tick:
-    """One event instant: physics steps to advance first, then which loops fire."""
+class Tick(NamedTuple):
+    """One event instant: physics steps to advance first, then which loops fire (a tuple: a
+    run makes 15,000 of them)."""
 
     steps: int
     encoder: bool
@@ -50,12 +51,6 @@ class EventClock:
         """Event ticks from step 0 (every loop fires, nothing to step) to ``n_steps``, in order."""
         periods = (self.encoder_every, self.control_every, self.lidar_every)
         steps = np.unique(np.concatenate([np.arange(0, n_steps + 1, p) for p in periods]))
-        previous = 0
-        for step in steps.tolist():
-            yield Tick(
-                steps=step - previous,
-                encoder=step % self.encoder_every == 0,
-                control=step % self.control_every == 0,
-                lidar=step % self.lidar_every == 0,
-            )
-            previous = step
+        gaps = np.diff(steps, prepend=0).tolist()
+        fires = [(steps % p == 0).tolist() for p in periods]
+        return map(Tick, gaps, *fires)
