@@ -129,3 +129,25 @@ def test_clusters_are_scipys_labels_and_bincounts(seed, n, spread):
     assert got == count
     np.testing.assert_array_equal(member, labels.ravel()[flat] - 1)
     np.testing.assert_array_equal(weight, np.bincount(member, weights=w, minlength=count))
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(1, 300),
+    zeros=st.floats(0.0, 0.9),
+    draws=st.integers(1, 500),
+)
+def test_the_compiled_draws_are_searchsorteds(seed, n, zeros, draws):
+    # Bucketed lookups give np.searchsorted(side="right")'s index for every draw: with
+    # weightless particles (repeated cdf values), draws on bucket edges and on cdf values.
+    from fdd.localization.kernels import multinomial
+
+    rng = np.random.default_rng(seed)
+    w = rng.random(n) * (rng.random(n) >= zeros)
+    w[rng.integers(n)] += 1e-3
+    cdf = np.cumsum(w)
+    u = np.concatenate([rng.random(draws) * cdf[-1], cdf, np.arange(n + 1) * (cdf[-1] / n)])
+    poses = rng.normal(size=(n, 3))
+    idx = np.minimum(np.searchsorted(cdf, u, side="right"), n - 1)
+    np.testing.assert_array_equal(multinomial(poses, cdf, u), poses[idx])

@@ -210,20 +210,32 @@ def box_indices(keys):  # pragma: no cover (compiled)
 
 
 @numba.njit(cache=True)
-def multinomial(cdf, u):  # pragma: no cover (compiled)
-    """Per draw ``u``, the index i with cdf[i-1] <= u < cdf[i] (``np.searchsorted``'s
-    side="right", by bisection), the last index for draws at or past the end."""
+def multinomial(poses, cdf, u):  # pragma: no cover (compiled)
+    """The poses drawn by ``u``: per draw, the index i with cdf[i-1] <= u < cdf[i]
+    (``np.searchsorted``'s side="right"), the last one for draws at or past the end.
+
+    Each draw starts from its bucket of ``len(cdf)`` equal slices of [0, cdf[-1]] (the count
+    of cdf values at or below the bucket's edge) and counts on from there: the same index as a
+    bisection, in about one comparison a draw, where a bisection on unsorted draws mispredicts
+    a branch at every level."""
     n = len(cdf)
-    out = np.empty(len(u), dtype=np.int64)
+    width = cdf[-1] / n
+    edges = np.arange(n + 1) * width
+    start = np.empty(n + 1, dtype=np.int64)
+    i = 0
+    for b in range(n + 1):
+        while i < n and cdf[i] <= edges[b]:
+            i += 1
+        start[b] = i
+    out = np.empty((len(u), poses.shape[1]))
     for k in range(len(u)):
-        lo, hi = 0, n
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if cdf[mid] <= u[k]:
-                lo = mid + 1
-            else:
-                hi = mid
-        out[k] = min(lo, n - 1)
+        b = min(int(u[k] / width), n) if width > 0 else 0
+        while b > 0 and edges[b] > u[k]:  # the quotient rounded up: an edge at or below u
+            b -= 1
+        j = start[b]
+        while j < n and cdf[j] <= u[k]:
+            j += 1
+        out[k] = poses[min(j, n - 1)]
     return out
 
 

@@ -56,7 +56,7 @@ def kld_resample(
     from fdd.localization.kernels import kld_stop, multinomial
 
     cdf = np.cumsum(weights)
-    drawn = poses[multinomial(cdf, rng.random(n_max) * cdf[-1])]
+    drawn = multinomial(poses, cdf, rng.random(n_max) * cdf[-1])
     if w_diff > 0.0 and random_poses is not None:
         inject = rng.random(n_max) < w_diff
         if inject.any():
