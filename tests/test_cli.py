@@ -117,6 +117,8 @@ def test_the_default_worker_count_follows_fdd_workers(monkeypatch):
     assert default_workers() == 3
     monkeypatch.delenv("FDD_WORKERS")
     assert default_workers() == len(os.sched_getaffinity(0))
+    monkeypatch.delattr(os, "sched_getaffinity")  # macOS
+    assert default_workers() == os.cpu_count()
 
 
 @pytest.mark.parametrize("value", ["0", "two", "-1"])

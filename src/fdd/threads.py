@@ -26,10 +26,13 @@ def one_thread_per_child() -> None:
 
 def default_workers() -> int:
     """Worker processes when ``--workers`` is not given: ``FDD_WORKERS``, else the cores this
-    process may run on (its CPU affinity, so a container's or ``taskset``'s limit holds)."""
+    process may run on (its CPU affinity where the OS has one, so a container's or
+    ``taskset``'s limit holds; macOS has none: all its cores)."""
     value = os.environ.get(WORKERS)
     if value is None:
-        return len(os.sched_getaffinity(0))
+        if hasattr(os, "sched_getaffinity"):
+            return len(os.sched_getaffinity(0))
+        return os.cpu_count() or 1
     try:
         workers = int(value)
     except ValueError:
