@@ -271,17 +271,26 @@ randomised: install
 # trained in each world (alarm thresholds on four hours of Normal in that world), and every
 # diagnoser scored unchanged on randomised_fresh.yaml's test runs simulated in every world:
 # ideal, stretch, fresh randomised draws, and the two worlds no diagnoser trains on
-# (unseen_lidar: a Hokuyo UST-10LX; unseen_base: a loaded base). The table goes into
-# reports/generalisation.md.
+# (unseen_lidar: a Hokuyo UST-10LX; unseen_base: a loaded base). The randomised-plus-ideal
+# diagnoser trains on one folder holding the randomised campaign's runs and its scenarios under
+# ideal from another campaign seed (12000: no ideal run is the twin of a randomised one, with
+# its room, goals and fault schedule), the ideal runs' ids prefixed; its alarm thresholds on
+# Normal driving in both worlds. The table goes into reports/generalisation.md.
 WORLDS := ideal stretch randomised unseen_lidar unseen_base
+MIXED := data/worlds/mixed
 transfer: randomised
 	for p in ideal stretch; do \
 	  $(BIN)/fdd simulate --campaign configs/campaigns/randomised.yaml --profile $$p --out data/worlds/$$p/train/raw || exit 1; \
 	  $(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile $$p --out data/worlds/$$p/calibration/raw || exit 1; \
 	  $(BIN)/fdd train --data data/worlds/$$p/train/raw --artifacts artifacts --protocol grouped --models xgboost --trials $(EXT_TRIALS) --exp $$p-worlds-grouped --alarm-data data/worlds/$$p/calibration/raw || exit 1; done
+	$(BIN)/fdd simulate --campaign configs/campaigns/$(RAND_CAMPAIGN).yaml --out $(MIXED)/train/raw
+	$(BIN)/fdd simulate --campaign configs/campaigns/$(RAND_CAMPAIGN).yaml --profile ideal --seed 12000 --id-prefix ideal- --out $(MIXED)/train/raw
+	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile randomised --out $(MIXED)/calibration/raw
+	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile ideal --id-prefix ideal- --out $(MIXED)/calibration/raw
+	$(BIN)/fdd train --data $(MIXED)/train/raw --artifacts artifacts --protocol grouped --models xgboost --trials $(EXT_TRIALS) --exp mixed-worlds-grouped --alarm-data $(MIXED)/calibration/raw
 	for p in $(WORLDS); do \
 	  $(BIN)/fdd simulate --campaign configs/campaigns/randomised_fresh.yaml --profile $$p --out data/worlds/$$p/test/raw || exit 1; \
-	  for e in ideal-worlds-grouped stretch-worlds-grouped $(RAND); do \
+	  for e in ideal-worlds-grouped stretch-worlds-grouped $(RAND) mixed-worlds-grouped; do \
 	    $(BIN)/fdd evaluate --exp $$e --data data/worlds/$$p/test/raw --name world-$$p || exit 1; done; done
 	$(BIN)/python scripts/generalisation.py --out reports/generalisation.md
 

@@ -41,6 +41,7 @@ TRAINED_IN = {
     "stretch-worlds-grouped": "stretch",
     "randomised-grouped": "randomised",
     "randomised4x-grouped": "randomised, four times the runs",
+    "mixed-worlds-grouped": "randomised plus ideal",
 }
 WORLDS = {
     "world-ideal": "ideal",

@@ -211,6 +211,13 @@ def simulate(
     ] = False,
     config: SimConfigOption = None,
     profile: ProfileOption = None,
+    id_prefix: Annotated[
+        str,
+        typer.Option(
+            help="Put before every run id, so a campaign simulated under two profiles can "
+            "share one folder (e.g. 'ideal-')."
+        ),
+    ] = "",
 ) -> None:
     """Simulate runs into Parquet files, in parallel; finished runs are skipped on a rerun.
 
@@ -238,7 +245,7 @@ def simulate(
     try:
         specs = plan_request(
             faults=fault, campaign=campaign, runs=runs, duration=duration, seed=seed,
-            sim_config=config, profile=profile,
+            sim_config=config, profile=profile, prefix=id_prefix,
         )  # fmt: skip
         check_backend(backend)
         workers = workers or default_workers()

@@ -229,6 +229,7 @@ def test_run_seeds_are_independent_and_stable():
         (["--fault", "normal", "--runs", "-1"], "--runs"),
         ([], "--fault"),
         (["--fault", "normal", "--backend", "spark"], "--backend"),
+        (["--fault", "normal", "--id-prefix", "ideal/"], "--id-prefix 'ideal/'"),
     ],
 )
 def test_bad_input_is_one_clear_line(tmp_path, args, needle):
@@ -306,3 +307,23 @@ def test_the_index_is_written_at_most_once_a_second_and_on_flush(tmp_path, monke
     index.flush()
     index.flush()  # nothing changed since
     assert len(writes) == 2
+
+
+def test_one_campaign_under_two_profiles_shares_a_folder_by_its_prefix(tmp_path):
+    # The prefix keeps the two worlds' runs apart in one folder (so one `fdd train` reads
+    # both) and is no part of what a run depends on: the same seed, config hash and data.
+    out = tmp_path / "raw"
+    for extra in ([], ["--id-prefix", "again-"], ["--profile", "stretch", "--id-prefix", "s-"]):
+        result = simulate("--fault", "normal", "--runs", "1", "--duration", "8", "--out",
+                          str(out), *extra)  # fmt: skip
+        assert result.exit_code == 0, result.output
+    files = {p.stem: p for p in out.glob("scenario=normal/*.parquet")}
+    assert sorted(files) == ["again-normal-0000", "normal-0000", "s-normal-0000"]
+    meta = {k: read_metadata(p) for k, p in files.items()}
+    assert len({m.seed for m in meta.values()}) == 1
+    assert meta["again-normal-0000"].config_hash == meta["normal-0000"].config_hash
+    assert meta["s-normal-0000"].config_hash != meta["normal-0000"].config_hash
+    plain, again = (read_run(files[k]) for k in ("normal-0000", "again-normal-0000"))
+    assert again.drop_columns(["run_id"]).equals(plain.drop_columns(["run_id"]))
+    assert set(again.column("run_id").to_pylist()) == {"again-normal-0000"}
+    assert {r["run_id"] for r in RunIndex(out).rows.values() if r["status"] == "ok"} == set(files)

@@ -8,6 +8,7 @@ writes, atomically, so a killed worker can leave nothing behind that looks compl
 from __future__ import annotations
 
 import hashlib
+import re
 import time
 import traceback
 import zlib
@@ -44,6 +45,7 @@ from fdd.provenance import provenance
 from fdd.threads import default_workers, one_thread_per_child
 
 BACKENDS = ("pool", "dask")
+RUN_ID_PREFIX = re.compile(r"[A-Za-z0-9._-]*")
 
 
 def run_seed(campaign_seed: int, scenario: str, index: int) -> int:
@@ -85,10 +87,14 @@ def plan(
     *,
     seed: int,
     layout: str = "fixed",
+    prefix: str = "",
 ) -> list[RunSpec]:
-    """Run specs for (scenario, runs, duration) entries; run ids are ``<scenario>-<index>``.
+    """Run specs for (scenario, runs, duration) entries; run ids are
+    ``<prefix><scenario>-<index>``.
 
-    A randomised profile's parameters are drawn here, from each run's seed.
+    A randomised profile's parameters are drawn here, from each run's seed. The prefix is not
+    part of what a run depends on (its seed and config hash): it keeps the runs of one
+    campaign simulated under two profiles apart in one folder.
     """
     prov = provenance()
     specs = []
@@ -97,7 +103,7 @@ def plan(
             s = run_seed(seed, scenario.name, index)
             specs.append(
                 RunSpec(
-                    run_id=f"{scenario.name}-{index:04d}",
+                    run_id=f"{prefix}{scenario.name}-{index:04d}",
                     scenario=scenario,
                     index=index,
                     seed=s,
@@ -117,16 +123,19 @@ def plan_campaign(
     runs: int | None = None,
     duration: float | None = None,
     seed: int | None = None,
+    prefix: str = "",
 ) -> list[RunSpec]:
     """A campaign's runs; ``runs``, ``duration`` and ``seed`` override the file's, and
-    ``sim`` the config of its profile (``configs/sim.yaml`` under ``campaign.profile``)."""
+    ``sim`` the config of its profile (``configs/sim.yaml`` under ``campaign.profile``);
+    ``prefix`` goes before every run id."""
     sim = sim or load_sim_config(profile=campaign.profile)
     entries = []
     for e in campaign.scenarios:
         scenario = load_scenario(e.scenario)
         d = duration or e.duration or campaign.duration or scenario.duration
         entries.append((scenario, runs or e.runs or scenario.runs, d))
-    return plan(entries, sim, seed=campaign.seed if seed is None else seed, layout=campaign.layout)
+    seed = campaign.seed if seed is None else seed
+    return plan(entries, sim, seed=seed, layout=campaign.layout, prefix=prefix)
 
 
 def plan_request(
@@ -138,21 +147,28 @@ def plan_request(
     seed: int | None = None,
     sim_config: Path | None = None,
     profile: str | None = None,
+    prefix: str = "",
 ) -> list[RunSpec]:
     """The runs of a ``fdd simulate`` request: a campaign file, or named scenarios.
 
     ``profile`` overrides a campaign's; without a campaign it defaults to ``ideal``.
+    ``prefix`` goes before every run id (which names its file).
     """
     if (campaign is None) == (not faults):
         raise ConfigError("--fault: give either --fault (one or more) or --campaign")
+    if not RUN_ID_PREFIX.fullmatch(prefix):
+        raise ConfigError(
+            f"--id-prefix {prefix!r}: letters, digits, '.', '_' and '-' only (it starts every "
+            "run id and so every run's file name)"
+        )
     if campaign is not None:
         camp = load_campaign(campaign)
         sim = load_sim_config(sim_config, profile=profile or camp.profile)
-        return plan_campaign(camp, sim, runs=runs, duration=duration, seed=seed)
+        return plan_campaign(camp, sim, runs=runs, duration=duration, seed=seed, prefix=prefix)
     sim = load_sim_config(sim_config, profile=profile or "ideal")
     scenarios = [load_scenario(name) for name in faults]
     entries = [(s, runs or s.runs, duration or s.duration) for s in scenarios]
-    return plan(entries, sim, seed=seed or 0)
+    return plan(entries, sim, seed=seed or 0, prefix=prefix)
 
 
 def campaign_runs(campaign: Path, data: Path) -> list[str]:

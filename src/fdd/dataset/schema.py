@@ -56,7 +56,9 @@ class Column:
 COLUMNS: tuple[Column, ...] = (
     Column("t", F64, "s", "", INPUT,
            "simulated time of the scan; rows are 10 Hz, the first at t = 0"),
-    Column("run_id", _STR, "", "", KEY, "`<scenario>-<index>`, unique in a dataset"),
+    Column("run_id", _STR, "", "", KEY,
+           "`<scenario>-<index>`, after `fdd simulate --id-prefix` if one was given; unique "
+           "in a dataset"),
     Column("scenario", _STR, "", "", KEY, "scenario name (file name in configs/scenarios)"),
     Column("seed", pa.int64(), "", "", KEY,
            "the run's seed: every random draw of the run follows it"),
