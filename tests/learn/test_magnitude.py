@@ -12,7 +12,6 @@ import pyarrow.parquet as pq
 import pytest
 
 from fdd.dataset.store import read_metadata
-from fdd.errors import DataContractError
 from fdd.features.extract import scan_map_of
 from fdd.features.table import read_table
 from fdd.learn.diagnose import Diagnoser
@@ -57,8 +56,23 @@ def test_a_physical_fault_is_sized_in_its_sensors_specification():
     mags, units = window_magnitudes(df, {"g3": _bias(3.0), "g10": _bias(10.0)})
     np.testing.assert_array_equal(mags, [3.0, 10.0])
     assert units == {"Gyro_Bias": SPEC}
-    with pytest.raises(DataContractError, match=r"Gyro_Bias.*x spec.*rad/s"):
-        window_magnitudes(df, {"g3": _bias(3.0), "g10": _bias(None)})  # an older run file
+
+
+def test_a_class_sized_in_worlds_with_and_without_a_specification_is_sized_in_si():
+    # A world without the sensor's specification (ideal's perfect IMU) states the size in the
+    # fault's own unit, which every run records: the class is sized so, in every world.
+    df = pd.DataFrame({"run_id": ["g3", "ideal"], "label": ["Gyro_Bias", "Gyro_Bias"]})
+    runs = {"g3": _bias(3.0), "ideal": _bias(None)}
+    mags, units = window_magnitudes(df, runs)
+    np.testing.assert_allclose(mags, [0.0162, 0.0054])
+    assert units == {"Gyro_Bias": "rad/s"}
+    # A regressor's unit holds on the runs it scores: an SI one reads the SI size of runs with
+    # a specification; a spec one has no size for a run without it.
+    mags, units = window_magnitudes(df.iloc[:1], runs, {"Gyro_Bias": "rad/s"})
+    np.testing.assert_allclose(mags, [0.0162])
+    assert units == {"Gyro_Bias": "rad/s"}
+    mags, _ = window_magnitudes(df, runs, {"Gyro_Bias": SPEC})
+    np.testing.assert_array_equal(mags, [3.0, np.nan])
 
 
 def test_time_since_onset_for_a_fault_acting_on_the_odometry_only():

@@ -89,7 +89,7 @@ def _magnitude_metrics(exp: Experiment, frame: pd.DataFrame, runs: dict) -> dict
     saved = exp.magnitude_model()
     if saved is None:
         return None
-    mags, units = magnitude.window_magnitudes(frame, runs)
+    mags, units = magnitude.window_magnitudes(frame, runs, saved["units"])
     X = frame[saved["features"]].to_numpy(dtype=float)
     labels, groups = frame["label"].to_numpy(dtype=object), frame["run_id"].to_numpy(dtype=object)
     out = {}

@@ -26,7 +26,6 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from fdd.errors import DataContractError
 from fdd.faults.catalog import fault_type
 
 MIN_LEVELS = 3  # distinct training magnitudes a class needs for a regressor
@@ -35,27 +34,40 @@ AGE = "s since onset"  # the unit of the time-since-onset estimate
 ONSETS = 2  # distinct onset times a class's training runs need for an age regressor
 
 
-def window_magnitudes(df: pd.DataFrame, runs: dict[str, dict]) -> tuple[np.ndarray, dict]:
+def window_magnitudes(
+    df: pd.DataFrame, runs: dict[str, dict], units: dict[str, str] | None = None
+) -> tuple[np.ndarray, dict]:
     """Per window, its run's first fault's size where the window carries that fault's class
-    (NaN elsewhere): the multiple of the sensor's specification where the run records one,
-    else the magnitude; and each class's unit."""
+    (NaN elsewhere), and each class's unit.
+
+    A class is sized as a multiple of the sensor's specification when every run of it records
+    one, else in the fault type's own unit, which every run records: a world without the
+    sensor's specification (``ideal``'s perfect IMU) beside one with it states its sizes
+    that way. ``units`` (a fitted regressor's) sets the unit of its classes instead; a run
+    that cannot state its size in that unit has none (NaN)."""
+    firsts = {run: runs[run]["faults"][0] for run in df["run_id"].unique() if runs[run]["faults"]}
+    specified: dict[str, bool] = {}
+    for first in firsts.values():
+        specified[first["class"]] = specified.get(first["class"], True) and "spec_multiple" in first
+    own_units = {c: SPEC if s else _type_unit(firsts, c) for c, s in specified.items()}
+    own_units |= {c: u for c, u in (units or {}).items() if c in own_units}
     mag = np.full(len(df), np.nan)
-    units: dict[str, str] = {}
+    labels = df["label"].to_numpy()
     for run, idx in df.groupby("run_id", sort=False).indices.items():
-        faults = runs[run]["faults"]
-        if not faults:
+        first = firsts.get(run)
+        if first is None:
             continue
-        first = faults[0]
-        spec = "spec_multiple" in first
-        unit = SPEC if spec else fault_type(first["type"]).unit
-        if units.setdefault(first["class"], unit) != unit:
-            raise DataContractError(
-                f"runs of class {first['class']} state its size both in {units[first['class']]!r} "
-                f"and in {unit!r} ({run}): simulate them again with one fdd version"
-            )
-        own = idx[df["label"].to_numpy()[idx] == first["class"]]
-        mag[own] = first["spec_multiple"] if spec else first["magnitude"]
-    return mag, units
+        own = idx[labels[idx] == first["class"]]
+        if own_units[first["class"]] == SPEC:
+            mag[own] = first.get("spec_multiple", np.nan)
+        else:
+            mag[own] = first["magnitude"]
+    return mag, own_units
+
+
+def _type_unit(firsts: dict[str, dict], cls: str) -> str:
+    """The unit of class ``cls``'s fault type, from the first of its runs' faults."""
+    return fault_type(next(f["type"] for f in firsts.values() if f["class"] == cls)).unit
 
 
 def window_ages(df: pd.DataFrame, runs: dict[str, dict]) -> np.ndarray:
