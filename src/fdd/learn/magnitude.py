@@ -2,7 +2,7 @@
 that class's windows of the training runs, target the run's magnitude (offset m, noise sigma m,
 dropout probability, beam-loss percent, drift m/s^2; the fault type's own unit), or for a
 physical fault its multiple of the sensor's specification (``SPEC``: what a size means to
-whoever knows the unit).
+whoever knows the unit) where every training run of the class records one.
 
 Beside it, for a fault that acts on the odometry (a drift, a bias, a scale error: its error
 grows with time), a second regressor per class estimates the time since its onset, when the
