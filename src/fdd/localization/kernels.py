@@ -240,14 +240,10 @@ def multinomial(poses, cdf, u):  # pragma: no cover (compiled)
 
 
 @numba.njit(cache=True)
-def kld_stop(drawn, bins, limits):  # pragma: no cover (compiled)
-    """How many of the draws pf.c keeps: the first count exceeding ``limits`` (the KLD limit
-    per number of occupied histogram bins) of the bins filled so far, else all of them."""
-    keys = np.empty((len(drawn), 3), dtype=np.int64)
-    for i in range(len(drawn)):
-        for j in range(3):
-            keys[i, j] = np.int64(np.floor(drawn[i, j] / bins[j]))
-    flat, shape = box_indices(keys)
+def kld_stop(flat, shape, limits):  # pragma: no cover (compiled)
+    """How many of the draws pf.c keeps, from their histogram bins (``box_indices``): the
+    first count exceeding ``limits`` (the KLD limit per number of occupied bins) of the bins
+    filled so far, else all of them."""
     seen = np.zeros(shape[0] * shape[1] * shape[2], dtype=np.bool_)
     k = 0
     for i in range(len(flat)):

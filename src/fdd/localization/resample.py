@@ -53,7 +53,7 @@ def kld_resample(
     Draws are made all at once and the sequential stopping rule of pf.c is applied to them
     (``kernels.kld_stop``), which gives the same set as drawing one at a time.
     """
-    from fdd.localization.kernels import kld_stop, multinomial
+    from fdd.localization.kernels import box_indices, kld_stop, multinomial
 
     cdf = np.cumsum(weights)
     drawn = multinomial(poses, cdf, rng.random(n_max) * cdf[-1])
@@ -62,7 +62,7 @@ def kld_resample(
         if inject.any():
             drawn[inject] = random_poses(int(inject.sum()))
     limits = _limits(float(pf_err), float(pf_z), int(n_min), int(n_max))
-    return drawn[: kld_stop(drawn, np.asarray(bins, dtype=float), limits)]
+    return drawn[: kld_stop(*box_indices(bin_keys(drawn, bins)), limits)]
 
 
 @dataclass(frozen=True)
