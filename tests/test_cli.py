@@ -129,3 +129,27 @@ def test_a_bad_fdd_workers_is_named_before_any_work(monkeypatch, tmp_path, value
                                  str(out)])  # fmt: skip
     _one_line_exit_2(result, "FDD_WORKERS", repr(value))
     assert not out.exists()
+
+
+def test_a_stride_other_than_the_configs_cuts_windows_beside_the_default_table(demo_raw, tmp_path):
+    """``--stride 10``: a window every 10 samples (a second at 10 Hz), about three for each of
+    the config's half-overlapping ones, in a table named for it."""
+    from fdd.config.features import WindowConfig, load_features_config
+    from fdd.features.extract import features_name
+    from fdd.features.table import read_table
+
+    configured = load_features_config().window
+    every_second = WindowConfig(size=configured.size, stride=10, policy=configured.policy)
+    out = tmp_path / "features" / features_name(every_second, configured)
+    assert out.name == "windows-stride10.parquet"
+    result = runner.invoke(app, ["features", "--data", str(demo_raw), "--stride", "10",
+                                 "--out", str(out)])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    table = read_table(out)
+    assert table.window == configured.model_dump() | {"stride": 10}
+    starts = table.frame.groupby("run_id")["window_start"]
+    assert (starts.min() == 0).all() and (starts.diff().dropna() == 10).all()
+    rows = {r: rec["rows"] for r, rec in table.runs.items()}
+    assert starts.size().to_dict() == {r: (n - configured.size) // 10 + 1 for r, n in rows.items()}
+    result = runner.invoke(app, ["features", "--stride", "0", "--out", str(tmp_path / "n.pq")])
+    assert result.exit_code == 2 and "--stride" in result.output

@@ -72,6 +72,14 @@ PolicyOption = Annotated[
         "configs/features.yaml's, for fdd evaluate the experiment's.",
     ),
 ]
+StrideOption = Annotated[
+    int | None,
+    typer.Option(
+        min=1,
+        help="Samples from one window's start to the next (default: configs/features.yaml's, "
+        "30: half-overlapping windows); the decision layer decides once a stride.",
+    ),
+]
 DATA = Path("data/raw")
 ARTIFACTS = Path("artifacts")
 
@@ -281,6 +289,7 @@ def features(
         "data/features/windows.parquet"
     ),
     policy: PolicyOption = None,
+    stride: StrideOption = None,
     workers: WorkersOption = None,
     scheduler: Annotated[
         str | None,
@@ -299,7 +308,8 @@ def features(
 
     progress = _progress("features", TimeRemainingColumn())
     try:
-        overrides = {"window": {"policy": policy}} if policy else None
+        given = {"policy": policy, "stride": stride}
+        overrides = {"window": {k: v for k, v in given.items() if v is not None}}
         window = load_features_config(overrides=overrides).window
         with progress:
             task = progress.add_task("runs", total=None)
@@ -368,6 +378,7 @@ def train(
     as_json: JsonOption = False,
     workers: WorkersOption = None,
     policy: PolicyOption = None,
+    stride: StrideOption = None,
     without: Annotated[
         str | None,
         typer.Option(
@@ -388,8 +399,9 @@ def train(
 ) -> None:
     """Nested cross-validation of Optuna-tuned classifiers, then one score on held-out runs.
 
-    Features are computed first when missing or stale (with --policy other than the config's,
-    into windows-<policy>.parquet beside the default table). With --campaign, only that
+    Features are computed first when missing or stale (with --policy or --stride other than
+    the config's, into a table named for them beside the default one, windows-pure.parquet or
+    windows-stride10.parquet). With --campaign, only that
     campaign's runs are used, each checked to be simulated as the campaign plans it.
     Exit code 2 on unusable data.
     """
@@ -429,6 +441,7 @@ def train(
                 storage_url=storage,
                 workers=workers,
                 policy=policy,
+                stride=stride,
                 without=without.split(",") if without else None,
                 alarm_data=alarm_data,
                 on_features=lambda k, n: progress.update(feats, completed=k, total=n),

@@ -59,3 +59,19 @@ def test_stale_tables_are_extracted_again(demo_raw, tmp_path):
     again = ensure_features(raw, path, pure)
     assert again.window["policy"] == "pure" and len(again.frame) < len(first.frame)
     assert set(again.runs) == {p.stem for p in raw.glob("scenario=*/*.parquet")}
+
+
+def test_a_table_of_other_windows_is_named_for_each_setting_that_differs():
+    from fdd.config.features import WindowConfig
+    from fdd.features.extract import features_name
+
+    default = WindowConfig(size=60, stride=30, policy="fault_active")
+    assert features_name(default, default) == "windows.parquet"
+    assert features_name(default.model_copy(update={"policy": "pure"}), default) == (
+        "windows-pure.parquet"
+    )
+    both = default.model_copy(update={"policy": "last", "stride": 10})
+    assert features_name(both, default) == "windows-last-stride10.parquet"
+    assert features_name(default.model_copy(update={"size": 40}), default) == (
+        "windows-size40.parquet"
+    )

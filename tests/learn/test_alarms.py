@@ -121,6 +121,18 @@ def test_transitions_count_scheduled_onsets_and_ends_per_stride():
     np.testing.assert_allclose(a.sum(axis=1), 1.0)
 
 
+def test_a_periodic_fault_whose_run_ends_in_an_off_phase_has_not_cleared():
+    """ON 10 s every 20 s to the run's end: its last ON phase ends 8 s before the run does,
+    inside one of its own 10 s OFF phases, so the fault would have come back; had it stopped
+    more than an OFF phase before the end, it had cleared."""
+    on = [(t, t + 10.0) for t in np.arange(10.0, 90.0, 20.0)]  # the last: 70-80 s
+    records = [record("n", duration=100.0), record("on", "Dropout", on, 88.0),
+               record("off", "Dropout", on, 100.0)]  # fmt: skip
+    ends = {"n": 100.0, "on": 88.0, "off": 100.0}
+    _, counts = transition_matrix(records, ends, list(CLASSES), 3.0)
+    assert counts["onsets"]["Dropout"] == 2 and counts["clears"]["Dropout"] == 1
+
+
 def test_the_raise_threshold_keeps_the_training_normal_runs_within_the_budget():
     # Two Normal runs of 40 windows (0.067 h); one has three windows that look like a fault.
     n = 40

@@ -213,6 +213,17 @@ def default_features_path(data: Path) -> Path:
     return Path(data).parent / "features" / "windows.parquet"
 
 
+def features_name(window: WindowConfig, default: WindowConfig) -> str:
+    """The file name of a features table cut with ``window``: ``windows.parquet`` for the
+    ``default`` settings (configs/features.yaml's), else one naming each setting that differs
+    (``windows-pure.parquet``, ``windows-stride10.parquet``), so a table of other windows sits
+    beside the default one instead of replacing it."""
+    parts = [window.policy] if window.policy != default.policy else []
+    parts += [f"{k}{getattr(window, k)}" for k in ("size", "stride")
+              if getattr(window, k) != getattr(default, k)]  # fmt: skip
+    return "-".join(["windows", *parts]) + ".parquet"
+
+
 def ensure_features(
     data: Path,
     path: Path,

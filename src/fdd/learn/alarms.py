@@ -38,6 +38,7 @@ have them.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from itertools import pairwise
 
 import numpy as np
 import pandas as pd
@@ -316,7 +317,11 @@ def transition_matrix(
     as the labels have it, over its scheduled span: an intermittent fault is present from
     its first ON phase to its last), each run up to ``ends`` (its last window's end): Normal
     -> c at the rate faults of c began after a run's start, c -> Normal at the rate they
-    ended a stride or more before its end, both per stride spent in the state they leave,
+    ended before its end by a stride or more and by more than any of their own OFF phases
+    (a periodic fault whose run ends in an OFF phase would have come back: counted as
+    ended, four such runs of the paper campaign's dropout made its alarms clear-prone
+    enough that intermittent dropout stayed below the raise threshold at a stride of 1 s),
+    both per stride spent in the state they leave,
     with half a count added (a transition never seen is rare, not impossible); c -> another
     fault, never scheduled, gets that half count spread over the others."""
     k = len(classes)
@@ -328,12 +333,14 @@ def transition_matrix(
         f = r["faults"][0] if r["faults"] else None
         if f is not None and f["phases"] and f["class"] in classes:
             c = classes.index(f["class"])
-            a, b = f["phases"][0][0], min(f["phases"][-1][1], end)
+            phases = f["phases"]
+            a, b = phases[0][0], min(phases[-1][1], end)
             if b > a:
                 spent = b - a
                 time[c] += spent
                 onsets[c] += a > 1e-6
-                clears[c] += b + stride_s <= end
+                gaps = [q[0] - p[1] for p, q in pairwise(phases)]
+                clears[c] += b + max([stride_s, *gaps]) <= end
         time[normal] += end - spent
     strides = time / stride_s
     a = np.zeros((k, k))

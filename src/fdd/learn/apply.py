@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from fdd.config.features import WindowConfig
+from fdd.config.features import WindowConfig, load_features_config
 from fdd.errors import DataContractError
 from fdd.learn import magnitude
 from fdd.learn.alarms import alarms_by_run
@@ -134,8 +134,9 @@ def evaluate_dataset(
     ``exp_dir``; write and return the evaluation.
 
     ``policy`` overrides the experiment's window label policy: ``last`` scores every window,
-    labelled by its last sample, as a deployed diagnoser meets them (its features go to
-    ``windows-last.parquet`` beside the default table, which stays as it is). Each
+    labelled by its last sample, as a deployed diagnoser meets them. Windows other than
+    configs/features.yaml's go to a table named for them (``features_name``:
+    ``windows-last.parquet``) beside the default one, which stays as it is. Each
     model's windows also go through its decision layer, as fitted on training runs
     (``Experiment.decision``), for its alarms and their metrics, and its probabilities'
     calibration is measured before and after the layer's temperature. With
@@ -143,14 +144,13 @@ def evaluate_dataset(
     metrics cover the known classes' windows, the alarms every run (``raised`` and
     ``unknown`` per class say how its faults were raised)."""
     from fdd.dataset.batch import campaign_runs
-    from fdd.features.extract import default_features_path, ensure_features
+    from fdd.features.extract import default_features_path, ensure_features, features_name
 
     code = provenance()
     exp = read_experiment(exp_dir)
     window = WindowConfig.model_validate(exp.window | ({"policy": policy} if policy else {}))
-    path = Path(features) if features else default_features_path(data)
-    if not features and window.policy != exp.window["policy"]:
-        path = path.with_name(f"windows-{window.policy}.parquet")
+    named = features_name(window, load_features_config().window)
+    path = Path(features) if features else default_features_path(data).with_name(named)
     wanted = set(campaign_runs(campaign, Path(data))) if campaign is not None else None
     table = ensure_features(Path(data), path, window, on_run=on_run)
     frame = table.frame

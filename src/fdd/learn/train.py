@@ -399,6 +399,7 @@ def train_dataset(
     storage_url: str | None = None,
     workers: int | None = None,
     policy: str | None = None,
+    stride: int | None = None,
     without: list[str] | None = None,
     alarm_data: Path | None = None,
     on_features: Callable[[int, int], None] | None = None,
@@ -406,15 +407,16 @@ def train_dataset(
 ) -> Experiment:
     """``fdd train``: the train config (with ``overrides``), the runs of ``campaign`` (each
     checked to be finished with the campaign's config), their features (extracted when
-    missing or stale; under ``policy`` other than configs/features.yaml's, by default into
-    ``windows-<policy>.parquet``, so the default table stays) and the experiment
+    missing or stale; under a ``policy`` or ``stride`` other than configs/features.yaml's,
+    by default into a table named for them, ``features_name``, so the default table stays)
+    and the experiment
     ``artifacts/<exp>`` (named from the config and the runs by default). Runs of the classes
     ``without`` are left out: a diagnoser for which they are unknown faults. ``alarm_data``
     (a folder of Normal runs from another campaign seed; features extracted as for ``data``)
     sets the alarm thresholds."""
     from fdd.config.features import load_features_config
     from fdd.dataset.batch import campaign_runs
-    from fdd.features.extract import default_features_path, ensure_features
+    from fdd.features.extract import default_features_path, ensure_features, features_name
     from fdd.learn.artifacts import default_name
 
     cfg = load_train_config(config, overrides)
@@ -422,12 +424,11 @@ def train_dataset(
         study_storage(Path(artifacts), storage_url)  # a bad URL fails before any work
     configured = load_features_config().window
     window = WindowConfig.model_validate(
-        configured.model_dump() | {"policy": policy or configured.policy}
+        configured.model_dump()
+        | {"policy": policy or configured.policy, "stride": stride or configured.stride}
     )
     run_ids = campaign_runs(campaign, data) if campaign is not None else None
-    path = features or default_features_path(data)
-    if features is None and window.policy != configured.policy:
-        path = path.with_name(f"windows-{window.policy}.parquet")
+    path = features or default_features_path(data).with_name(features_name(window, configured))
     table = ensure_features(data, path, window, on_run=on_features)
     alarm_table = None
     if alarm_data is not None:
