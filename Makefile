@@ -151,18 +151,20 @@ generalisation: install
 	$(BIN)/python scripts/generalisation.py --out reports/generalisation.md
 
 # Alarms a robot can live with (docs/protocol.md, README): the diagnoser for a robot, grouped
-# XGBoost on the stretch paper campaign under the default window policy (fault_active), its
-# decision layer fitted on its training runs, its alarm thresholds on four hours of Normal
+# XGBoost on the stretch paper campaign under the default window policy (fault_active), on
+# windows every second (ROBOT_STRIDE samples: the layer decides as often), its decision
+# layer fitted on its training runs, its alarm thresholds on four hours of Normal
 # driving from a seed of their own (ALARM_DATA), scored unchanged on stretch sets it never
 # saw: fresh seeds, mid-run onsets and four other hours of Normal driving; the table goes
 # into reports/generalisation.md with the other diagnosers.
 ROBOT := stretch-robot-grouped
+ROBOT_STRIDE := 10
 ALARM_DATA := $(GEN)/stretch/calibration/raw
 ALARM_SETS := fresh:paper_fresh onsets:mid_run_onsets long:long_normal
 alarms: install
 	$(BIN)/fdd simulate --campaign configs/campaigns/paper_stretch.yaml --out $(STRETCH_DATA)
 	$(BIN)/fdd simulate --campaign configs/campaigns/normal_calibration.yaml --profile stretch --out $(ALARM_DATA)
-	$(BIN)/fdd train --data $(STRETCH_DATA) --campaign configs/campaigns/paper_stretch.yaml --artifacts artifacts --protocol grouped --models xgboost --exp $(ROBOT) --alarm-data $(ALARM_DATA) $(FIVE)
+	$(BIN)/fdd train --data $(STRETCH_DATA) --campaign configs/campaigns/paper_stretch.yaml --artifacts artifacts --protocol grouped --models xgboost --exp $(ROBOT) --alarm-data $(ALARM_DATA) --stride $(ROBOT_STRIDE) $(FIVE)
 	for s in $(ALARM_SETS); do set -- $$(echo $$s | tr : ' '); \
 	  $(BIN)/fdd simulate --campaign configs/campaigns/$$2.yaml --profile stretch --out $(GEN)/stretch/$$1/raw || exit 1; \
 	  $(BIN)/fdd evaluate --exp $(ROBOT) --data $(GEN)/stretch/$$1/raw --name $$1 || exit 1; done

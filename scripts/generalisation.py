@@ -24,7 +24,7 @@ DIAGNOSERS = {
     "paper-perrun-grouped": "ideal profile, trained on the paper campaign in per-run rooms",
     "stretch-paper-grouped": "stretch profile, trained on the paper campaign (per-run rooms)",
     "stretch-robot-grouped": "stretch profile, the paper campaign under the default window "
-    "policy (fault_active): the diagnoser for a robot (make alarms)",
+    "policy (fault_active), a window every second: the diagnoser for a robot (make alarms)",
 }
 SETS = {
     "fresh": "fresh seeds",
