@@ -245,7 +245,7 @@ def test_novelty_is_small_for_training_classes_and_large_away_from_them():
 
 
 def test_the_unknown_channel_takes_the_drift_that_raises_soonest_within_the_budget():
-    from fdd.learn.alarms import _unknown_channel
+    from fdd.learn.alarms import _unknown_channel, novel_windows
 
     reference = tuple(np.linspace(0.0, 1.0, 999))  # p = 1 / 1000 beyond 1.0
     # Normal driving with a stretch of moderately novel windows, p = 0.05 (-log p = 3.0):
@@ -255,7 +255,7 @@ def test_the_unknown_channel_takes_the_drift_that_raises_soonest_within_the_budg
     # A level must be more than one novel window adds (log 1000 - drift): two in a row raise
     # at best. Below 2.5 the stretch forces a level that takes three novel windows or more;
     # from 2.5 on two do, and the largest drift, deafest to moderate novelty, wins the tie.
-    (drift, level), sustained, fitted = _unknown_channel(runs, reference, allowed=0)
+    (drift, level), sustained, fitted = _unknown_channel(runs, reference, allowed=0, min_windows=2)
     assert (drift, level) == (6.0, 1.0) and fitted["chosen"]["windows"] == 2
     at_two = next(c for c in fitted["curve"] if c["drift"] == 2.0)
     assert at_two["level"] == 10.0 and at_two["windows"] == 3  # a peak of 9.8; ceil(10 / 4.9)
@@ -268,11 +268,16 @@ def test_the_unknown_channel_takes_the_drift_that_raises_soonest_within_the_budg
     curve = {c["drift"]: (c["level"], c["windows"]) for c in fitted["sustained"]["curve"]}
     assert curve[2.5] == (5.0, 3) and curve[4.0] == (3.0, 5)
     # No fast pair within the budget, no sustained one either.
-    _, none, fitted = _unknown_channel([np.full(600, 2.0)], reference, allowed=0)
+    _, none, fitted = _unknown_channel([np.full(600, 2.0)], reference, allowed=0, min_windows=2)
     assert none == (0.0, None) and fitted["sustained"]["chosen"] is None
     # Nor without hours of Normal driving to fit it on (thresholds from the held-out folds).
-    _, none, _ = _unknown_channel(runs, reference, allowed=0, sustained=False)
+    _, none, _ = _unknown_channel(runs, reference, allowed=0, min_windows=2, sustained=False)
     assert none == (0.0, None)
+    # At a stride of 1 s the same 3 s of new data are four windows: no level below what three
+    # novel windows add (3 x (log 1000 - drift)) is a candidate, and the fastest takes four.
+    assert (novel_windows(3.0), novel_windows(1.5), novel_windows(1.0)) == (2, 3, 4)
+    (drift, level), _, fitted = _unknown_channel(runs, reference, allowed=0, min_windows=4)
+    assert fitted["chosen"]["windows"] == 4 and level > 3 * (np.log(1000) - drift)
 
 
 def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():

@@ -18,9 +18,10 @@ A second, independent channel says "fault, type unknown": each window's novelty 
 (``fdd.learn.novelty``: how unlike every training class it is) becomes a conformal p-value
 against the held-out training windows' scores, and two CUSUMs (Page 1954) add -log p less a
 drift per window: a fast one with a large drift, for windows unlike everything (two in a row
-raise it), and a sustained one with a small drift, for windows only moderately novel but for
-long (a fault whose every window is beyond 99 % of the held-out ones, where Normal driving
-has such windows now and then). An alarm of class ``Unknown`` is raised when either reaches
+raise it at the paper's stride, more at a shorter one: ``novel_windows``), and a sustained
+one with a small drift, for windows only moderately novel but for long (a fault whose every
+window is beyond 99 % of the held-out ones, where Normal driving has such windows now and
+then). An alarm of class ``Unknown`` is raised when either reaches
 its level while no known fault is raised or likelier than not (a known fault's onset windows
 straddle two states and are novel, but that fault is on its way to its own alarm), and
 cleared when both return to zero or a known fault is raised.
@@ -50,7 +51,10 @@ Size = tuple[str, float, str]  # a window's size estimate: its class, the value,
 RAISE_LOGITS = np.arange(0.0, 30.01, 0.25)  # candidate raise thresholds, as log-odds of a fault
 UNKNOWN_LEVELS = np.arange(1.0, 200.01, 0.5)  # candidate CUSUM levels for "Unknown" (nats)
 UNKNOWN_DRIFTS = np.arange(1.0, 6.01, 0.5)  # candidate nats a window takes off that CUSUM
-UNKNOWN_WINDOWS = 2  # novel windows in a row at least, to raise Unknown: one is an odd window
+# New data (s) that novel windows in a row must span to raise Unknown: what two windows span at
+# the paper's 3 s stride, so that a shorter stride, whose overlapping windows all show the same
+# odd moment, is no quicker to call it unknown (novel_windows).
+UNKNOWN_SECONDS = 3.0
 SUSTAINED_P = 0.01  # the p-value of a moderately novel window, which the sustained CUSUM serves
 
 
@@ -440,6 +444,7 @@ def fit_layer(
             [d.novelty for d in driving],
             reference,
             allowed - curve[-1]["alarms"],
+            min_windows=novel_windows(stride_s),
             sustained=source == "alarm data",
         )
         layer = DecisionLayer(**(asdict(layer) | {"novelty_reference": reference,
@@ -470,29 +475,34 @@ def driving_runs(
 
 
 def _unknown_channel(
-    runs: list[np.ndarray], reference: tuple[float, ...], allowed: float, *, sustained: bool = True
+    runs: list[np.ndarray],
+    reference: tuple[float, ...],
+    allowed: float,
+    *,
+    min_windows: int,
+    sustained: bool = True,
 ) -> tuple[tuple[float, float], tuple[float, float | None], dict]:
     """The Unknown CUSUMs' drifts and levels, fast and sustained.
 
-    Fast: for each candidate drift, the lowest level above what one window can add
-    (``UNKNOWN_WINDOWS`` in a row at least) that at most ``allowed`` of the Normal runs'
-    CUSUM excursions (from zero back to zero: one alarm each at most) reach; of these pairs,
-    the one that raises in the fewest windows of a sequence unlike every reference window
-    (p = 1 / (n + 1) each), the larger drift on a tie: it ignores the moderate novelty that
-    Normal driving unlike the training runs (other rooms, longer runs) produces more often
-    than the held-out training runs show. Sustained: for each smaller drift, the lowest level
-    at which the two CUSUMs together (an excursion lasts until both are back at zero) raise at
-    most ``allowed`` times on the same runs; of these, the one that raises in the fewest
-    windows of p = ``SUSTAINED_P`` each, the larger drift on a tie; none when no drift below
-    -log SUSTAINED_P keeps the budget, the fast pair does not, or ``sustained`` is False: the
-    training part's held-out Normal runs (minutes long, in the training rooms) cannot say how
-    often hours of driving elsewhere stay moderately novel, and a level fitted on them raised
-    26 alarms in the ideal world's four hours of Normal driving, where the fast one alone raises
-    none."""
+    Fast: for each candidate drift, the lowest level above what ``min_windows`` - 1 novel
+    windows can add (``min_windows`` in a row at least: ``novel_windows``) that at most
+    ``allowed`` of the Normal runs' CUSUM excursions (from zero back to zero: one alarm each at
+    most) reach; of these pairs, the one that raises in the fewest windows of a sequence unlike
+    every reference window (p = 1 / (n + 1) each), the larger drift on a tie: it ignores the
+    moderate novelty that Normal driving unlike the training runs (other rooms, longer runs)
+    produces more often than the held-out training runs show. Sustained: for each smaller drift,
+    the lowest level at which the two CUSUMs together (an excursion lasts until both are back at
+    zero) raise at most ``allowed`` times on the same runs; of these, the one that raises in the
+    fewest windows of p = ``SUSTAINED_P`` each, the larger drift on a tie; none when no drift
+    below -log SUSTAINED_P keeps the budget, the fast pair does not, or ``sustained`` is False:
+    the training part's held-out Normal runs (minutes long, in the training rooms) cannot say
+    how often hours of driving elsewhere stay moderately novel, and a level fitted on them
+    raised 26 alarms in the ideal world's four hours of Normal driving, where the fast one alone
+    raises none."""
     ceiling = float(np.log(len(reference) + 1.0))  # -log p of the most novel window
     curve = []
     for drift in UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < ceiling]:
-        levels = _levels(float(drift), ceiling)
+        levels = _levels(float(drift), ceiling, min_windows)
         peaks = _peaks(runs, reference, (float(drift),))[:, 0]
         met = [lv for lv in levels if (peaks >= lv).sum() <= max(allowed, 0)]
         level = float(met[0] if met else levels[-1])
@@ -508,20 +518,27 @@ def _unknown_channel(
     ):
         peaks = _peaks(runs, reference, (best["drift"], float(drift)))
         fast = peaks[:, 0] >= best["level"]
-        met = [lv for lv in _levels(float(drift), ceiling)
+        met = [lv for lv in _levels(float(drift), ceiling, min_windows)
                if (fast | (peaks[:, 1] >= lv)).sum() <= max(allowed, 0)]  # fmt: skip
         if met:
             windows = int(np.ceil(met[0] / (moderate - drift)))
             candidates.append({"drift": float(drift), "level": float(met[0]), "windows": windows})
     slow = min(candidates, key=lambda c: (c["windows"], -c["drift"])) if candidates else None
-    fitted = {"chosen": best, "curve": curve, "sustained": {"chosen": slow, "curve": candidates}}
+    fitted = {"chosen": best, "curve": curve, "sustained": {"chosen": slow, "curve": candidates},
+              "min_windows": min_windows}  # fmt: skip
     pair = (slow["drift"], slow["level"]) if slow else (0.0, None)
     return (best["drift"], best["level"]), pair, fitted
 
 
-def _levels(drift: float, ceiling: float) -> np.ndarray:
-    """Candidate CUSUM levels for ``drift``: above what one window can add."""
-    return UNKNOWN_LEVELS[UNKNOWN_LEVELS > (UNKNOWN_WINDOWS - 1) * (ceiling - drift)]
+def novel_windows(stride_s: float) -> int:
+    """Novel windows in a row, at least, that raise Unknown at a stride of ``stride_s``: one
+    and those spanning ``UNKNOWN_SECONDS`` of new data after it (2 at 3 s, 4 at 1 s)."""
+    return 1 + max(1, round(UNKNOWN_SECONDS / stride_s))
+
+
+def _levels(drift: float, ceiling: float, windows: int) -> np.ndarray:
+    """Candidate CUSUM levels for ``drift``: above what ``windows`` - 1 windows can add."""
+    return UNKNOWN_LEVELS[UNKNOWN_LEVELS > (windows - 1) * (ceiling - drift)]
 
 
 def _peaks(
