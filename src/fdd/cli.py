@@ -334,7 +334,9 @@ def train(
     features_file: Annotated[
         Path | None,
         typer.Option(
-            "--features", help="Windows file (default: <data>/../features/windows.parquet)."
+            "--features",
+            help="Windows file (default: <data>/../features/windows.parquet, or beside it one "
+            "named for windows other than configs/features.yaml's: windows-stride10.parquet).",
         ),
     ] = None,
     protocol: Annotated[
@@ -473,7 +475,9 @@ def evaluate(
     features_file: Annotated[
         Path | None,
         typer.Option(
-            "--features", help="Windows file (default: <data>/../features/windows.parquet)."
+            "--features",
+            help="Windows file (default: <data>/../features/windows.parquet, or beside it one "
+            "named for windows other than configs/features.yaml's: windows-stride10.parquet).",
         ),
     ] = None,
     name: Annotated[
