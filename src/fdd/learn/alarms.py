@@ -18,13 +18,13 @@ A second, independent channel says "fault, type unknown": each window's novelty 
 (``fdd.learn.novelty``: how unlike every training class it is) becomes a conformal p-value
 against the held-out training windows' scores, and two CUSUMs (Page 1954) add -log p less a
 drift per window: a fast one with a large drift, for windows unlike everything (two in a row
-raise it at the paper's stride, more at a shorter one: ``novel_windows``), and a sustained
-one with a small drift, for windows only moderately novel but for long (a fault whose every
-window is beyond 99 % of the held-out ones, where Normal driving has such windows now and
-then). An alarm of class ``Unknown`` is raised when either reaches
-its level while no known fault is raised or likelier than not (a known fault's onset windows
-straddle two states and are novel, but that fault is on its way to its own alarm), and
-cleared when both return to zero or a known fault is raised.
+raise it at the paper's stride, more at a shorter one: ``novel_windows``), and a sustained one
+with a small drift, for windows only moderately novel but for long (a fault whose every window
+is beyond 99 % of the held-out ones, where Normal driving has such windows now and then). An
+alarm of class ``Unknown`` is raised when either reaches its level while no known fault is
+raised or likelier than not (a known fault's onset windows straddle two states and are novel,
+but that fault is on its way to its own alarm), and cleared when both return to zero or a known
+fault is raised.
 
 Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, the robot) and
 a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
@@ -321,13 +321,11 @@ def transition_matrix(
     as the labels have it, over its scheduled span: an intermittent fault is present from
     its first ON phase to its last), each run up to ``ends`` (its last window's end): Normal
     -> c at the rate faults of c began after a run's start, c -> Normal at the rate they
-    ended before its end by a stride or more and by more than any of their own OFF phases
-    (a periodic fault whose run ends in an OFF phase would have come back: counted as
-    ended, four such runs of the paper campaign's dropout made its alarms clear-prone
-    enough that intermittent dropout stayed below the raise threshold at a stride of 1 s),
-    both per stride spent in the state they leave,
-    with half a count added (a transition never seen is rare, not impossible); c -> another
-    fault, never scheduled, gets that half count spread over the others."""
+    ended before its end by a stride or more and by more than any of their own OFF phases (a
+    periodic fault whose run ends in an OFF phase would have come back; counted as ended, it
+    lowers how sure the filter can get of that fault), both per stride spent in the state
+    they leave, with half a count added (a transition never seen is rare, not impossible);
+    c -> another fault, never scheduled, gets that half count spread over the others."""
     k = len(classes)
     normal = classes.index(NORMAL)
     onsets, clears, time = np.zeros(k), np.zeros(k), np.zeros(k)
