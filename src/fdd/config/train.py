@@ -51,7 +51,7 @@ class AlarmConfig(Strict):
 
     false_alarms_per_hour: PositiveFloat  # the budget its raise threshold is chosen for
     clear_at: Annotated[float, Field(gt=0, lt=1)]  # P(fault) at or below which an alarm clears
-    novelty_features: Literal["all", "selected"]  # what the Unknown channel's score reads
+    novelty_features: Literal["cross_checks", "all", "selected"]  # what the Unknown channel reads
 
 
 class TrainConfig(Strict):
