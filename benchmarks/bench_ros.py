@@ -43,8 +43,9 @@ def _median_seconds(fn) -> float:
 def _layer_seconds(exp, blocks: Diagnoser, run_file: Path) -> float:
     """What the decision layer adds to diagnosing the run: the novelty scores, calibration,
     the class filter, hysteresis and the Unknown CUSUM on the run's windows, plus computing
-    the features the novelty model reads beyond the model's own (``alarms.novelty_features``:
-    timed as the difference of computing the model's features with and without them)."""
+    the features the novelty model reads beyond the model's own (none unless
+    ``alarms.novelty_features`` is ``all``: then timed as the difference of computing the
+    model's features with and without them)."""
     every = WindowConfig.model_validate(exp.window | {"policy": "last"})  # as streamed
     batch, _ = run_windows(run_file, every)
     x = np.column_stack([batch[f] for f in blocks.features])
@@ -52,7 +53,7 @@ def _layer_seconds(exp, blocks: Diagnoser, run_file: Path) -> float:
     novelty, layer = blocks.novelty, exp.decision("xgboost")
     xn = np.column_stack([batch[f] for f in novelty.features])
     seconds = _median_seconds(
-        lambda _k: run_alarms(layer, t_end, scores, evidence=novelty.evidence(xn))
+        lambda _k: run_alarms(layer, t_end, scores, novelty=novelty.score(xn))
     )
     extra = [f for f in novelty.features if f not in blocks.features]
     if extra:

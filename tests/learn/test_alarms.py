@@ -244,103 +244,82 @@ def test_novelty_is_small_for_training_classes_and_large_away_from_them():
     np.testing.assert_array_equal(chunked[:600], model.score(X))
 
 
-def test_the_evidence_of_a_window_is_its_tail_p_value_in_nats():
-    from fdd.learn.novelty import Novelty
+def test_the_unknown_channel_takes_the_drift_that_raises_soonest_within_the_budget():
+    from fdd.learn.alarms import _unknown_channel, novel_windows
 
-    # One class, one feature: median 0, robust sigma 1, tail threshold 2 sigmas, mean excess
-    # 0.5 sigma, at most 6 nats. Inside the threshold the tail says nothing (0); at 3 sigmas
-    # (either side) p = 0.05 * exp(-(3 - 2) / 0.5), -log p = 3.0 + 2 = 5.0; far out, 6.
-    model = Novelty(("a",), np.zeros(1), np.zeros((1, 1)), np.ones((1, 1)), np.full((1, 1), 2.0),
-                    np.full((1, 1), 0.5), np.array([6.0]))  # fmt: skip
-    e = model.evidence(np.array([[1.0], [3.0], [-3.0], [100.0], [np.nan]]))[:, 0, 0]
-    np.testing.assert_allclose(e, [0.0, -np.log(0.05) + 2.0, -np.log(0.05) + 2.0, 6.0, 0.0])
-    assert model.score(np.array([[3.0]]))[0] == pytest.approx(2.0)  # the excess itself
-    np.testing.assert_array_equal(model.evidence_of(np.array([[1.0], [3.0]]))(np.array([1])),
-                                  model.evidence(np.array([[3.0]])))  # fmt: skip
-
-
-def test_the_unknown_floor_is_the_lowest_whose_cross_fitted_alarms_keep_the_budget():
-    from fdd.learn.alarms import UNKNOWN_DRIFT, _unknown_channel, novel_windows
-
-    # Four runs of Normal driving, one class and two features; in run 0 feature 0 wanders
-    # (10 windows of 5 nats: its CUSUM peaks at 10 x (5 - 3.0) = 20.04). Scored with levels
-    # from the other three runs, which never moved it, run 0 raises at any floor up to 20.04:
-    # with no alarm allowed the floor is 21, with one the lowest above what one window of
-    # the most evidence (log 1000) adds. Feature 0's level is its peak wherever that is higher.
-    quiet = np.zeros((40, 1, 2))
-    wandering = quiet.copy()
-    wandering[10:20, 0, 0] = 5.0
-    runs = [wandering, quiet, quiet, quiet]
-    ceiling, peak = float(np.log(1000.0)), 10 * (5.0 - UNKNOWN_DRIFT)
-    levels, fitted = _unknown_channel(runs, 0, 0.0, min_windows=2, ceiling=ceiling)
-    assert fitted["floor"] == 21.0 and fitted["budget_met"]
-    np.testing.assert_allclose(levels, [21.0, 21.0])
-    levels, fitted = _unknown_channel(runs, 0, 1.0, min_windows=2, ceiling=ceiling)
-    assert fitted["floor"] == 4.0 and fitted["cross_fitted_alarms"] == 1  # > 6.91 - 3.0
-    np.testing.assert_allclose(levels, [peak, 4.0])
-    assert fitted["above_floor"] == 1 and fitted["features"] == 2
-    # At a stride of 1 s the same 3 s of new data are four windows: the floor is above what
-    # three windows of the most evidence add.
+    reference = tuple(np.linspace(0.0, 1.0, 999))  # p = 1 / 1000 beyond 1.0
+    # Normal driving with a stretch of moderately novel windows, p = 0.05 (-log p = 3.0):
+    # a drift below 3 adds them up (at 2, about a nat a window), from 3 on not.
+    moderate = reference[int(0.95 * 999)]
+    runs = [np.r_[np.zeros(20), np.full(10, moderate), np.zeros(20)], np.zeros(50)]
+    # A level must be more than one novel window adds (log 1000 - drift): two in a row raise
+    # at best. Below 2.5 the stretch forces a level that takes three novel windows or more;
+    # from 2.5 on two do, and the largest drift, deafest to moderate novelty, wins the tie.
+    (drift, level), sustained, fitted = _unknown_channel(runs, reference, allowed=0, min_windows=2)
+    assert (drift, level) == (6.0, 1.0) and fitted["chosen"]["windows"] == 2
+    at_two = next(c for c in fitted["curve"] if c["drift"] == 2.0)
+    assert at_two["level"] == 10.0 and at_two["windows"] == 3  # a peak of 9.8; ceil(10 / 4.9)
+    assert [c["windows"] for c in fitted["curve"] if c["drift"] >= 2.5] == [2] * 8
+    # The sustained CUSUM serves windows of p = 0.01 (4.6 nats): at drift 2.5 the stretch
+    # (2.98 nats a window) peaks at 4.8, so its level is 5.0, three such windows; at 3.0 the
+    # stretch adds nothing and the level is the first above one window's 3.9, 4.0: three
+    # windows too, and the larger drift wins the tie; at 4.0, 3.0 takes five.
+    assert sustained == (3.0, 4.0) and fitted["sustained"]["chosen"]["windows"] == 3
+    curve = {c["drift"]: (c["level"], c["windows"]) for c in fitted["sustained"]["curve"]}
+    assert curve[2.5] == (5.0, 3) and curve[4.0] == (3.0, 5)
+    # No fast pair within the budget, no sustained one either.
+    _, none, fitted = _unknown_channel([np.full(600, 2.0)], reference, allowed=0, min_windows=2)
+    assert none == (0.0, None) and fitted["sustained"]["chosen"] is None
+    # Nor without hours of Normal driving to fit it on (thresholds from the held-out folds).
+    _, none, _ = _unknown_channel(runs, reference, allowed=0, min_windows=2, sustained=False)
+    assert none == (0.0, None)
+    # At a stride of 1 s the same 3 s of new data are four windows: no level below what three
+    # novel windows add (3 x (log 1000 - drift)) is a candidate, and the fastest takes four.
     assert (novel_windows(3.0), novel_windows(1.5), novel_windows(1.0)) == (2, 3, 4)
-    _, fitted = _unknown_channel(runs, 0, 1.0, min_windows=4, ceiling=ceiling)
-    assert fitted["floor"] == 12.0  # the first above 3 x 3.91
-    # One run, whose feature wanders beyond every candidate: no other run to fit levels on,
-    # no floor keeps the budget; the highest, and fitted says so.
-    loud = quiet.copy()
-    loud[:, 0, 0] = 20.0
-    _, fitted = _unknown_channel([loud], 0, 0.0, min_windows=2, ceiling=ceiling)
-    assert not fitted["budget_met"] and fitted["floor"] == 400.0
-
-
-def evidence_windows(novel: float, n_calm_before: int, n_novel: int, n_calm_after: int):
-    """(n, 3 classes, 2 features): ``novel`` nats against every class in feature 1."""
-    e = np.zeros((n_calm_before + n_novel + n_calm_after, 3, 2))
-    e[n_calm_before : n_calm_before + n_novel, :, 1] = novel
-    return e
+    (drift, level), _, fitted = _unknown_channel(runs, reference, allowed=0, min_windows=4)
+    assert fitted["chosen"]["windows"] == 4 and level > 3 * (np.log(1000) - drift)
 
 
 def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():
     calm = layer()
-    unknown = DecisionLayer(**{**calm.to_dict(), "unknown_levels": (10.0, 10.0),
-                               "unknown_drift": 3.0})  # fmt: skip
+    reference = tuple(np.linspace(0.0, 1.0, 99))  # p-values from 1/100 up
+    unknown = DecisionLayer(**{**calm.to_dict(), "novelty_reference": reference,
+                               "novelty_drift": 2.0, "unknown_at": 10.0})  # fmt: skip
     t = np.arange(1, 17) * 3.0
-    evidence = evidence_windows(5.6, 2, 4, 10)
+    novelty = np.r_[[0.5, 0.5], [5.0] * 4, [0.5] * 10]
     normal = np.tile([0.9, 0.05, 0.05], (16, 1))
-    _, active, alarms = run_alarms(unknown, t, normal, evidence=evidence)
-    # Each novel window adds 5.6 - 3 = 2.6 nats: the fourth reaches 10.4, at 18 s; each calm
-    # one takes 3 off: the fourth, at 30 s, brings the CUSUM back to zero.
+    _, active, alarms = run_alarms(unknown, t, normal, novelty=novelty)
+    # Each novel window (p = 1/100) adds log(100) - 2 = 2.6 nats: the fourth reaches 10.4, at
+    # 18 s; each calm one (p = 51/100) takes 2 - log(100/51) = 1.33 off: the eighth, at 42 s,
+    # brings the CUSUM back to zero.
     assert [a.cls for a in alarms] == ["Unknown"] and alarms[0].raised_at == 18.0
-    assert alarms[0].cleared_at == 30.0
-    assert alarms[0].probability == pytest.approx(1 - np.exp(-5.6))
+    assert alarms[0].cleared_at == 42.0 and alarms[0].probability == pytest.approx(0.99)
     assert list(active[:5]) == [None] * 5 and active[5] == "Unknown"
-    _, _, none = run_alarms(calm, t, normal, evidence=evidence)  # no channel: no Unknown
+    _, _, none = run_alarms(calm, t, normal, novelty=novelty)  # no channel: no Unknown
     assert none == []
-    # Windows like one class in every feature are not unknown, however unlike the others.
-    like_one = evidence.copy()
-    like_one[:, 2, :] = 0.0
-    assert run_alarms(unknown, t, normal, evidence=like_one)[2] == []
     # Windows a known fault explains (its posterior at clear_at or above, on its way to its
     # own alarm) raise no Unknown, however novel: an onset's windows straddle two states.
     dropout = np.tile([0.3, 0.6, 0.1], (16, 1))
-    posteriors, _, explained = run_alarms(unknown, t, dropout, evidence=evidence)
+    posteriors, _, explained = run_alarms(unknown, t, dropout, novelty=novelty)
     assert posteriors[5, 1] >= 0.5  # at 18 s, where the CUSUM reaches its level
     assert [a.cls for a in explained] == ["Dropout"] and explained[0].raised_at == 24.0
 
 
-def test_a_steady_excess_in_one_feature_adds_up_where_a_maximum_over_features_would_not():
-    """Six windows 1.5 nats past the drift in feature 1 reach a level of 8 at the sixth (9.0),
-    at 24 s; the same excess spread over alternating features never does."""
-    unknown = DecisionLayer(**{**layer().to_dict(), "unknown_levels": (8.0, 8.0),
-                               "unknown_drift": 3.0})  # fmt: skip
-    t = np.arange(1, 11) * 3.0
-    normal = np.tile([0.9, 0.05, 0.05], (10, 1))
-    steady = evidence_windows(4.5, 2, 6, 2)
-    _, _, alarms = run_alarms(unknown, t, normal, evidence=steady)
-    assert [(a.cls, a.raised_at) for a in alarms] == [("Unknown", 24.0)]
-    alternating = steady.copy()
-    alternating[3::2] = alternating[3::2, :, ::-1]  # every other window in feature 0
-    assert run_alarms(unknown, t, normal, evidence=alternating)[2] == []
-    # An experiment of an older fdd (CUSUMs of one score per window) raises no Unknown.
-    old = {k: v for k, v in layer().to_dict().items() if not k.startswith("unknown")}
-    old |= {"novelty_reference": [0.0, 1.0], "novelty_drift": 2.0, "unknown_at": 10.0}
-    assert DecisionLayer.from_dict(old).unknown_levels == ()
+def test_sustained_moderate_novelty_raises_unknown_through_the_slow_cusum():
+    """Windows beyond 99 % of the reference (p = 11/1000, 4.51 nats) never feed the fast
+    CUSUM (drift 6); the sustained one (drift 3) gains 1.51 a window and reaches 4.0 at the
+    third, 15 s, and peaks at 9.1 after the sixth; calm windows (p = 1) take 3 each off, and
+    the fourth, at 36 s, brings it back to zero."""
+    reference = tuple(np.linspace(0.0, 1.0, 999))
+    fast = {**layer().to_dict(), "novelty_reference": reference, "novelty_drift": 6.0,
+            "unknown_at": 1.0}  # fmt: skip
+    both = DecisionLayer(**{**fast, "sustained_drift": 3.0, "sustained_at": 4.0})
+    t = np.arange(1, 13) * 3.0
+    novelty = np.r_[[0.0] * 2, [reference[989]] * 6, [0.0] * 4]
+    normal = np.tile([0.9, 0.05, 0.05], (12, 1))
+    _, _, alarms = run_alarms(both, t, normal, novelty=novelty)
+    assert [(a.cls, a.raised_at, a.cleared_at) for a in alarms] == [("Unknown", 15.0, 36.0)]
+    assert run_alarms(DecisionLayer(**fast), t, normal, novelty=novelty)[2] == []
+    # An experiment of an older fdd has no sustained CUSUM, and keeps working.
+    old = {k: v for k, v in both.to_dict().items() if not k.startswith("sustained")}
+    assert DecisionLayer.from_dict(old).sustained_at is None

@@ -133,10 +133,10 @@ def test_diagnoser_streams_the_batch_predictions(campaign, experiment):
     from fdd.learn.artifacts import read_experiment
 
     layer = read_experiment(experiment).decision("xgboost")
-    assert len(layer.unknown_levels) == len(diag.novelty.features) > 0
-    evidence = diag.novelty.evidence(np.column_stack([batch[f] for f in diag.novelty.features]))
+    assert layer.unknown_at is not None and diag.novelty is not None
+    novelty = diag.novelty.score(np.column_stack([batch[f] for f in diag.novelty.features]))
     _, _, alarms = run_alarms(layer, np.asarray(batch["t_end"]), diag.model.scores(x),
-                              evidence=evidence)  # fmt: skip
+                              novelty=novelty)  # fmt: skip
 
     def when(a):
         return a.cls, a.raised_at, a.cleared_at, round(a.probability, 12)
@@ -430,17 +430,18 @@ def test_a_diagnoser_trained_without_a_fault_on_pure_windows_scores_it_as_unknow
     assert bad.exit_code == 2 and "--policy" in bad.output and "fault_active" in bad.output
 
 
-def test_the_novelty_score_reads_the_cross_checks_every_candidate_feature_or_the_selection():
+def test_the_novelty_score_reads_the_selection_and_the_cross_checks():
     from fdd.learn.train import _novelty_columns
 
     cfg = load_train_config()
     features = ["lidar_p50", "map_offset_mean", "lidar_noise_sigma_mean",
                 "gyro_tf_yaw_residual_mean", "tf_speed_max", "yaw_odom_gyro_shift"]  # fmt: skip
     keep = np.array([True, False, False, False, True, False])
-    # The map and redundancy families, noise estimates and residuals; not the room's ranges
-    # or the speed.
-    assert cfg.alarms.novelty_features == "cross_checks"
-    assert _novelty_columns(cfg, keep, features) == (1, 2, 3, 5)
+    # The selection, and the map and redundancy families, noise estimates and residuals; not
+    # the room's ranges, nor the speed, unless selected.
+    assert cfg.alarms.novelty_features == "selected_and_cross_checks"
+    assert _novelty_columns(cfg, keep, features) == (0, 1, 2, 3, 4, 5)
+    assert _novelty_columns(cfg, ~keep, features) == (1, 2, 3, 5)
     for which, cols in (("all", (0, 1, 2, 3, 4, 5)), ("selected", (0, 4))):
         alarms = cfg.alarms.model_copy(update={"novelty_features": which})
         assert _novelty_columns(cfg.model_copy(update={"alarms": alarms}), keep, features) == cols

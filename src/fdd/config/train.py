@@ -51,7 +51,8 @@ class AlarmConfig(Strict):
 
     false_alarms_per_hour: PositiveFloat  # the budget its raise threshold is chosen for
     clear_at: Annotated[float, Field(gt=0, lt=1)]  # P(fault) at or below which an alarm clears
-    novelty_features: Literal["cross_checks", "all", "selected"]  # what the Unknown channel reads
+    # What the Unknown channel's score reads (fdd.learn.novelty).
+    novelty_features: Literal["selected_and_cross_checks", "selected", "all"]
 
 
 class TrainConfig(Strict):

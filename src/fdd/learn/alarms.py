@@ -14,35 +14,30 @@ hysteresis on the probability that some fault is present:
   ``raise_at``, and cleared when it falls to ``clear_at``; an alarm of another fault whose own
   probability reaches ``raise_at`` replaces it.
 
-A second, independent channel says "fault, type unknown": per class and feature, a CUSUM (Page
-1954) of the windows' tail evidence (``fdd.learn.novelty.Novelty.evidence``: -log of the
-p-value of the window's distance from the class in that feature, 0 inside the held-out tail)
-less a drift of -log TAIL, so a window just at the tail's threshold adds nothing and a feature
-that stays beyond it accumulates. Feature by feature, not the window's largest excess over all
-of them: a fault shows as a steady excess in one or a few features, which a maximum over many
-features, each of them now and then in its tail on Normal driving, dilutes. Each feature's
-CUSUM has its own level: at least a floor, and above the highest it reached on the Normal
-driving the thresholds are fitted on (a feature that wanders in some rooms raises nothing
-there, and is less sensitive everywhere). The statistic is the smallest over classes of the
-largest over features of CUSUM / level: at 1, every class has a feature whose evidence against
-it reached its level. An alarm of class ``Unknown`` is raised then, while no known fault is
+A second, independent channel says "fault, type unknown": each window's novelty score
+(``fdd.learn.novelty``: how unlike every training class it is) becomes a conformal p-value
+against the held-out training windows' scores, and two CUSUMs (Page 1954) add -log p less a
+drift per window: a fast one with a large drift, for windows unlike everything (two in a row
+raise it at the paper's stride, more at a shorter one: ``novel_windows``), and a sustained one
+with a small drift, for windows only moderately novel but for long (a fault whose every window
+is beyond 99 % of the held-out ones, where Normal driving has such windows now and then). An
+alarm of class ``Unknown`` is raised when either reaches its level while no known fault is
 raised or likelier than not (a known fault's onset windows straddle two states and are novel,
-but that fault is on its way to its own alarm), and cleared when the statistic returns to zero
-(the windows look like some class again in every feature) or a known fault is raised.
+but that fault is on its way to its own alarm), and cleared when both return to zero or a known
+fault is raised.
 
 Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, the robot) and
 a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
 The parameters are fitted on training runs only (``fit_layer``): the temperature and the
 transitions from them, ``raise_at`` as the most sensitive threshold whose alarms on Normal
-driving stay within the budget, and the Unknown CUSUMs' floor within what that leaves, its
-false alarms counted by cross-fitting over the Normal runs (``_unknown_channel``). Normal
-driving is hours of it the final model never saw (``fdd train --alarm-data``) or else the
-training part's Normal runs as the folds' held-out predictions and novelty models have them.
+driving stay within the budget, and the Unknown CUSUMs' drifts and levels within what that
+leaves. Normal driving is hours of it the final model never saw (``fdd train
+--alarm-data``) or else the training part's Normal runs as the folds' held-out predictions
+have them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from itertools import pairwise
 
@@ -51,17 +46,16 @@ import pandas as pd
 
 from fdd.faults.base import NORMAL, UNKNOWN
 from fdd.learn.calibration import FLOOR, fit_temperature
-from fdd.learn.novelty import TAIL
 
 Size = tuple[str, float, str]  # a window's size estimate: its class, the value, its unit
 RAISE_LOGITS = np.arange(0.0, 30.01, 0.25)  # candidate raise thresholds, as log-odds of a fault
-UNKNOWN_FLOORS = np.arange(1.0, 400.01, 1.0)  # candidate floors of the Unknown CUSUMs' levels
-UNKNOWN_DRIFT = float(-np.log(TAIL))  # nats a window takes off them: its tail threshold's
-UNKNOWN_FOLDS = 4  # the Normal runs' cross-fitting folds, for the floor's false alarms
+UNKNOWN_LEVELS = np.arange(1.0, 200.01, 0.5)  # candidate CUSUM levels for "Unknown" (nats)
+UNKNOWN_DRIFTS = np.arange(1.0, 6.01, 0.5)  # candidate nats a window takes off that CUSUM
 # New data (s) that novel windows in a row must span to raise Unknown: what two windows span at
 # the paper's 3 s stride, so that a shorter stride, whose overlapping windows all show the same
 # odd moment, is no quicker to call it unknown (novel_windows).
 UNKNOWN_SECONDS = 3.0
+SUSTAINED_P = 0.01  # the p-value of a moderately novel window, which the sustained CUSUM serves
 
 
 @dataclass(frozen=True)
@@ -81,12 +75,11 @@ class Alarm:
 @dataclass(frozen=True)
 class Driving:
     """One run of Normal driving as a model scores it, its windows in time order: their
-    ends (s), class probabilities (n, k) and novelty evidence (n, classes, features;
-    ``Novelty.evidence``; None: no Unknown channel)."""
+    ends (s), class probabilities (n, k) and novelty scores (None: no Unknown channel)."""
 
     t_end: np.ndarray
     scores: np.ndarray
-    evidence: np.ndarray | None = None
+    novelty: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -101,8 +94,11 @@ class DecisionLayer:
     raise_at: float  # P(fault) at which an alarm is raised
     clear_at: float  # P(fault) at or below which it is cleared
     fitted: dict = field(default_factory=dict)  # what the thresholds were chosen on
-    unknown_levels: tuple[float, ...] = ()  # per novelty feature, its CUSUMs' level (): none
-    unknown_drift: float = UNKNOWN_DRIFT  # nats a window takes off them
+    novelty_reference: tuple[float, ...] = ()  # held-out training windows' scores, sorted
+    novelty_drift: float = 0.0  # nats a window takes off the CUSUM
+    unknown_at: float | None = None  # the CUSUM level raising "Unknown" (None: no channel)
+    sustained_drift: float = 0.0  # the same of the sustained CUSUM
+    sustained_at: float | None = None  # its level (None: no sustained CUSUM)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -118,10 +114,11 @@ class DecisionLayer:
             raise_at=float(d["raise_at"]),
             clear_at=float(d["clear_at"]),
             fitted=dict(d["fitted"]),
-            # An older fdd's Unknown channel (CUSUMs of one score per window) is not this one:
-            # its experiments raise no Unknown until trained again.
-            unknown_levels=tuple(d.get("unknown_levels", ())),
-            unknown_drift=float(d.get("unknown_drift", UNKNOWN_DRIFT)),
+            novelty_reference=tuple(d["novelty_reference"]),
+            novelty_drift=float(d["novelty_drift"]),
+            unknown_at=d["unknown_at"],
+            sustained_drift=float(d.get("sustained_drift", 0.0)),  # an older fdd had none
+            sustained_at=d.get("sustained_at"),
         )
 
     def start(self) -> AlarmFilter:
@@ -223,17 +220,21 @@ class Hysteresis:
 
 
 class NoveltyCusum:
-    """The "Unknown" channel's statistic: per class and feature g = max(0, g + evidence -
-    drift); returned, the smallest over classes of the largest over features of g / level."""
+    """The "Unknown" channel's statistic: g = max(0, g - log p - drift), p the conformal
+    p-value of a window's novelty score among the reference scores."""
 
-    def __init__(self, levels: tuple[float, ...], drift: float):
-        self.levels = np.asarray(levels, dtype=float)
+    def __init__(self, reference: tuple[float, ...], drift: float):
+        self.reference = np.asarray(reference, dtype=float)
         self.drift = drift
-        self.g: np.ndarray | float = 0.0
+        self.g = 0.0
+        self.p = 1.0
 
-    def push(self, evidence: np.ndarray) -> float:
-        self.g = np.maximum(0.0, self.g + evidence - self.drift)
-        return float((self.g / self.levels).max(axis=1).min())
+    def push(self, score: float) -> float:
+        n = len(self.reference)
+        at_least = n - np.searchsorted(self.reference, score, side="left")
+        self.p = (1.0 + at_least) / (1.0 + n)
+        self.g = max(0.0, self.g - float(np.log(self.p)) - self.drift)
+        return self.g
 
 
 class AlarmFilter:
@@ -243,8 +244,12 @@ class AlarmFilter:
         self.layer = layer
         self.forward = ForwardFilter(layer)
         self.hysteresis = Hysteresis(layer.classes, layer.raise_at, layer.clear_at)
-        levels = layer.unknown_levels
-        self.cusum = NoveltyCusum(levels, layer.unknown_drift) if levels else None
+        # The Unknown channel's CUSUMs and their levels: the fast one, and the sustained one.
+        self.cusums: list[tuple[NoveltyCusum, float]] = []
+        for drift, level in ((layer.novelty_drift, layer.unknown_at),
+                             (layer.sustained_drift, layer.sustained_at)):  # fmt: skip
+            if layer.unknown_at is not None and level is not None:
+                self.cusums.append((NoveltyCusum(layer.novelty_reference, drift), level))
         normal = layer.classes.index(NORMAL)
         self._faults = np.array([i for i in range(len(layer.classes)) if i != normal])
         self._unknown: list[Alarm] = []
@@ -255,27 +260,25 @@ class AlarmFilter:
         t: float,
         scores: np.ndarray,
         size: Size | None = None,
-        evidence: np.ndarray | None = None,
+        novelty: float | None = None,
     ) -> tuple[np.ndarray, str | None]:
         """The posterior after the window ending at ``t`` and the class of the alarm active
         then (None: no alarm). ``size`` is the window's size estimate (class, value, unit),
-        ``evidence`` its novelty evidence (classes, features; ``Novelty.evidence``; None: no
-        Unknown channel)."""
+        ``novelty`` its novelty score (``fdd.learn.novelty``; None: no Unknown channel)."""
         posterior = self.forward.push(t, scores)
         self.hysteresis.push(t, posterior, size)
         known = self.hysteresis.active
-        if self.cusum is not None and evidence is not None:
-            g = self.cusum.push(evidence)
-            if self._open is not None and (g <= 0.0 or known is not None):
+        if self.cusums and novelty is not None:
+            g = [c.push(novelty) for c, _ in self.cusums]
+            if self._open is not None and (max(g) <= 0.0 or known is not None):
                 self._unknown.append(Alarm(UNKNOWN, self._open[0], t, self._open[1]))
                 self._open = None
             explained = self._faults.size and posterior[self._faults].max() >= self.layer.clear_at
-            if self._open is None and known is None and not explained and g >= 1.0:
+            reached = any(gi >= level for gi, (_, level) in zip(g, self.cusums, strict=True))
+            if self._open is None and known is None and not explained and reached:
                 self._open = (t, 0.0)
             if self._open is not None:
-                # The window's p-value against its nearest class, in its most novel feature.
-                nearest = float(np.exp(-np.asarray(evidence).max(axis=1).min()))
-                self._open = (self._open[0], max(self._open[1], 1.0 - nearest))
+                self._open = (self._open[0], max(self._open[1], 1.0 - self.cusums[0][0].p))
         if known is not None:
             return posterior, self.layer.classes[known]
         return posterior, None if self._open is None else UNKNOWN
@@ -294,7 +297,7 @@ def run_alarms(
     t_end: np.ndarray,
     scores: np.ndarray,
     sizes: list[Size | None] | None = None,
-    evidence: np.ndarray | None = None,
+    novelty: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, list[Alarm]]:
     """One run's windows (in time order) through a fresh filter: the posteriors (n, k), the
     active alarm's class after each window (None: none) and the alarms."""
@@ -306,7 +309,7 @@ def run_alarms(
             float(t),
             scores[i],
             None if sizes is None else sizes[i],
-            None if evidence is None else evidence[i],
+            None if novelty is None else float(novelty[i]),
         )
     return posteriors, active, f.alarms
 
@@ -372,23 +375,22 @@ def fit_layer(
     weights: np.ndarray,
     budget_per_hour: float,
     clear_at: float,
+    novelty: np.ndarray | None = None,
     driving: list[Driving] | None = None,
-    source: str = "alarm data",
-    ceiling: float = 0.0,
 ) -> DecisionLayer:
     """The layer for a model, from its held-out predictions on training runs (``scores``
     (n, k) of windows of held-out folds, with their ``labels``, ``run_id``, ``t_end``,
-    ``scenario``; ``records`` the runs' records; ``weights`` the training's sample weights).
+    ``scenario``; ``records`` the runs' records; ``weights`` the training's sample weights;
+    ``novelty`` their novelty scores from the folds' novelty models, for the Unknown channel).
 
     The raise threshold is the lowest candidate (at or above ``clear_at``) whose alarms on
     Normal driving stay within ``budget_per_hour`` per hour of it; the Unknown channel's
-    levels then within what the budget leaves (``_unknown_channel``), when the driving carries
-    novelty evidence (``ceiling``: the most one window gives, ``Novelty.ceiling``). Normal
-    driving is ``driving`` when given (``source`` says what it is: runs the model never saw,
-    scored by it, hours enough to resolve the budget, or the training part's Normal runs as
-    the folds that did not see them score them), else the Normal runs among the held-out
-    predictions, without evidence. With no Normal driving, or
-    when no candidate stays within it, the highest candidate (and ``fitted`` says so)."""
+    drift and level then the pair, among those whose alarms there stay within what the budget
+    leaves, that raises soonest on windows unlike any reference window (``_unknown_channel``).
+    Normal driving is ``driving`` when given (runs the model never saw, scored by it: hours
+    enough to resolve the budget), else the Normal runs among the held-out predictions. With
+    no Normal driving, or when no candidate stays within it, the highest candidate (and
+    ``fitted`` says so)."""
     y = np.array([classes.index(c) for c in labels])
     temperature = fit_temperature(scores, y, weights)
     # The weighted share of each class, with one average window added to each (a class with
@@ -401,9 +403,12 @@ def fit_layer(
         tuple(classes), temperature, tuple(prior.tolist()),
         tuple(tuple(r) for r in transition.tolist()), stride_s, 0.5, 0.5,
     )  # fmt: skip
+    source = "alarm data"
     if driving is None:
         source, held_out = "held-out folds", scenario == "normal"
-        driving = driving_runs(scores[held_out], run_id[held_out], t_end[held_out])
+        driving = driving_runs(
+            scores[held_out], run_id[held_out], t_end[held_out], _at(novelty, held_out)
+        )
     paths = [(d.t_end, run_alarms(base, d.t_end, d.scores)[0]) for d in driving]
     hours = sum(len(d.t_end) for d in driving) * stride_s / 3600.0
     allowed = np.floor(budget_per_hour * hours + 1e-9)
@@ -431,111 +436,96 @@ def fit_layer(
         "transitions": counts,
         "curve": curve,
     }
-    if driving and all(d.evidence is not None for d in driving):
-        levels, fitted["unknown"] = _unknown_channel(
-            [d.evidence for d in driving],
-            classes.index(NORMAL),
+    if novelty is not None:
+        reference = tuple(np.sort(np.asarray(novelty, dtype=float)).tolist())
+        (drift, level), sustained, fitted["unknown"] = _unknown_channel(
+            [d.novelty for d in driving],
+            reference,
             allowed - curve[-1]["alarms"],
             min_windows=novel_windows(stride_s),
-            ceiling=ceiling,
+            sustained=source == "alarm data",
         )
-        layer = DecisionLayer(**(asdict(layer) | {"unknown_levels": levels}))
-    total = sum(len(run_alarms(layer, d.t_end, d.scores, evidence=d.evidence)[2])
+        layer = DecisionLayer(**(asdict(layer) | {"novelty_reference": reference,
+                                                  "novelty_drift": drift,
+                                                  "unknown_at": level,
+                                                  "sustained_drift": sustained[0],
+                                                  "sustained_at": sustained[1]}))  # fmt: skip
+    total = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty)[2])
                 for d in driving)  # fmt: skip
     fitted |= {"alarms_at_raise": total, "budget_met": bool(hours and total <= allowed)}
     return DecisionLayer(**(asdict(layer) | {"fitted": fitted}))
 
 
+def _at(values: np.ndarray | None, index: np.ndarray) -> np.ndarray | None:
+    return None if values is None else values[index]
+
+
 def driving_runs(
-    scores: np.ndarray,
-    run_id: np.ndarray,
-    t_end: np.ndarray,
-    evidence: np.ndarray | None = None,
+    scores: np.ndarray, run_id: np.ndarray, t_end: np.ndarray, novelty: np.ndarray | None = None
 ) -> list[Driving]:
     """Windows of Normal driving (any order) as one ``Driving`` per run, in run order."""
     out = []
     for run in sorted(set(run_id)):
         mine = np.flatnonzero(run_id == run)
         mine = mine[np.argsort(t_end[mine], kind="stable")]
-        out.append(Driving(t_end[mine], scores[mine], None if evidence is None else evidence[mine]))
+        out.append(Driving(t_end[mine], scores[mine], _at(novelty, mine)))
     return out
 
 
 def _unknown_channel(
-    runs: list[np.ndarray], normal: int, allowed: float, *, min_windows: int, ceiling: float
-) -> tuple[tuple[float, ...], dict]:
-    """Per feature, the Unknown CUSUMs' level, from Normal driving's evidence (``runs``: per
-    run (n, classes, features); ``normal`` the Normal class's index).
+    runs: list[np.ndarray],
+    reference: tuple[float, ...],
+    allowed: float,
+    *,
+    min_windows: int,
+    sustained: bool = True,
+) -> tuple[tuple[float, float], tuple[float, float | None], dict]:
+    """The Unknown CUSUMs' drifts and levels, fast and sustained.
 
-    A feature's level is the larger of a floor and the highest its Normal CUSUM reached on the
-    runs. The floor is the lowest candidate above what ``min_windows`` - 1 windows of the most
-    evidence (``ceiling`` each) can add (``novel_windows``) at which the channel raises at most
-    ``allowed`` times on the runs, counted by cross-fitting: each fold of runs scored with
-    levels from the others (a run's own highest would hide what is new in it, and a new room
-    brings features no other run moved), the alarms of an excursion (from zero back to zero)
-    counted once. Raises only fall as the floor rises, so a bisection finds it; when none keeps the
-    budget, the highest (``fitted`` says so)."""
-    drift = UNKNOWN_DRIFT
-    paths = [_cusum_path(e, drift) for e in runs]
-    peaks = np.array([p[:, normal, :].max(axis=0) if len(p) else np.zeros(p.shape[2])
-                      for p in paths])  # fmt: skip
-    floors = UNKNOWN_FLOORS[UNKNOWN_FLOORS > (min_windows - 1) * max(ceiling - drift, 0.0)]
-    folds = np.arange(len(runs)) % min(UNKNOWN_FOLDS, max(len(runs), 1))
-
-    def raises(floor: float) -> int:
-        n = 0
-        for k in np.unique(folds):
-            others = peaks[folds != k]
-            levels = np.maximum(floor, others.max(axis=0)) if len(others) else np.full(
-                peaks.shape[1], floor)  # fmt: skip
-            n += sum(_excursions(paths[i], levels) for i in np.flatnonzero(folds == k))
-        return n
-
-    lo, hi = 0, len(floors) - 1
-    met = raises(float(floors[hi])) <= max(allowed, 0)
-    while met and lo < hi:  # the lowest floor within the budget
-        mid = (lo + hi) // 2
-        if raises(float(floors[mid])) <= max(allowed, 0):
-            hi = mid
-        else:
-            lo = mid + 1
-    floor = float(floors[hi])
-    levels = np.maximum(floor, peaks.max(axis=0))
-    fitted = {
-        "floor": floor,
-        "budget_met": bool(met),
-        "cross_fitted_alarms": raises(floor),
-        "allowed": float(allowed),
-        "min_windows": min_windows,
-        "drift": drift,
-        "above_floor": int((levels > floor).sum()),  # features whose level their peak set
-        "features": len(levels),
-    }
-    return tuple(levels.tolist()), fitted
-
-
-def _cusum_path(evidence: np.ndarray, drift: float) -> np.ndarray:
-    """(n, classes, features) the CUSUMs after each window of one run."""
-    out = np.empty_like(evidence, dtype=float)
-    g = np.zeros(evidence.shape[1:])
-    for i, e in enumerate(evidence):
-        g = np.maximum(0.0, g + e - drift)
-        out[i] = g
-    return out
-
-
-def _excursions(path: np.ndarray, levels: np.ndarray) -> int:
-    """How many of a run's excursions (from zero until the statistic is back at zero) reach
-    the statistic 1 at ``levels``: one Unknown alarm each at most."""
-    stat = (path / levels).max(axis=2).min(axis=1)
-    if not len(stat):
-        return 0
-    on = stat > 0.0
-    starts = np.flatnonzero(on & ~np.concatenate([[False], on[:-1]]))
-    if not len(starts):
-        return 0
-    peaks = np.maximum.reduceat(np.where(on, stat, 0.0), starts)
-    return int((peaks >= 1.0).sum())
+    Fast: for each candidate drift, the lowest level above what ``min_windows`` - 1 novel
+    windows can add (``min_windows`` in a row at least: ``novel_windows``) that at most
+    ``allowed`` of the Normal runs' CUSUM excursions (from zero back to zero: one alarm each at
+    most) reach; of these pairs, the one that raises in the fewest windows of a sequence unlike
+    every reference window (p = 1 / (n + 1) each), the larger drift on a tie: it ignores the
+    moderate novelty that Normal driving unlike the training runs (other rooms, longer runs)
+    produces more often than the held-out training runs show. Sustained: for each smaller drift,
+    the lowest level at which the two CUSUMs together (an excursion lasts until both are back at
+    zero) raise at most ``allowed`` times on the same runs; of these, the one that raises in the
+    fewest windows of p = ``SUSTAINED_P`` each, the larger drift on a tie; none when no drift
+    below -log SUSTAINED_P keeps the budget, the fast pair does not, or ``sustained`` is False:
+    the training part's held-out Normal runs (minutes long, in the training rooms) cannot say
+    how often hours of driving elsewhere stay moderately novel, and a level fitted on them
+    raised 26 alarms in the ideal world's four hours of Normal driving, where the fast one alone
+    raises none."""
+    ceiling = float(np.log(len(reference) + 1.0))  # -log p of the most novel window
+    curve = []
+    for drift in UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < ceiling]:
+        levels = _levels(float(drift), ceiling, min_windows)
+        peaks = _peaks(runs, reference, (float(drift),))[:, 0]
+        met = [lv for lv in levels if (peaks >= lv).sum() <= max(allowed, 0)]
+        level = float(met[0] if met else levels[-1])
+        windows = int(np.ceil(level / (ceiling - drift)))
+        curve.append({"drift": float(drift), "level": level, "windows": windows, "met": bool(met)})
+    best = min(curve, key=lambda c: (not c["met"], c["windows"], -c["drift"]))
+    moderate = -float(np.log(SUSTAINED_P))
+    candidates = []
+    for drift in (
+        UNKNOWN_DRIFTS[UNKNOWN_DRIFTS < min(moderate, best["drift"])]
+        if best["met"] and sustained
+        else []
+    ):
+        peaks = _peaks(runs, reference, (best["drift"], float(drift)))
+        fast = peaks[:, 0] >= best["level"]
+        met = [lv for lv in _levels(float(drift), ceiling, min_windows)
+               if (fast | (peaks[:, 1] >= lv)).sum() <= max(allowed, 0)]  # fmt: skip
+        if met:
+            windows = int(np.ceil(met[0] / (moderate - drift)))
+            candidates.append({"drift": float(drift), "level": float(met[0]), "windows": windows})
+    slow = min(candidates, key=lambda c: (c["windows"], -c["drift"])) if candidates else None
+    fitted = {"chosen": best, "curve": curve, "sustained": {"chosen": slow, "curve": candidates},
+              "min_windows": min_windows}  # fmt: skip
+    pair = (slow["drift"], slow["level"]) if slow else (0.0, None)
+    return (best["drift"], best["level"]), pair, fitted
 
 
 def novel_windows(stride_s: float) -> int:
@@ -544,17 +534,42 @@ def novel_windows(stride_s: float) -> int:
     return 1 + max(1, round(UNKNOWN_SECONDS / stride_s))
 
 
+def _levels(drift: float, ceiling: float, windows: int) -> np.ndarray:
+    """Candidate CUSUM levels for ``drift``: above what ``windows`` - 1 windows can add."""
+    return UNKNOWN_LEVELS[UNKNOWN_LEVELS > (windows - 1) * (ceiling - drift)]
+
+
+def _peaks(
+    runs: list[np.ndarray], reference: tuple[float, ...], drifts: tuple[float, ...]
+) -> np.ndarray:
+    """(excursions, len(drifts)): CUSUMs of ``drifts`` fed the same windows of each run, the
+    peak of each over each excursion (from all at zero until all are back at zero: how long
+    an Unknown alarm of the channel lasts at most)."""
+    rows = []
+    for scores in runs:
+        cusums = [NoveltyCusum(reference, d) for d in drifts]
+        peak = [0.0] * len(drifts)  # Python floats: a few per window, where numpy costs more
+        for s in scores:
+            g = [c.push(float(s)) for c in cusums]
+            peak = [max(a, b) for a, b in zip(peak, g, strict=True)]
+            if max(g) <= 0.0 and max(peak) > 0.0:
+                rows.append(peak)
+                peak = [0.0] * len(drifts)
+        if max(peak) > 0.0:
+            rows.append(peak)
+    return np.array(rows, dtype=float).reshape(-1, len(drifts))
+
+
 def alarms_by_run(
     layer: DecisionLayer,
     scores: np.ndarray,
     run_id: np.ndarray,
     t_end: np.ndarray,
-    evidence: Callable[[np.ndarray], np.ndarray] | None = None,
+    novelty: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, dict[str, list[Alarm]]]:
     """The layer over the windows of many runs (any order), each run from its start: per
     window the class of the active alarm (NORMAL when none) and P(fault), and each run's
-    alarms. ``evidence`` gives the novelty evidence of the windows at given positions (one
-    run at a time: all windows' would be windows x classes x features floats at once)."""
+    alarms."""
     decision = np.full(len(t_end), NORMAL, dtype=object)
     fault = np.zeros(len(t_end))
     normal = layer.classes.index(NORMAL)
@@ -563,9 +578,8 @@ def alarms_by_run(
         mine = np.flatnonzero(run_id == run)
         mine = mine[np.argsort(t_end[mine], kind="stable")]
         posteriors, active, out[run] = run_alarms(
-            layer, t_end[mine], scores[mine],
-            evidence=None if evidence is None else evidence(mine),
-        )  # fmt: skip
+            layer, t_end[mine], scores[mine], novelty=_at(novelty, mine)
+        )
         decision[mine] = np.where(active == None, NORMAL, active)  # noqa: E711 (elementwise)
         fault[mine] = 1.0 - posteriors[:, normal]
     return decision, fault, out
@@ -581,13 +595,11 @@ def fit_from_predictions(
     budget_per_hour: float,
     clear_at: float,
     driving: list[Driving] | None = None,
-    source: str = "alarm data",
-    ceiling: float = 0.0,
 ) -> DecisionLayer:
     """``fit_layer`` on one model's held-out fold predictions as an experiment stores them
     (``predictions.parquet``, split ``cv``: every window of the training part, scored by the
-    fold model that did not see its run), and ``driving`` (what ``source`` says) for its
-    thresholds when given."""
+    fold model that did not see its run, with its fold's novelty score when it has one), and
+    ``driving`` for its thresholds when given."""
     from fdd.learn.models import sample_weights
 
     labels = cv["label"].to_numpy(dtype=object)
@@ -604,7 +616,6 @@ def fit_from_predictions(
         weights=sample_weights(labels, normal_weight),
         budget_per_hour=budget_per_hour,
         clear_at=clear_at,
+        novelty=cv["novelty"].to_numpy(dtype=float) if "novelty" in cv else None,
         driving=driving,
-        source=source,
-        ceiling=ceiling,
     )

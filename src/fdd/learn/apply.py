@@ -172,10 +172,9 @@ def evaluate_dataset(
         scores = saved["model"].scores(
             _columns(frame, saved["features"], f"the {name} model", path)
         )
-        novelty, novel, evidence = saved["novelty"], None, None
-        if novelty is not None:
-            x_novel = _columns(frame, novelty.features, "the novelty model", path)
-            novel, evidence = novelty.score(x_novel), novelty.evidence_of(x_novel)
+        novelty = saved["novelty"]
+        novel = None if novelty is None else novelty.score(
+            _columns(frame, novelty.features, "the novelty model", path))  # fmt: skip
         predicted = np.array([classes[i] for i in scores.argmax(axis=1)], dtype=object)
         scenario = frame["scenario"].to_numpy(dtype=object)
         m = held_out_metrics(
@@ -185,7 +184,7 @@ def evaluate_dataset(
         )  # fmt: skip
         m["per_scenario"] = per_scenario(frame, predicted)
         layer = exp.decision(name)
-        decision, fault, raised = alarms_by_run(layer, scores, runs, t_end, evidence)
+        decision, fault, raised = alarms_by_run(layer, scores, runs, t_end, novel)
         m["alarms"] = alarm_metrics(
             raised, decision, run_id=runs, t_end=t_end, scenario=scenario, episodes=episodes,
             stride_s=stride_s, window_s=stride_s * window.size / window.stride,

@@ -174,15 +174,15 @@ class Experiment:
     def final_model(self, name: str) -> dict:
         """The saved final model ``name``: ``model``, its ``features``, ``classes`` and
         ``novelty`` (``fdd.learn.novelty.Novelty``; None from an older fdd, whose novelty
-        model gives no evidence per feature, which the Unknown channel accumulates: it stays
-        off until the experiment is trained again)."""
+        model read the selected features only and scores no unknown fault it was not
+        trained on: its Unknown channel stays off until it is trained again)."""
         import joblib
 
         path = self.path / model_file(name)
         if not path.exists():
             raise DataContractError(f"{path}: no final {name} model in this experiment")
         saved = {"novelty": None} | joblib.load(path)
-        if not hasattr(saved["novelty"], "ceiling"):  # an older fdd's: no evidence of its own
+        if not hasattr(saved["novelty"], "features"):
             saved["novelty"] = None
         return saved
 

@@ -64,7 +64,7 @@ class Diagnoser:
         self.filter = layer.start() if layer is not None else None
         self.novelty = novelty
         # What each window needs: the model's features, and the novelty model's
-        # (alarms.novelty_features: the cross-checks by default).
+        # (alarms.novelty_features: the cross-checks too, by default).
         extra = [] if novelty is None else [f for f in novelty.features if f not in features]
         self._computed = [*features, *extra]
         self.magnitudes = magnitudes or {"features": [], "regressors": {}, "units": {}}
@@ -168,10 +168,9 @@ class Diagnoser:
         x = np.column_stack([values[f] for f in self.features])
         self.undefined |= {f for f in self.features if not np.isfinite(values[f]).all()}
         scores = self.model.scores(x)
-        evidence = None
-        if self.novelty is not None and self.filter is not None:
-            x_novel = np.column_stack([values[f] for f in self.novelty.features])
-            evidence = self.novelty.evidence(x_novel)
+        novel = None
+        if self.novelty is not None:
+            novel = self.novelty.score(np.column_stack([values[f] for f in self.novelty.features]))
         picked = scores.argmax(axis=1)
         labels = [self.classes[i] for i in picked]
         sizes: list[float | None] = [None] * len(labels)
@@ -193,7 +192,7 @@ class Diagnoser:
             if self.filter is not None:
                 size = None if sizes[i] is None else (c, sizes[i], unit)
                 posterior, alarm = self.filter.push(
-                    float(t_end[i]), scores[i], size, None if evidence is None else evidence[i]
+                    float(t_end[i]), scores[i], size, None if novel is None else float(novel[i])
                 )
                 fault = 1.0 - float(posterior[self.classes.index(NORMAL)])
             out.append(Diagnosis(c, float(scores[i, picked[i]]), sizes[i], unit, alarm, fault))

@@ -2,11 +2,13 @@
 
 A classifier always answers with one of its classes, so a fault it never saw is called a
 known fault, or Normal. The score reads the columns it is fitted on (``alarms.novelty_features``):
-the cross-checks among the candidate features (the default), every candidate feature, or the
-model's selected features; not only the selected ones, since a fault nobody trained on may
-show only in features that separate no known class (left out of training, Gaussian noise
-shows only in the noise estimates, which a classifier of the other classes has no reason to
-select). Per class and feature it compares the window's robust
+the model's selected features and the candidate features that cross-check a sensor
+(``cross_checks``, the default), the selected ones alone, or every candidate feature. Not the
+selected ones alone, since a fault nobody trained on may show only in features that separate
+no known class (left out of training, Gaussian noise shows only in the noise estimates, a
+gyro bias only in the gyro against the wheels, which a classifier of the other classes has no
+reason to select); not every feature, since those that describe the room (ranges, free
+space, clutter) are novel in each new room. Per class and feature it compares the window's robust
 distance from the class median with the same distances of the class's windows in runs held
 out of the fit (grouped folds by run: another room, another unit), so a feature that varies
 from run to run counts for little and a steady one for much. Beyond the held-out distances'
@@ -16,18 +18,13 @@ growing where an empirical p-value would stop at the last held-out window. A win
 for a class is its largest excess over the features, and its novelty the smallest over the
 classes: unlike every class in at least one feature.
 
-The decision layer (``fdd.learn.alarms``) reads the same excesses per class and feature as
-evidence (``evidence``: the tail's -log p-value) and accumulates them feature by feature, so a
-run of windows unlike everything it was trained on raises an alarm of class Unknown
-(``fdd.faults.base.UNKNOWN``). Its default columns are the cross-checks (``cross_checks``): a
-feature that compares a sensor with the map, another sensor or its own smoothness is near zero
-in every room, where one that describes the room (ranges, free space, clutter) is novel in each
-new room and would raise Unknown there.
+The decision layer (``fdd.learn.alarms``) turns scores into conformal p-values against held-out
+training windows and accumulates them in a CUSUM, so a run of windows unlike everything it was
+trained on raises an alarm of class Unknown (``fdd.faults.base.UNKNOWN``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,7 +56,6 @@ class Novelty:
     scales: np.ndarray  # (k, d) per class, the robust sigma
     thresholds: np.ndarray  # (k, d) the held-out distances' tail threshold
     excess: np.ndarray  # (k, d) their mean excess over it
-    ceiling: np.ndarray  # (k,) the most evidence one window gives: -log 1 / (held-out + 1)
 
     @classmethod
     def fit(
@@ -74,7 +70,7 @@ class Novelty:
         Z = np.where(finite, X, fill)
         groups = np.asarray(groups, dtype=object)
         rng = np.random.default_rng(seed)
-        centers, scales, thresholds, excess, ceiling = [], [], [], [], []
+        centers, scales, thresholds, excess = [], [], [], []
         for c in np.unique(y):
             mine = y == c
             if mine.sum() < MIN_WINDOWS:
@@ -97,9 +93,8 @@ class Novelty:
             scales.append(scale)
             thresholds.append(u)
             excess.append(np.maximum(mean_over, MIN_EXCESS))
-            ceiling.append(np.log(len(d) + 1.0))
         return cls(tuple(features), fill, *(np.array(a) for a in (centers, scales, thresholds,
-                                                                   excess, ceiling)))  # fmt: skip
+                                                                   excess)))  # fmt: skip
 
     def score(self, X: np.ndarray) -> np.ndarray:
         """(n,) the smallest over classes of the largest tail excess over features; 0 for a
@@ -108,34 +103,11 @@ class Novelty:
         Z = np.where(np.isfinite(X), X, self.fill)
         out = np.empty(len(Z))
         for start in range(0, len(Z), CHUNK):
-            e = self._excess(Z[start : start + CHUNK]).max(axis=2)
-            out[start : start + CHUNK] = np.maximum(e, 0.0).min(axis=1)
+            z = Z[start : start + CHUNK, None, :]
+            d = np.abs(z - self.centers[None]) / self.scales[None]
+            e = np.maximum(d - self.thresholds[None], 0.0) / self.excess[None]
+            out[start : start + CHUNK] = e.max(axis=2).min(axis=1)
         return out
-
-    def evidence(self, X: np.ndarray) -> np.ndarray:
-        """(n, k, d) per window, class and feature, -log of the tail's p-value of the window's
-        distance (TAIL times exp(-excess) beyond the threshold; 0 inside it, where the tail
-        says nothing), at most the class's ``ceiling``: the exponential tail extrapolates
-        beyond the held-out windows, and one window must not count for more than they can
-        resolve."""
-        X = np.asarray(X, dtype=float)
-        Z = np.where(np.isfinite(X), X, self.fill)
-        e = self._excess(Z)
-        inside = e <= 0.0
-        nats = np.minimum(-np.log(TAIL) + e, self.ceiling[None, :, None])
-        return np.where(inside, 0.0, nats)
-
-    def evidence_of(self, X: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
-        """The evidence of the windows of ``X`` at given positions, computed when asked: a
-        run's at a time, not windows x classes x features floats at once."""
-        X = np.asarray(X, dtype=float)
-        return lambda positions: self.evidence(X[positions])
-
-    def _excess(self, Z: np.ndarray) -> np.ndarray:
-        """(n, k, d) the distances' excess over each tail threshold, in mean excesses (<= 0
-        inside it)."""
-        d = np.abs(Z[:, None, :] - self.centers[None]) / self.scales[None]
-        return (d - self.thresholds[None]) / self.excess[None]
 
 
 def _robust(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

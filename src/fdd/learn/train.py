@@ -25,7 +25,7 @@ from fdd.faults.catalog import CLASSES
 from fdd.features.pool import pool
 from fdd.features.table import FeatureTable
 from fdd.learn import explain, magnitude, split
-from fdd.learn.alarms import Driving, alarms_by_run, driving_runs, fit_from_predictions
+from fdd.learn.alarms import alarms_by_run, driving_runs, fit_from_predictions
 from fdd.learn.artifacts import Experiment, study_storage, write_experiment
 from fdd.learn.calibration import calibration_summary
 from fdd.learn.evaluate import (
@@ -171,23 +171,15 @@ def train(
     parts["final"] = train_part
     plan = Plan(features, classes, cfg, Path(exp_dir), storage_url)
     fitted = fit_all(parts, plan, workers or default_workers(), step)
-    normal_rows = np.flatnonzero(labels == NORMAL)
-    # Per model, the held-out Normal windows' novelty evidence from the fold novelty models:
-    # Normal driving for the Unknown channel when there are no alarm data.
-    held_evidence: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {m: [] for m in cfg.models}
     for k, (tr, va) in enumerate(outer):
         rows, fold = train_idx[va], train_idx[tr]
         scored: dict[tuple[int, ...], np.ndarray] = {}  # novelty by its columns: fitted once
-        evidence: dict[tuple[int, ...], np.ndarray] = {}
-        held_normal = rows[np.isin(rows, normal_rows)]
         for name in cfg.models:
             model, keep, result = fitted[f"fold{k}"][name]
             cols = _novelty_columns(cfg, keep, features)
             if cols not in scored:
                 fold_novelty = _fit_novelty(X[fold], y[fold], groups[fold], features, cols, seed)
                 scored[cols] = fold_novelty.score(X[rows][:, cols])
-                evidence[cols] = fold_novelty.evidence(X[held_normal][:, cols])
-            held_evidence[name].append((held_normal, evidence[cols]))
             s = model.scores(X[rows][:, keep])
             pred = s.argmax(axis=1)
             m = classification_metrics(
@@ -216,8 +208,7 @@ def train(
             part = (X[train_idx], y[train_idx], groups[train_idx])
             by_columns[cols] = _fit_novelty(*part, features, cols, seed)
         novelties[name] = by_columns[cols]
-        x_novel = X[test_idx][:, cols]
-        novel = novelties[name].score(x_novel)
+        novel = novelties[name].score(X[test_idx][:, cols])
         pred = s.argmax(axis=1)
         predicted = np.array([classes[i] for i in pred], dtype=object)
         m = held_out_metrics(
@@ -227,22 +218,14 @@ def train(
         )  # fmt: skip
         m["best_params"], m["trials"] = result.params, result.n_trials
         frame = _prediction_frame(df, test_idx, name, "test", -1, pred, s, classes)
-        cv_model = cv_frame[cv_frame["model"] == name]
-        source = "alarm data"
-        driving = _driving(alarm_table, features, keep, model, novelties[name])
-        if driving is None:
-            source = "held-out folds"
-            driving = _held_out_driving(cv_model, classes, held_evidence[name])
         layer = fit_from_predictions(
-            cv_model, table.runs, classes, stride_s=stride_s,
+            cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,
             normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
-            clear_at=cfg.alarms.clear_at, driving=driving, source=source,
-            ceiling=float(novelties[name].ceiling.max()),
+            clear_at=cfg.alarms.clear_at,
+            driving=_driving(alarm_table, features, keep, model, novelties[name]),
         )  # fmt: skip
         decisions[name] = layer
-        decision, fault, raised = alarms_by_run(
-            layer, s, test_runs, t_end[test_idx], novelties[name].evidence_of(x_novel)
-        )
+        decision, fault, raised = alarms_by_run(layer, s, test_runs, t_end[test_idx], novel)
         m["alarms"] = alarm_metrics(
             raised, decision, run_id=test_runs, t_end=t_end[test_idx],
             scenario=test_scenario, episodes=episodes, stride_s=stride_s,
@@ -356,14 +339,17 @@ def _dataset_record(
 
 
 def _novelty_columns(cfg: TrainConfig, keep: np.ndarray, features: list[str]) -> tuple[int, ...]:
-    """The candidate features' columns a model's novelty score reads: the cross-checks,
-    every one, or the model's selection (``alarms.novelty_features``)."""
+    """The candidate features' columns a model's novelty score reads: the model's selection
+    and the cross-checks, the selection alone, or every one (``alarms.novelty_features``)."""
     which = cfg.alarms.novelty_features
-    if which == "cross_checks":
+    if which == "all":
+        return tuple(range(len(features)))
+    read = set(np.flatnonzero(keep).tolist())
+    if which == "selected_and_cross_checks":
         known = pool()
         checks = set(cross_checks(features, {f: known[f].family for f in features}))
-        return tuple(i for i, f in enumerate(features) if f in checks)
-    return tuple(int(i) for i in np.flatnonzero(np.ones_like(keep) if which == "all" else keep))
+        read |= {i for i, f in enumerate(features) if f in checks}
+    return tuple(sorted(read))
 
 
 def _fit_novelty(X, y, groups, features: list[str], cols: tuple[int, ...], seed: int) -> Novelty:
@@ -377,24 +363,7 @@ def _driving(alarm: FeatureTable | None, features: list[str], keep, model, novel
     a = alarm.frame
     runs, t_end = a["run_id"].to_numpy(dtype=object), a["t_end"].to_numpy(dtype=float)
     scores = model.scores(a[features].to_numpy(dtype=float)[:, keep])
-    evidence = novelty.evidence(a[list(novelty.features)].to_numpy(dtype=float))
-    return driving_runs(scores, runs, t_end, evidence)
-
-
-def _held_out_driving(
-    cv: pd.DataFrame, classes: list[str], held: list[tuple[np.ndarray, np.ndarray]]
-) -> list[Driving]:
-    """The training part's Normal runs as the fold models that did not see them score them,
-    with their fold novelty models' evidence (``held``: rows of the table and evidence)."""
-    rows = np.concatenate([r for r, _ in held])
-    evidence = np.concatenate([e for _, e in held])
-    frame = cv.loc[rows]  # the table's rows index the fold predictions
-    return driving_runs(
-        frame[[f"score_{c}" for c in classes]].to_numpy(dtype=float),
-        frame["run_id"].to_numpy(dtype=object),
-        frame["t_end"].to_numpy(dtype=float),
-        evidence,
-    )
+    return driving_runs(scores, runs, t_end, novelty.score(a[list(novelty.features)].to_numpy()))
 
 
 def _source(alarm: FeatureTable | None) -> dict | None:

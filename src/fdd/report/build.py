@@ -444,11 +444,15 @@ def _decision(exp: Experiment, model: str, figs: _Figures) -> str:
     )
     unknown = (
         ""
-        if not layer.unknown_levels
-        else f"; Unknown is raised when, against every class, one of the "
-        f"{len(layer.unknown_levels)} novelty features' CUSUMs of tail evidence less "
-        f"{layer.unknown_drift:.3g} nats a window reaches its level (at least "
-        f"{fit['unknown']['floor']:g})"
+        if layer.unknown_at is None
+        else f"; Unknown is raised when a CUSUM of novelty p-values less {layer.novelty_drift:g} "
+        f"nats a window reaches {layer.unknown_at:g}"
+        + (
+            ""
+            if layer.sustained_at is None
+            else f", or one less {layer.sustained_drift:g} nats (sustained moderate novelty) "
+            f"reaches {layer.sustained_at:g}"
+        )
     )
     text = (
         f"Window probabilities go through a causal filter over the classes (a sticky HMM, "
