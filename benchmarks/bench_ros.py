@@ -29,6 +29,7 @@ from fdd.ros.from_bag import read_bag
 from fdd.ros.to_bag import export_run
 
 REPEATS = 3
+FEATURE_REPEATS = 9  # the extra features' time is small beside the run's: more repeats
 
 
 def _median_seconds(fn) -> float:
@@ -43,9 +44,9 @@ def _median_seconds(fn) -> float:
 def _layer_seconds(exp, blocks: Diagnoser, run_file: Path) -> float:
     """What the decision layer adds to diagnosing the run: the novelty scores, calibration,
     the class filter, hysteresis and the Unknown CUSUM on the run's windows, plus computing
-    the features the novelty model reads beyond the model's own (none unless
-    ``alarms.novelty_features`` is ``all``: then timed as the difference of computing the
-    model's features with and without them)."""
+    the features the novelty model reads beyond the model's own (``alarms.novelty_features``:
+    the cross-checks by default), timed after the model's, on the same batch: what they add
+    to it (a difference of two whole computations is lost in this machine's noise)."""
     every = WindowConfig.model_validate(exp.window | {"policy": "last"})  # as streamed
     batch, _ = run_windows(run_file, every)
     x = np.column_stack([batch[f] for f in blocks.features])
@@ -57,13 +58,22 @@ def _layer_seconds(exp, blocks: Diagnoser, run_file: Path) -> float:
     )
     extra = [f for f in novelty.features if f not in blocks.features]
     if extra:
-
-        def features(names):
-            return lambda _k: compute(run_batch(run_file, every)[1], names)
-
-        with_extra = _median_seconds(features([*blocks.features, *extra]))
-        seconds += with_extra - _median_seconds(features(blocks.features))
+        seconds += _extra_seconds(run_file, every, blocks.features, extra)
     return seconds
+
+
+def _extra_seconds(run_file: Path, window: WindowConfig, first: list[str], extra: list[str]):
+    """The median time of computing ``extra`` on the run's windows after ``first``, each
+    repeat on a batch of its own (a batch keeps what its features computed, which ``extra``
+    may share), built and given ``first`` outside the timing."""
+    times = []
+    for _ in range(FEATURE_REPEATS):
+        batch = run_batch(run_file, window)[1]
+        compute(batch, first)
+        start = time.perf_counter()
+        compute(batch, extra)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
 
 
 def run(machine: str) -> str:
@@ -128,7 +138,7 @@ over the same run's {windows} windows.
 The decision layer (the novelty scores, and the features they read beyond the model's, then
 calibration, the class filter, hysteresis and the Unknown CUSUMs) takes
 {1000 * layer_s:.1f} ms of the run's {whole:.3f} s in `fdd diagnose`: {100 * layer_s / whole:.1f} %
-(medians of {REPEATS}; target at most 5 %).
+(medians of {REPEATS}, the features' of {FEATURE_REPEATS}; target at most 5 %).
 
 Target (issue 15): export and import well under a second; diagnose at least 200 windows per
 second. Machine: {machine}.
