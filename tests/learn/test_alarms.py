@@ -173,6 +173,17 @@ def test_the_raise_threshold_keeps_the_training_normal_runs_within_the_budget():
     assert resolved.fitted["alarms_at_raise"] == 1 and resolved.fitted["budget_met"]
     assert resolved.raise_at < fitted.raise_at
     assert fitted.fitted["normal_source"] == "held-out folds"
+    # With an Unknown channel, a quarter of the budget (rounded down: floor(0.75 x 1) = 0) is
+    # kept from the known classes: the odd run's alarm no longer fits, the threshold is the
+    # strict one again. Without a channel nothing is kept.
+    quiet = [Driving(d.t_end, d.scores, np.zeros(len(d.t_end))) for d in driving]
+    kept = fit_layer(scores, labels, runs, t, scenario, records, list(CLASSES),
+                     **kw | {"driving": quiet, "novelty": np.zeros(3 * n),
+                             "unknown_share": 0.25})  # fmt: skip
+    assert kept.fitted["known_budget"] == 0 and kept.raise_at == fitted.raise_at
+    spent = fit_layer(scores, labels, runs, t, scenario, records, list(CLASSES),
+                      **kw | {"driving": driving, "unknown_share": 0.25})  # fmt: skip
+    assert spent.fitted["known_budget"] == 1 and spent.raise_at == resolved.raise_at
 
 
 def test_alarm_metrics_of_hand_made_alarms():

@@ -51,6 +51,7 @@ class AlarmConfig(Strict):
 
     false_alarms_per_hour: PositiveFloat  # the budget its raise threshold is chosen for
     clear_at: Annotated[float, Field(gt=0, lt=1)]  # P(fault) at or below which an alarm clears
+    unknown_share: Annotated[float, Field(ge=0, lt=1)]  # of the budget, kept for Unknown
     # What the Unknown channel's score reads (fdd.learn.novelty).
     novelty_features: Literal["selected_and_cross_checks", "selected", "all"]
 

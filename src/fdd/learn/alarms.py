@@ -377,6 +377,7 @@ def fit_layer(
     clear_at: float,
     novelty: np.ndarray | None = None,
     driving: list[Driving] | None = None,
+    unknown_share: float = 0.0,
 ) -> DecisionLayer:
     """The layer for a model, from its held-out predictions on training runs (``scores``
     (n, k) of windows of held-out folds, with their ``labels``, ``run_id``, ``t_end``,
@@ -384,9 +385,12 @@ def fit_layer(
     ``novelty`` their novelty scores from the folds' novelty models, for the Unknown channel).
 
     The raise threshold is the lowest candidate (at or above ``clear_at``) whose alarms on
-    Normal driving stay within ``budget_per_hour`` per hour of it; the Unknown channel's
-    drift and level then the pair, among those whose alarms there stay within what the budget
-    leaves, that raises soonest on windows unlike any reference window (``_unknown_channel``).
+    Normal driving stay within ``budget_per_hour`` per hour of it, less ``unknown_share`` of
+    those alarms (rounded down to whole alarms: kept for the Unknown channel, when there is
+    one, which would otherwise inherit what the known classes left, often nothing); the
+    Unknown channel's drift and level then the pair, among those whose alarms there stay
+    within what the budget leaves, that raises soonest on windows unlike any reference window
+    (``_unknown_channel``).
     Normal driving is ``driving`` when given (runs the model never saw, scored by it: hours
     enough to resolve the budget), else the Normal runs among the held-out predictions. With
     no Normal driving, or when no candidate stays within it, the highest candidate (and
@@ -412,6 +416,7 @@ def fit_layer(
     paths = [(d.t_end, run_alarms(base, d.t_end, d.scores)[0]) for d in driving]
     hours = sum(len(d.t_end) for d in driving) * stride_s / 3600.0
     allowed = np.floor(budget_per_hour * hours + 1e-9)
+    known = np.floor(allowed * (1.0 - unknown_share) + 1e-9) if novelty is not None else allowed
     curve = []
     for logit in RAISE_LOGITS[RAISE_LOGITS >= np.log(clear_at / (1.0 - clear_at))]:
         on = float(1.0 / (1.0 + np.exp(-logit)))
@@ -422,7 +427,7 @@ def fit_layer(
                 h.push(float(ti), pi)
             raised += h.raises
         curve.append({"raise_at": on, "alarms": raised})
-        if hours and raised <= allowed:
+        if hours and raised <= known:
             break
     layer = DecisionLayer(**(asdict(base) | {"raise_at": curve[-1]["raise_at"],
                                              "clear_at": clear_at}))  # fmt: skip
@@ -431,6 +436,7 @@ def fit_layer(
         "normal_runs": len(driving),
         "normal_hours": hours,
         "budget_per_hour": budget_per_hour,
+        "known_budget": float(known),
         "known_alarms": curve[-1]["alarms"],
         "windows": len(y),
         "transitions": counts,
@@ -595,6 +601,7 @@ def fit_from_predictions(
     budget_per_hour: float,
     clear_at: float,
     driving: list[Driving] | None = None,
+    unknown_share: float = 0.0,
 ) -> DecisionLayer:
     """``fit_layer`` on one model's held-out fold predictions as an experiment stores them
     (``predictions.parquet``, split ``cv``: every window of the training part, scored by the
@@ -618,4 +625,5 @@ def fit_from_predictions(
         clear_at=clear_at,
         novelty=cv["novelty"].to_numpy(dtype=float) if "novelty" in cv else None,
         driving=driving,
+        unknown_share=unknown_share,
     )

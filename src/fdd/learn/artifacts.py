@@ -169,6 +169,7 @@ class Experiment:
             cv, self.runs, self.metrics["classes"], stride_s=self.metrics["stride_s"],
             normal_weight=self.config["normal_weight"],
             budget_per_hour=alarms["false_alarms_per_hour"], clear_at=alarms["clear_at"],
+            unknown_share=alarms["unknown_share"],
         )  # fmt: skip
 
     def final_model(self, name: str) -> dict:

@@ -221,7 +221,7 @@ def train(
         layer = fit_from_predictions(
             cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,
             normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
-            clear_at=cfg.alarms.clear_at,
+            clear_at=cfg.alarms.clear_at, unknown_share=cfg.alarms.unknown_share,
             driving=_driving(alarm_table, features, keep, model, novelties[name]),
         )  # fmt: skip
         decisions[name] = layer
