@@ -152,6 +152,7 @@ def test_the_raise_threshold_keeps_the_training_normal_runs_within_the_budget():
         "weights": np.ones(3 * n),
         "budget_per_hour": 1.0,
         "clear_at": 0.5,
+        "unknown_share": 0.0,
     }
     fitted = fit_layer(scores, labels, runs, t, scenario, records, list(CLASSES), **kw)
     _, _, odd_alarms = run_alarms(fitted, t[runs == "n1"], odd)

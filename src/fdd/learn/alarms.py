@@ -30,10 +30,10 @@ Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, th
 a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
 The parameters are fitted on training runs only (``fit_layer``): the temperature and the
 transitions from them, ``raise_at`` as the most sensitive threshold whose alarms on Normal
-driving stay within the budget, and the Unknown CUSUMs' drifts and levels within what that
-leaves. Normal driving is hours of it the final model never saw (``fdd train
---alarm-data``) or else the training part's Normal runs as the folds' held-out predictions
-have them.
+driving stay within the budget less the share kept for Unknown (``alarms.unknown_share``),
+and the Unknown CUSUMs' drifts and levels within what that leaves. Normal driving is hours
+of it the final model never saw (``fdd train --alarm-data``) or else the training part's
+Normal runs as the folds' held-out predictions have them.
 """
 
 from __future__ import annotations
@@ -375,9 +375,9 @@ def fit_layer(
     weights: np.ndarray,
     budget_per_hour: float,
     clear_at: float,
+    unknown_share: float,
     novelty: np.ndarray | None = None,
     driving: list[Driving] | None = None,
-    unknown_share: float = 0.0,
 ) -> DecisionLayer:
     """The layer for a model, from its held-out predictions on training runs (``scores``
     (n, k) of windows of held-out folds, with their ``labels``, ``run_id``, ``t_end``,
@@ -600,8 +600,8 @@ def fit_from_predictions(
     normal_weight: float,
     budget_per_hour: float,
     clear_at: float,
+    unknown_share: float,
     driving: list[Driving] | None = None,
-    unknown_share: float = 0.0,
 ) -> DecisionLayer:
     """``fit_layer`` on one model's held-out fold predictions as an experiment stores them
     (``predictions.parquet``, split ``cv``: every window of the training part, scored by the
