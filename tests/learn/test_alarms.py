@@ -149,6 +149,7 @@ def test_the_raise_threshold_keeps_the_training_normal_runs_within_the_budget():
                record("d0", "Dropout", [(0.0, 126.0)], 126.0)]  # fmt: skip
     kw = {
         "stride_s": 3.0,
+        "window_s": 6.0,
         "weights": np.ones(3 * n),
         "budget_per_hour": 1.0,
         "clear_at": 0.5,
@@ -285,11 +286,36 @@ def test_the_unknown_channel_takes_the_drift_that_raises_soonest_within_the_budg
     # Nor without hours of Normal driving to fit it on (thresholds from the held-out folds).
     _, none, _ = _unknown_channel(runs, reference, allowed=0, min_windows=2, sustained=False)
     assert none == (0.0, None)
-    # At a stride of 1 s the same 3 s of new data are four windows: no level below what three
-    # novel windows add (3 x (log 1000 - drift)) is a candidate, and the fastest takes four.
-    assert (novel_windows(3.0), novel_windows(1.5), novel_windows(1.0)) == (2, 3, 4)
+    # A window length of new data after the first novel window: 6 s windows every 3 s take
+    # three in a row, every 1.5 s five; at min_windows 4 no level below what three novel
+    # windows add (3 x (log 1000 - drift)) is a candidate, and the fastest takes four.
+    assert [novel_windows(s, 6.0) for s in (3.0, 1.5, 1.0)] == [3, 5, 7]
     (drift, level), _, fitted = _unknown_channel(runs, reference, allowed=0, min_windows=4)
     assert fitted["chosen"]["windows"] == 4 and level > 3 * (np.log(1000) - drift)
+
+
+def test_a_known_onsets_straddling_windows_leave_its_first_alarm_to_its_class():
+    """6 s windows every 3 s: the two that straddle an onset hold both states, novel to a
+    model of pure windows; the third holds the fault alone, and the model knows it. The
+    fitted channel waits for that third window, so the first alarm is the fault's own; three
+    novel windows in a row (a fault the model does not know) raise Unknown at the third."""
+    from fdd.learn.alarms import _unknown_channel, novel_windows
+
+    reference = tuple(np.linspace(0.0, 1.0, 999))
+    (drift, level), _, _ = _unknown_channel(
+        [np.zeros(50)], reference, allowed=0, min_windows=novel_windows(3.0, 6.0)
+    )
+    fitted = DecisionLayer(**{**layer(raise_at=0.5).to_dict(), "novelty_reference": reference,
+                              "novelty_drift": drift, "unknown_at": level})  # fmt: skip
+    t = np.arange(1, 11) * 3.0
+    normal, dropout = [0.98, 0.01, 0.01], [0.01, 0.98, 0.01]
+    onset = np.array([normal] * 4 + [[0.6, 0.35, 0.05]] * 2 + [dropout] * 4)
+    straddling = np.r_[[0.0] * 4, [5.0] * 2, [0.0] * 4]
+    _, _, alarms = run_alarms(fitted, t, onset, novelty=straddling)
+    assert [a.cls for a in alarms] == ["Dropout"] and alarms[0].raised_at == 21.0
+    unknown = np.r_[[0.0] * 4, [5.0] * 3, [0.0] * 3]
+    _, _, alarms = run_alarms(fitted, t, np.array([normal] * 10), novelty=unknown)
+    assert [a.cls for a in alarms] == ["Unknown"] and alarms[0].raised_at == 21.0
 
 
 def test_a_run_of_novel_windows_raises_unknown_and_clears_when_they_stop():

@@ -17,8 +17,8 @@ hysteresis on the probability that some fault is present:
 A second, independent channel says "fault, type unknown": each window's novelty score
 (``fdd.learn.novelty``: how unlike every training class it is) becomes a conformal p-value
 against the held-out training windows' scores, and two CUSUMs (Page 1954) add -log p less a
-drift per window: a fast one with a large drift, for windows unlike everything (two in a row
-raise it at the paper's stride, more at a shorter one: ``novel_windows``), and a sustained one
+drift per window: a fast one with a large drift, for windows unlike everything (three in a row
+raise it at the paper's window and stride: ``novel_windows``), and a sustained one
 with a small drift, for windows only moderately novel but for long (a fault whose every window
 is beyond 99 % of the held-out ones, where Normal driving has such windows now and then). An
 alarm of class ``Unknown`` is raised when either reaches its level while no known fault is
@@ -51,10 +51,6 @@ Size = tuple[str, float, str]  # a window's size estimate: its class, the value,
 RAISE_LOGITS = np.arange(0.0, 30.01, 0.25)  # candidate raise thresholds, as log-odds of a fault
 UNKNOWN_LEVELS = np.arange(1.0, 200.01, 0.5)  # candidate CUSUM levels for "Unknown" (nats)
 UNKNOWN_DRIFTS = np.arange(1.0, 6.01, 0.5)  # candidate nats a window takes off that CUSUM
-# New data (s) that novel windows in a row must span to raise Unknown: what two windows span at
-# the paper's 3 s stride, so that a shorter stride, whose overlapping windows all show the same
-# odd moment, is no quicker to call it unknown (novel_windows).
-UNKNOWN_SECONDS = 3.0
 SUSTAINED_P = 0.01  # the p-value of a moderately novel window, which the sustained CUSUM serves
 
 
@@ -372,6 +368,7 @@ def fit_layer(
     classes: list[str],
     *,
     stride_s: float,
+    window_s: float,
     weights: np.ndarray,
     budget_per_hour: float,
     clear_at: float,
@@ -390,7 +387,7 @@ def fit_layer(
     one, which would otherwise inherit what the known classes left, often nothing); the
     Unknown channel's drift and level then the pair, among those whose alarms there stay
     within what the budget leaves, that raises soonest on windows unlike any reference window
-    (``_unknown_channel``).
+    (``_unknown_channel``), novel for a window length of new data at least (``novel_windows``).
     Normal driving is ``driving`` when given (runs the model never saw, scored by it: hours
     enough to resolve the budget), else the Normal runs among the held-out predictions. With
     no Normal driving, or when no candidate stays within it, the highest candidate (and
@@ -448,7 +445,7 @@ def fit_layer(
             [d.novelty for d in driving],
             reference,
             allowed - curve[-1]["alarms"],
-            min_windows=novel_windows(stride_s),
+            min_windows=novel_windows(stride_s, window_s),
             sustained=source == "alarm data",
         )
         layer = DecisionLayer(**(asdict(layer) | {"novelty_reference": reference,
@@ -534,10 +531,16 @@ def _unknown_channel(
     return (best["drift"], best["level"]), pair, fitted
 
 
-def novel_windows(stride_s: float) -> int:
-    """Novel windows in a row, at least, that raise Unknown at a stride of ``stride_s``: one
-    and those spanning ``UNKNOWN_SECONDS`` of new data after it (2 at 3 s, 4 at 1 s)."""
-    return 1 + max(1, round(UNKNOWN_SECONDS / stride_s))
+def novel_windows(stride_s: float, window_s: float) -> int:
+    """Novel windows in a row, at least, that raise Unknown (windows of ``window_s`` every
+    ``stride_s``): one and those spanning a window length of new data after it, 3 at the
+    paper's 6 s every 3 s. The windows that straddle a known fault's onset are novel to a
+    model trained on pure windows, and they span one window length; the first window after
+    them holds the fault alone, and its class claims it (an alarm of a known class, or its
+    posterior at ``clear_at``) before Unknown can be raised. Counted in data, not in windows,
+    so a shorter stride, whose overlapping windows all show the same odd moment, is no
+    quicker to call it unknown."""
+    return 1 + max(1, round(window_s / stride_s))
 
 
 def _levels(drift: float, ceiling: float, windows: int) -> np.ndarray:
@@ -597,6 +600,7 @@ def fit_from_predictions(
     classes: list[str],
     *,
     stride_s: float,
+    window_s: float,
     normal_weight: float,
     budget_per_hour: float,
     clear_at: float,
@@ -620,6 +624,7 @@ def fit_from_predictions(
         [records[r] for r in sorted(set(runs))],
         classes,
         stride_s=stride_s,
+        window_s=window_s,
         weights=sample_weights(labels, normal_weight),
         budget_per_hour=budget_per_hour,
         clear_at=clear_at,

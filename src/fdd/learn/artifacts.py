@@ -165,8 +165,10 @@ class Experiment:
         from fdd.config.train import read_train_config
 
         alarms = read_train_config().alarms.model_dump() | self.config.get("alarms", {})
+        stride_s, window = self.metrics["stride_s"], self.config["window"]
         return fit_from_predictions(
-            cv, self.runs, self.metrics["classes"], stride_s=self.metrics["stride_s"],
+            cv, self.runs, self.metrics["classes"], stride_s=stride_s,
+            window_s=stride_s * window["size"] / window["stride"],
             normal_weight=self.config["normal_weight"],
             budget_per_hour=alarms["false_alarms_per_hour"], clear_at=alarms["clear_at"],
             unknown_share=alarms["unknown_share"],

@@ -195,6 +195,7 @@ def train(
     window = WindowConfig.model_validate(table.window)
     t_start, t_end = df["t_start"].to_numpy(), df["t_end"].to_numpy()
     stride_s = stride_seconds(t_start, t_end, window.size, window.stride)
+    window_s = stride_s * window.size / window.stride
     test_runs = groups[test_idx]
     episodes = fault_episodes(table.runs, test_runs, t_end[test_idx])
     test_scenario = df["scenario"].to_numpy(dtype=object)[test_idx]
@@ -220,6 +221,7 @@ def train(
         frame = _prediction_frame(df, test_idx, name, "test", -1, pred, s, classes)
         layer = fit_from_predictions(
             cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,
+            window_s=window_s,
             normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
             clear_at=cfg.alarms.clear_at, unknown_share=cfg.alarms.unknown_share,
             driving=_driving(alarm_table, features, keep, model, novelties[name]),
@@ -229,7 +231,7 @@ def train(
         m["alarms"] = alarm_metrics(
             raised, decision, run_id=test_runs, t_end=t_end[test_idx],
             scenario=test_scenario, episodes=episodes, stride_s=stride_s,
-            window_s=stride_s * window.size / window.stride, seed=seed,
+            window_s=window_s, seed=seed,
         )  # fmt: skip
         m["calibration"] = calibration_summary(s, y[test_idx], layer.temperature)
         frame["alarm"], frame["p_fault"], frame["novelty"] = decision, fault, novel
