@@ -2,7 +2,9 @@
 without that class's runs (`fdd train --without`), score every window of the campaign's runs
 with it (`fdd evaluate --unknown-classes`, labels of the last sample) and an unseen set of
 Normal driving; tabulate, for the class it never saw, the share of its episodes raised as a
-fault of any class, the share called Unknown, and the false alarms per hour on the Normal set.
+fault of any class, the share called Unknown, and the false alarms per hour on the Normal set;
+beside them, the share raised by a diagnoser that knows the class (the next class's, on its
+held-out runs), which bounds what a diagnoser that never saw it can be asked for.
 
     python scripts/leave_one_fault_out.py --data data/stretch/raw \\
         --campaign configs/campaigns/extended_stretch.yaml \\
@@ -22,19 +24,59 @@ from fdd.dataset.batch import campaign_runs
 from fdd.dataset.info import finished_runs
 from fdd.errors import FddError
 from fdd.faults.catalog import CLASSES, NORMAL
+from fdd.learn.alarms import alarms_by_run
 from fdd.learn.apply import evaluate_dataset
-from fdd.learn.evaluate import alarm_rate
+from fdd.learn.artifacts import read_experiment
+from fdd.learn.evaluate import alarm_metrics, alarm_rate, fault_episodes
 from fdd.learn.train import train_dataset
 
 
-def row(cls: str, own: dict, normal: dict) -> str:
+def row(cls: str, own: dict, normal: dict, known_share: str) -> str:
     a = own["per_class"][cls]
     n = a["episodes"]
     known = a["raised"] - a["unknown"]  # episodes raised, none as Unknown
     cells = [cls, str(n), f"{a['raised']} ({a['raised'] / n:.0%})",
              f"{a['unknown']} ({a['unknown'] / n:.0%})", str(known),
-             f"{n - a['raised']}", alarm_rate(normal)]  # fmt: skip
+             f"{n - a['raised']}", alarm_rate(normal), known_share]  # fmt: skip
     return "| " + " | ".join(cells) + " |"
+
+
+def rows(results: dict[str, tuple[dict, dict]], classes: list[str], artifacts: Path) -> list[str]:
+    """The table's rows so far; a class's known share from the next class's diagnoser, or
+    the nearest one before it while that is not trained yet."""
+    out = []
+    for cls in (c for c in classes if c in results):
+        others = [classes[(classes.index(cls) + j) % len(classes)] for j in (1, -1)]
+        ready = [artifacts / f"lofo-{o}" for o in others if o != cls]
+        ready = [d for d in ready if (d / "predictions.parquet").exists()]
+        known = raised_when_known(ready[0], cls) if ready else "-"
+        out.append(row(cls, *results[cls], known))
+    return out
+
+
+def raised_when_known(exp_dir: Path, cls: str) -> str:
+    """``cls``'s episodes raised by the experiment at ``exp_dir``, which trained on the class:
+    its held-out predictions of the class's runs (the folds' and the test split's), through
+    its decision layer with the Unknown channel, as the report counts them."""
+    exp = read_experiment(exp_dir)
+    p = exp.predictions
+    runs = exp.runs
+    p = p[(p["model"] == "xgboost") & p["split"].isin(["cv", "test"])]
+    p = p[p["run_id"].map(lambda r: runs[r]["class"]) == cls]
+    if p.empty:
+        return "-"
+    run_id, t_end = p["run_id"].to_numpy(dtype=object), p["t_end"].to_numpy(dtype=float)
+    layer = exp.decision("xgboost")
+    scores = p[[f"score_{c}" for c in exp.metrics["classes"]]].to_numpy(dtype=float)
+    decision, _, raised = alarms_by_run(layer, scores, run_id, t_end, p["novelty"].to_numpy())
+    window = exp.config["window"]
+    window_s = layer.stride_s * window["size"] / window["stride"]
+    metrics = alarm_metrics(raised, decision, run_id=run_id, t_end=t_end,
+                            scenario=p["scenario"].to_numpy(dtype=object),
+                            episodes=fault_episodes(runs, run_id, t_end), stride_s=layer.stride_s,
+                            window_s=window_s)  # fmt: skip
+    a = metrics["per_class"][cls]
+    return f"{a['raised']} of {a['episodes']} ({a['raised'] / a['episodes']:.0%}, `{exp_dir.name}`)"
 
 
 def main() -> None:
@@ -70,8 +112,10 @@ def main() -> None:
                  "Unknown: an alarm of class Unknown; known: its alarms are all of known "
                  "classes. Made by `scripts/leave_one_fault_out.py`.", "",
                  "| left out | episodes | raised as a fault | called Unknown | raised as a "
-                 "known class only | missed | false alarms / h, Normal set |",
-                 "|---|---|---|---|---|---|---|"]  # fmt: skip
+                 "known class only | missed | false alarms / h, Normal set | raised when "
+                 "known |",
+                 "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+        results = {}
         for cls in classes:
             start = time.monotonic()
             name = f"lofo-{cls}"
@@ -85,13 +129,13 @@ def main() -> None:
             own = evaluate_dataset(exp, args.data, campaign=args.campaign, policy="last",
                                    label="campaign", unknown_classes=True)  # fmt: skip
             normal = evaluate_dataset(exp, args.normal, policy="last", label="normal")
-            lines.append(row(cls, own.metrics["models"]["xgboost"]["alarms"],
-                             normal.metrics["models"]["xgboost"]["alarms"]))  # fmt: skip
-            write(args.out, lines)  # after each class: an interrupted run keeps its rows
-            print(f"{cls}: {time.monotonic() - start:.0f} s", file=sys.stderr)
+            results[cls] = (own.metrics["models"]["xgboost"]["alarms"],
+                            normal.metrics["models"]["xgboost"]["alarms"])  # fmt: skip
+            write(args.out, lines + rows(results, classes, args.artifacts))  # an interrupted
+            print(f"{cls}: {time.monotonic() - start:.0f} s", file=sys.stderr)  # run keeps them
     except FddError as exc:
         sys.exit(f"error: {exc}")
-    print(write(args.out, lines), end="")
+    print(write(args.out, lines + rows(results, classes, args.artifacts)), end="")
 
 
 def write(out: Path, lines: list[str]) -> str:
