@@ -4,7 +4,10 @@ with it (`fdd evaluate --unknown-classes`, labels of the last sample) and an uns
 Normal driving; tabulate, for the class it never saw, the share of its episodes raised as a
 fault of any class, the share called Unknown, and the false alarms per hour on the Normal set;
 beside them, the share raised by a diagnoser that knows the class (the next class's, on its
-held-out runs), which bounds what a diagnoser that never saw it can be asked for.
+held-out runs), which bounds what a diagnoser that never saw it can be asked for, and the
+feature the Unknown channel reads that best separates the class's windows from the hours of
+Normal driving the thresholds are set on (window AUC): whether what would reveal the fault
+is there at all. Diagnostics both: neither enters any decision.
 
     python scripts/leave_one_fault_out.py --data data/stretch/raw \\
         --campaign configs/campaigns/extended_stretch.yaml \\
@@ -15,15 +18,22 @@ held-out runs), which bounds what a diagnoser that never saw it can be asked for
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
 
+import numpy as np
+from sklearn.metrics import roc_auc_score
+
 from fdd.atomic import atomic_path
+from fdd.config.features import WindowConfig, load_features_config
 from fdd.dataset.batch import campaign_runs
 from fdd.dataset.info import finished_runs
 from fdd.errors import FddError
 from fdd.faults.catalog import CLASSES, NORMAL
+from fdd.features.extract import default_features_path, features_name
+from fdd.features.table import read_table
 from fdd.learn.alarms import alarms_by_run
 from fdd.learn.apply import evaluate_dataset
 from fdd.learn.artifacts import read_experiment
@@ -31,17 +41,42 @@ from fdd.learn.evaluate import alarm_metrics, alarm_rate, fault_episodes
 from fdd.learn.train import train_dataset
 
 
-def row(cls: str, own: dict, normal: dict, known_share: str) -> str:
+def row(cls: str, own: dict, normal: dict, separating: str, known_share: str) -> str:
     a = own["per_class"][cls]
     n = a["episodes"]
     known = a["raised"] - a["unknown"]  # episodes raised, none as Unknown
     cells = [cls, str(n), f"{a['raised']} ({a['raised'] / n:.0%})",
              f"{a['unknown']} ({a['unknown'] / n:.0%})", str(known),
-             f"{n - a['raised']}", alarm_rate(normal), known_share]  # fmt: skip
+             f"{n - a['raised']}", alarm_rate(normal), separating, known_share]  # fmt: skip
     return "| " + " | ".join(cells) + " |"
 
 
-def rows(results: dict[str, tuple[dict, dict]], classes: list[str], artifacts: Path) -> list[str]:
+def separating_feature(exp_dir: Path, cls: str, alarm_data: Path | None) -> str:
+    """The feature of the experiment's novelty model (``fdd.learn.novelty``) whose values best
+    separate ``cls``'s windows in its campaign evaluation from the windows of ``alarm_data``
+    (at the experiment's window settings): its name and window AUC, either direction."""
+    exp = read_experiment(exp_dir)
+    novelty = exp.final_model("xgboost")["novelty"]
+    if alarm_data is None or novelty is None:
+        return "-"
+    evaluated = json.loads((exp_dir / "eval" / "campaign" / "dataset.json").read_text())
+    table = read_table(Path(evaluated["features"]))
+    fault = table.frame[table.frame["label"] == cls]
+    named = features_name(WindowConfig.model_validate(exp.window), load_features_config().window)
+    normal = read_table(default_features_path(alarm_data).with_name(named)).frame
+    cols = list(novelty.features)
+    x = np.vstack([fault[cols].to_numpy(dtype=float), normal[cols].to_numpy(dtype=float)])
+    x = np.where(np.isfinite(x), x, np.nanmedian(x, axis=0))
+    y = np.r_[np.ones(len(fault)), np.zeros(len(normal))]
+    auc = np.array([roc_auc_score(y, x[:, j]) for j in range(len(cols))])
+    auc = np.maximum(auc, 1.0 - auc)
+    best = int(np.argmax(auc))
+    return f"`{cols[best]}` ({auc[best]:.2f})"
+
+
+def rows(
+    results: dict[str, tuple[dict, dict, str]], classes: list[str], artifacts: Path
+) -> list[str]:
     """The table's rows so far; a class's known share from the next class's diagnoser, or
     the nearest one before it while that is not trained yet."""
     out = []
@@ -112,9 +147,10 @@ def main() -> None:
                  "Unknown: an alarm of class Unknown; known: its alarms are all of known "
                  "classes. Made by `scripts/leave_one_fault_out.py`.", "",
                  "| left out | episodes | raised as a fault | called Unknown | raised as a "
-                 "known class only | missed | false alarms / h, Normal set | raised when "
+                 "known class only | missed | false alarms / h, Normal set | most "
+                 "separating feature read (AUC against the threshold hours) | raised when "
                  "known |",
-                 "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+                 "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
         results = {}
         for cls in classes:
             start = time.monotonic()
@@ -130,7 +166,8 @@ def main() -> None:
                                    label="campaign", unknown_classes=True)  # fmt: skip
             normal = evaluate_dataset(exp, args.normal, policy="last", label="normal")
             results[cls] = (own.metrics["models"]["xgboost"]["alarms"],
-                            normal.metrics["models"]["xgboost"]["alarms"])  # fmt: skip
+                            normal.metrics["models"]["xgboost"]["alarms"],
+                            separating_feature(exp, cls, args.alarm_data))  # fmt: skip
             write(args.out, lines + rows(results, classes, args.artifacts))  # an interrupted
             print(f"{cls}: {time.monotonic() - start:.0f} s", file=sys.stderr)  # run keeps them
     except FddError as exc:
