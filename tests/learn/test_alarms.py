@@ -190,9 +190,12 @@ def test_the_raise_threshold_keeps_the_training_normal_runs_within_the_budget():
 
 def test_alarm_metrics_of_hand_made_alarms():
     t = np.arange(6.0, 100.0, 3.0)
-    runs = np.array(["n"] * len(t) + ["d"] * len(t) + ["g"] * len(t), dtype=object)
-    t_end = np.tile(t, 3)
-    scenario = np.repeat(np.array(["normal", "dropout_high", "gaussian_noise"]), len(t))
+    # Run "s" ended stuck before its offset's onset: Normal driving throughout.
+    runs = np.repeat(np.array(["n", "d", "g", "s"], dtype=object), len(t))
+    t_end = np.tile(t, 4)
+    scenario = np.repeat(
+        np.array(["normal", "dropout_high", "gaussian_noise", "radial_offset_onset"]), len(t)
+    )
     decision = np.full(len(runs), "Normal", dtype=object)
     decision[(runs == "d") & (t_end >= 60)] = "Dropout"
     decision[(runs == "d") & (t_end >= 51) & (t_end < 60)] = "G_Noise"
@@ -204,14 +207,18 @@ def test_alarm_metrics_of_hand_made_alarms():
             Alarm("Dropout", 60.0, None, 0.99),
         ],
         "g": [],
+        "s": [Alarm("Unknown", 30.0, 40.0, 0.99)],
     }
-    episodes = {"d": ("Dropout", [(50.0, 55.0), (70.0, 99.0)]), "g": ("G_Noise", [(0.0, 99.0)])}
+    episodes = {"d": ("Dropout", [(50.0, 55.0), (70.0, 99.0)]), "g": ("G_Noise", [(0.0, 99.0)]),
+                "s": ("Lidar_Offset", [])}  # fmt: skip
     m = alarm_metrics(alarms, decision, run_id=runs, t_end=t_end, scenario=scenario,
                       episodes=episodes, stride_s=3.0, window_s=6.0)  # fmt: skip
-    # False alarms: one in the Normal run, one before the dropout's onset at 50 s.
-    hours = (len(t) + int((t < 50).sum())) * 3.0 / 3600
-    assert m["false_alarms"] == 2 and m["normal_hours"] == pytest.approx(hours)
-    assert m["false_alarms_per_hour"] == pytest.approx(2 / hours)
+    # False alarms: one in the Normal run, one before the dropout's onset at 50 s, and the
+    # stuck run's.
+    hours = (2 * len(t) + int((t < 50).sum())) * 3.0 / 3600
+    assert m["false_alarms"] == 3 and m["normal_hours"] == pytest.approx(hours)
+    assert m["false_alarms_per_hour"] == pytest.approx(3 / hours)
+    assert m["episodes"] == 2  # the stuck run had no episode
     lo, hi = m["false_alarms_interval"]
     assert lo <= m["false_alarms_per_hour"] <= hi
     d = m["per_class"]["Dropout"]
@@ -219,7 +226,7 @@ def test_alarm_metrics_of_hand_made_alarms():
     assert d["alarms_per_episode"] == 2
     assert d["other_fault_share"] == pytest.approx(3 / int(((t > 50) & (t <= 105)).sum()))
     assert m["per_class"]["G_Noise"]["missed"] == 1 and m["missed"] == 1
-    assert "(2 in" in alarm_rate(m)
+    assert "(3 in" in alarm_rate(m)
 
 
 def test_no_false_alarm_reports_the_rule_of_three_bound():

@@ -206,9 +206,10 @@ def alarm_metrics(
     """What an operator counts, from the decision layer's alarms (``fdd.learn.alarms``) on
     every run's windows and its per-window ``decision`` (the active alarm's class, or Normal).
 
-    False alarms: raises in Normal runs, and in fault runs before the fault's first ON phase,
-    per hour of that Normal driving (each window adds ``stride_s``), with a run-bootstrap
-    95 % interval and, with none raised, the rule of three's bound (3 / hours). A fault's
+    False alarms: raises in Normal runs, and in fault runs before the fault's first ON phase
+    (all of a run that ended before it), per hour of that Normal driving (each window adds
+    ``stride_s``), with a run-bootstrap 95 % interval and, with none raised, the rule of
+    three's bound (3 / hours). A fault's
     episode is its scheduled span (first ON phase to last: an intermittent fault is present
     throughout), and its alarms are those active between its start and ``window_s`` after its
     end (the last windows holding its samples): the delay is from its start to the raise of
@@ -223,10 +224,8 @@ def alarm_metrics(
     for k, run in enumerate(ids):
         mine = run_id == run
         raised = np.array([a.raised_at for a in alarms.get(run, [])])
-        if run in episodes:
+        if run in episodes and episodes[run][1]:
             cls, phases = episodes[run]
-            if not phases:
-                continue
             start, stop = phases[0][0], phases[-1][1]
             counted[k] = (raised < start).sum()
             hours[k] = (t_end[mine] < start).sum() * stride_s / 3600.0
@@ -237,7 +236,9 @@ def alarm_metrics(
                 | {"windows": int(inside.sum()),
                    "other_fault_windows": int(((d != NORMAL) & (d != cls)).sum())}
             )  # fmt: skip
-        elif (scenario[mine] == "normal").all():
+        elif run in episodes or (scenario[mine] == "normal").all():
+            # Normal driving throughout: a Normal run, or a fault run that ended (stuck, say)
+            # before its fault began.
             counted[k] = len(raised)
             hours[k] = mine.sum() * stride_s / 3600.0
     total_h, total_n = float(hours.sum()), int(counted.sum())
