@@ -208,15 +208,15 @@ def alarm_metrics(
 
     False alarms: raises in Normal runs, and in fault runs before the fault's first ON phase
     (all of a run that ended before it), per hour of that Normal driving (each window adds
-    ``stride_s``), with a run-bootstrap 95 % interval and, with none raised, the rule of
-    three's bound (3 / hours). A fault's
-    episode is its scheduled span (first ON phase to last: an intermittent fault is present
-    throughout), and its alarms are those active between its start and ``window_s`` after its
-    end (the last windows holding its samples): the delay is from its start to the raise of
-    the first alarm of its class (0 when one was already active), missed when none; isolation
-    is the class of its first alarm; ``raised`` counts episodes with any alarm (a fault of
-    whatever class), ``unknown`` those with an Unknown alarm; ``other_fault_share`` is the
-    share of the episodes' windows whose decision was another fault."""
+    ``stride_s``), with a run-bootstrap 95 % interval and, with none raised, the rule of three's
+    bound (3 / hours). A fault's episode is its scheduled span (first ON phase to last: an
+    intermittent fault is present throughout), and its alarms are those active between its start
+    and ``window_s`` after its end (the last windows holding its samples): the delay is from its
+    start to the raise of the first alarm of its class (0 when one was already active), missed
+    when none; isolation is the class of its first alarm; ``raised`` counts episodes with any
+    alarm (a fault of whatever class), ``unknown`` those with an Unknown alarm;
+    ``other_fault_share`` is the share of the episodes' windows whose decision was another
+    fault."""
     run_id = np.asarray(run_id, dtype=object)
     ids = sorted(set(run_id))
     counted, hours = np.zeros(len(ids)), np.zeros(len(ids))
