@@ -26,7 +26,7 @@ magnitude:                  # per-class fault-size regressors (fdd.learn.magnitu
   learning_rate: 0.05
   subsample: 0.8
 alarms:                     # the decision layer from window probabilities to alarms (fdd.learn.alarms), fitted on the folds' held-out predictions of training runs
-  false_alarms_per_hour: 1.0  # budget on Normal driving (fdd train --alarm-data, else the training part's Normal runs): the raise threshold is the most sensitive that keeps it (DESIGN section 7), then the Unknown CUSUM's drift and level within what it leaves
+  false_alarms_per_hour: 1.0  # budget on Normal driving (fdd train --alarm-data, else the training part's Normal runs): the raise threshold is the most sensitive that keeps it (DESIGN section 7), then the Unknown CUSUMs' drifts and levels within what it leaves
   clear_at: 0.5             # an alarm clears when P(fault) falls to this, Normal the likelier state again: the decision rule's own midpoint, not tuned
   unknown_share: 0.25       # of the budget's alarms on that Normal driving, the share (rounded down to whole alarms) the known classes' threshold leaves to the Unknown channel: without it they spend it all (README, "Unknown faults")
   novelty_features: selected_and_cross_checks  # what the "Unknown" score reads: the model's selected features and the candidate features that cross-check a sensor (map and redundancy families, noise estimates, residuals: an unseen fault shows in features no known class needs, and these are near zero in any room), the selected ones alone (selected), or every candidate feature (all: room features too, at their time in fdd diagnose); README, "Unknown faults", measures them

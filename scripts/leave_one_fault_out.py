@@ -104,7 +104,7 @@ def raised_when_known(exp_dir: Path, cls: str) -> str:
     layer = exp.decision("xgboost")
     scores = p[[f"score_{c}" for c in exp.metrics["classes"]]].to_numpy(dtype=float)
     decision, _, raised = alarms_by_run(layer, scores, run_id, t_end, p["novelty"].to_numpy())
-    window = exp.config["window"]
+    window = exp.window
     window_s = layer.stride_s * window["size"] / window["stride"]
     metrics = alarm_metrics(raised, decision, run_id=run_id, t_end=t_end,
                             scenario=p["scenario"].to_numpy(dtype=object),

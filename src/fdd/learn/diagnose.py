@@ -62,10 +62,11 @@ class Diagnoser:
     ):
         self.model, self.features, self.classes = model, features, classes
         self.filter = layer.start() if layer is not None else None
-        self.novelty = novelty
+        self.novelty = novelty if self.filter is not None else None  # its score feeds the layer
         # What each window needs: the model's features, and the novelty model's
         # (alarms.novelty_features: the cross-checks too, by default).
-        extra = [] if novelty is None else [f for f in novelty.features if f not in features]
+        read = [] if self.novelty is None else self.novelty.features
+        extra = [f for f in read if f not in features]
         self._computed = [*features, *extra]
         self.magnitudes = magnitudes or {"features": [], "regressors": {}, "units": {}}
         # LiDAR odometry and the run baselines only for a model (or size regressor) that reads

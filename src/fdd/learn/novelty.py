@@ -1,22 +1,22 @@
 """How unlike every training class a window is: the basis of "fault, type unknown".
 
-A classifier always answers with one of its classes, so a fault it never saw is called a
-known fault, or Normal. The score reads the columns it is fitted on (``alarms.novelty_features``):
-the model's selected features and the candidate features that cross-check a sensor
-(``cross_checks``, the default), the selected ones alone, or every candidate feature. Not the
-selected ones alone, since a fault nobody trained on may show only in features that separate
-no known class (left out of training, Gaussian noise shows only in the noise estimates, a
-gyro bias only in the gyro against the wheels, which a classifier of the other classes has no
-reason to select); not every feature, since those that describe the room (ranges, free
-space, clutter) are novel in each new room. Per class and feature it compares the window's robust
-distance from the class median with the same distances of the class's windows in runs held
-out of the fit (grouped folds by run: another room, another unit), so a feature that varies
-from run to run counts for little and a steady one for much. Beyond the held-out distances'
-upper tail (their 95th percentile) the excess is measured in the tail's mean excess (peaks
-over threshold with an exponential tail: Pickands 1975, Davison and Smith 1990), which keeps
-growing where an empirical p-value would stop at the last held-out window. A window's score
-for a class is its largest excess over the features, and its novelty the smallest over the
-classes: unlike every class in at least one feature.
+A classifier always answers with one of its classes, so a fault it never saw is called a known
+fault, or Normal. The score reads the columns it is fitted on (``alarms.novelty_features``): the
+model's selected features and the candidate features that cross-check a sensor
+(``cross_checks``; together the default), the selected ones alone, or every candidate feature.
+Not the selected ones alone, since a fault nobody trained on may show only in features that
+separate no known class (left out of training, Gaussian noise shows only in the noise estimates,
+a gyro bias only in the gyro against the wheels, which a classifier of the other classes has no
+reason to select); not every feature, since those that describe the room (ranges, free space,
+clutter) are novel in each new room. Per class and feature it compares the window's robust
+distance from the class median with the same distances of the class's windows in runs held out
+of the fit (grouped folds by run: another room, another unit), so a feature that varies from run
+to run counts for little and a steady one for much. Beyond the held-out distances' upper tail
+(their 95th percentile) the excess is measured in the tail's mean excess (peaks over threshold
+with an exponential tail: Pickands 1975, Davison and Smith 1990), which keeps growing where an
+empirical p-value would stop at the last held-out window. A window's score for a class is its
+largest excess over the features, and its novelty the smallest over the classes: unlike every
+class in at least one feature.
 
 The decision layer (``fdd.learn.alarms``) turns scores into conformal p-values against held-out
 training windows and accumulates them in a CUSUM, so a run of windows unlike everything it was
