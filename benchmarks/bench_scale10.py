@@ -44,6 +44,7 @@ def run(machine: str) -> str:
         start = time.perf_counter()
         extract_features(tmp / "raw", tmp / "w.parquet", window, workers=2)
         seconds = time.perf_counter() - start
+        end_to_end = report.wall_time + seconds
         table = read_table(tmp / "w.parquet")
         windows = len(table.frame)
         rows.append(
@@ -58,11 +59,13 @@ def run(machine: str) -> str:
             start, cpu = time.perf_counter(), cpu_seconds()
             exp = train(table, cfg, tmp / f"xgb-{size}", run_ids=run_ids)
             wall, cpu = time.perf_counter() - start, cpu_seconds() - cpu
-            trials, trial_s = trial_seconds(exp.path / "optuna.journal")[MODEL]
+            if run_ids is None:
+                end_to_end += wall
+            trials, pruned, trial_s = trial_seconds(exp.path / "optuna.journal")[MODEL]
             test = exp.metrics["test"][MODEL]["macro_f1"]
             rows.append(
                 f"| train grouped XGBoost | {size} ({used:,} windows) | {wall / 60:.1f} min "
-                f"| {cpu / 60:.1f} CPU-min; {trials} of {budget} trials, "
+                f"| {cpu / 60:.1f} CPU-min; {trials} of {budget} trials ({pruned} pruned), "
                 f"{trial_s / trials:.1f} s each | "
                 f"{_peak_mb(resource.RUSAGE_SELF):.0f} MB parent, "
                 f"{_peak_mb(resource.RUSAGE_CHILDREN):.0f} MB largest child so far "
@@ -83,4 +86,7 @@ grows with the square of the windows, the MLP's epochs with the windows.
 | stage | size | wall | throughput, CPU | peak memory | test macro-F1 |
 |---|---|---|---|---|---|
 {table_md}
+
+End to end at {FACTOR}x (simulate, features, the {FACTOR}x training): **{end_to_end / 60:.1f} min**
+(issue 30: <= 20 min on 2 cores).
 """

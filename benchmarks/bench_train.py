@@ -34,21 +34,25 @@ PAPER_F1 = {  # the paper's Table III (XGBoost, a random window split: leaky)
 }
 
 
-def trial_seconds(journal: Path) -> dict[str, tuple[int, float]]:
-    """Per model: complete trials and the wall seconds they ran, summed over its studies."""
+def trial_seconds(journal: Path) -> dict[str, tuple[int, int, float]]:
+    """Per model: the trials run (complete or pruned), of them pruned, and the wall seconds
+    they ran, summed over its studies."""
     import optuna
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
 
+    from fdd.learn.tune import ran
+
     storage = JournalStorage(JournalFileBackend(str(journal)))
-    out: dict[str, tuple[int, float]] = {}
+    out: dict[str, tuple[int, int, float]] = {}
     for summary in optuna.get_all_study_summaries(storage):
         model = summary.study_name.rsplit(".", 1)[-1].split("-")[0]
         study = optuna.load_study(study_name=summary.study_name, storage=storage)
-        done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+        done = ran(study.trials)
+        pruned = sum(t.state == optuna.trial.TrialState.PRUNED for t in done)
         seconds = sum((t.datetime_complete - t.datetime_start).total_seconds() for t in done)
-        n, s = out.get(model, (0, 0.0))
-        out[model] = (n + len(done), s + seconds)
+        n, k, s = out.get(model, (0, 0, 0.0))
+        out[model] = (n + len(done), k + pruned, s + seconds)
     return out
 
 
@@ -81,7 +85,8 @@ def summary(exps, walls, cpu, trials, latencies, cfg, machine: str) -> str:
     models = "\n".join(
         f"| {p} | {name} | {exps[p].metrics['folds'][name]['macro_f1_mean']:.3f} | "
         f"{exps[p].metrics['test'][name]['macro_f1']:.3f} | {trials[p][name][0]} of {budget} | "
-        f"{trials[p][name][1] / 60:.1f} | {trials[p][name][1] / max(trials[p][name][0], 1):.2f} |"
+        f"{trials[p][name][1]} | {trials[p][name][2] / 60:.1f} | "
+        f"{trials[p][name][2] / max(trials[p][name][0], 1):.2f} |"
         for p in PROTOCOLS
         for name in cfg.models
     )
@@ -107,10 +112,11 @@ held-out runs); the campaign and its features are made first and not timed; {mac
 | Diagnoser latency per window (features + prediction) | {latency_ms:.1f} ms | |
 
 Per model: the trials its six studies ran (a study ends at a perfect validation macro-F1,
-which no later trial can beat) and their minutes, start to finish (one core each).
+which no later trial can beat), of them the ones the median rule pruned (`pruning` in
+configs/train.yaml), and their minutes, start to finish (one core each).
 
-| protocol | model | CV macro-F1 | test macro-F1 | trials run | trial min | s per trial |
-|---|---|---|---|---|---|---|
+| protocol | model | CV macro-F1 | test macro-F1 | trials run | pruned | trial min | s per trial |
+|---|---|---|---|---|---|---|---|
 {models}
 
 XGBoost's test-set F1 per class, ours (grouped: held-out runs) beside the paper's Table III

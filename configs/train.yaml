@@ -30,6 +30,11 @@ alarms:                     # the decision layer from window probabilities to al
   clear_at: 0.5             # an alarm clears when P(fault) falls to this, Normal the likelier state again: the decision rule's own midpoint, not tuned
   unknown_share: 0.25       # of the budget's alarms on that Normal driving, the share (rounded down to whole alarms) the known classes' threshold leaves to the Unknown channel: without it they spend it all (README, "Unknown faults")
   novelty_features: selected_and_cross_checks  # what the "Unknown" score reads: the model's selected features and the candidate features that cross-check a sensor (map and redundancy families, noise estimates, residuals: an unseen fault shows in features no known class needs, and these are near zero in any room), the selected ones alone (selected), or every candidate feature (all: room features too, at their time in fdd diagnose); README, "Unknown faults", measures them
+pruning:                    # Optuna's median stopping rule (fdd.learn.tune) on the trials of models that report a held-out log loss as they fit: a trial whose best loss so far is worse than the median of the complete trials' at the same step ends there, pruned (it counts as one of the trials); issue 30, README "Speed" measures it
+  startup_trials: 5         # complete trials before any is pruned: Optuna's default
+  models:                   # per model (xgboost, mlp), in its steps; a model not named is never pruned
+    xgboost: {warmup: 50, interval: 10}   # boosting rounds: every trial runs 50, then a look every 10
+    mlp: {warmup: 10, interval: 1}        # epochs: every trial runs 10, then a look after each
 shap_windows: 1000          # stratified test windows explained by SHAP (the paper's Fig. 2)
 spaces:                     # [low, high] ints or floats; a third entry "log" samples on a log scale
   xgboost:

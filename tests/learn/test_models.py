@@ -1,5 +1,6 @@
 """The MLP's early stopping: epochs end once the held-out log loss stops improving, and the
-best epoch's weights are the ones kept."""
+best epoch's weights are the ones kept; both models that stop early report that loss as they
+fit, so a trial can be pruned."""
 
 from __future__ import annotations
 
@@ -54,3 +55,23 @@ def test_mlp_stops_on_the_held_out_loss_and_keeps_its_best_epoch(monkeypatch):
     reseeded = AllClasses(kind.build(params | {"max_iter": 300, "n_iter_no_change": 10}, 0, None),
                           "mlp", 3).fit(X, y, np.ones(len(y)), (Xe, ye))  # fmt: skip
     assert not np.array_equal(reseeded.scores(Xe), model.scores(Xe))
+
+
+def test_models_with_early_stopping_report_each_steps_held_out_loss():
+    X, y = _data(0)
+    Xe, ye = _data(1)
+    fixed = {"mlp": {"max_iter": 300, "n_iter_no_change": 10}, "xgboost": {}}
+    params = {
+        "mlp": {"hidden": 16, "alpha": 1e-4, "learning_rate_init": 0.01},
+        "xgboost": {"n_estimators": 40, "max_depth": 2, "learning_rate": 0.3},
+    }
+    for name in ("mlp", "xgboost"):
+        heard = []
+        built = MODELS[name].build(params[name] | fixed[name], 0, 5)
+        model = AllClasses(built, name, 3).fit(
+            X, y, np.ones(len(y)), (Xe, ye), lambda step, loss, h=heard: h.append((step, loss))
+        )
+        steps, losses = zip(*heard, strict=True)
+        assert list(steps) == list(range(1, len(steps) + 1))
+        best = int(np.argmin(losses))
+        assert np.isclose(log_loss(ye, model.scores(Xe)), losses[best], rtol=1e-5), name

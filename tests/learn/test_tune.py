@@ -1,5 +1,5 @@
 """A study ends at a perfect validation score, with the parameters all its trials would have
-chosen; short of one it runs every trial."""
+chosen; short of one it runs every trial; the median rule prunes trials that count as run."""
 
 from __future__ import annotations
 
@@ -28,12 +28,12 @@ def _parts(separation: float) -> tuple[Part, Part]:
     return part.take(np.flatnonzero(~val)), part.take(np.flatnonzero(val))
 
 
-def _tune(separation: float, tmp_path, name: str):
-    cfg = load_train_config(overrides={"trials": TRIALS, "models": ["svm"]})
-    storage = optuna.storages.InMemoryStorage()
+def _tune(separation: float, tmp_path, name: str, model: str = "svm", storage=None, **over):
+    cfg = load_train_config(overrides={"trials": TRIALS, "models": [model]} | over)
+    storage = storage or optuna.storages.InMemoryStorage()
     fit, val = _parts(separation)
     result = tune(
-        "svm", fit, val, cfg=cfg, protocol="grouped", seed=0, storage=storage,
+        model, fit, val, cfg=cfg, protocol="grouped", seed=0, storage=storage,
         study_name=name, n_classes=2,
     )  # fmt: skip
     return result, optuna.load_study(study_name=name, storage=storage)
@@ -55,3 +55,58 @@ def test_short_of_a_perfect_score_every_trial_runs(tmp_path, separation):
     result, study = _tune(separation, tmp_path, "hard")
     assert result.n_trials == len(study.trials) == TRIALS
     assert result.value < 1.0
+
+
+EVERY_ROUND = {"startup_trials": 1, "models": {"xgboost": {"warmup": 0, "interval": 1}}}
+HALF = 0.5  # early stopping on half the fitting runs: both classes held out, so a loss to report
+
+
+def test_pruned_trials_count_as_run_and_a_resumed_study_runs_no_more():
+    storage = optuna.storages.InMemoryStorage()
+    result, study = _tune(
+        0.5, None, "pruned", "xgboost", storage, pruning=EVERY_ROUND, early_stopping_fraction=HALF
+    )
+    pruned = [t for t in study.trials if t.state == optuna.trial.TrialState.PRUNED]
+    assert pruned and result.pruned == len(pruned)
+    assert result.n_trials == len(study.trials) == TRIALS
+    assert all(t.intermediate_values for t in pruned)  # each stopped at a reported round
+    best = max(
+        (t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE),
+        key=lambda t: (t.value, -t.number),
+    )
+    assert result.params == best.params
+    again, study = _tune(
+        0.5, None, "pruned", "xgboost", storage, pruning=EVERY_ROUND, early_stopping_fraction=HALF
+    )
+    assert len(study.trials) == TRIALS and again.params == result.params
+
+
+def test_without_pruning_no_trial_is_pruned(tmp_path):
+    import yaml
+
+    from fdd.paths import CONFIG_DIR
+
+    data = yaml.safe_load((CONFIG_DIR / "train.yaml").read_text())
+    data["pruning"] = EVERY_ROUND | {"models": {}}  # as a config file turns it off
+    data |= {"trials": TRIALS, "models": ["xgboost"], "early_stopping_fraction": HALF}
+    path = tmp_path / "train.yaml"
+    path.write_text(yaml.safe_dump(data))
+    fit, val = _parts(0.5)
+    storage = optuna.storages.InMemoryStorage()
+    result = tune(
+        "xgboost", fit, val, cfg=load_train_config(path), protocol="grouped", seed=0,
+        storage=storage, study_name="unpruned", n_classes=2,
+    )  # fmt: skip
+    study = optuna.load_study(study_name="unpruned", storage=storage)
+    assert result.pruned == 0 and result.n_trials == TRIALS
+    assert all(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
+
+
+def test_pruning_names_the_models_that_report_a_loss():
+    from fdd.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"pruning\.models: keys must be among mlp, xgboost"):
+        load_train_config(
+            None,
+            {"pruning": {"startup_trials": 1, "models": {"svm": EVERY_ROUND["models"]["xgboost"]}}},
+        )

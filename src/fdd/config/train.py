@@ -56,6 +56,20 @@ class AlarmConfig(Strict):
     novelty_features: Literal["selected_and_cross_checks", "selected", "all"]
 
 
+class PruneSteps(Strict):
+    """When one model's trials may be pruned, in its steps (boosting rounds, epochs)."""
+
+    warmup: Annotated[int, Field(ge=0)]  # steps every trial runs before it may be pruned
+    interval: Annotated[int, Field(ge=1)]  # steps between two looks at its held-out loss
+
+
+class PruningConfig(Strict):
+    """The median stopping rule on the trials of models that report a held-out loss."""
+
+    startup_trials: Annotated[int, Field(ge=1)]  # complete trials before any is pruned
+    models: dict[str, PruneSteps]  # by search-space key; a model not named is not pruned
+
+
 class TrainConfig(Strict):
     protocol: Literal["grouped", "paper"]
     folds: Annotated[int, Field(ge=2, le=20)]
@@ -73,6 +87,7 @@ class TrainConfig(Strict):
     shap_windows: Annotated[int, Field(ge=1)]  # test windows SHAP explains (stratified)
     magnitude: MagnitudeConfig
     alarms: AlarmConfig
+    pruning: PruningConfig
     spaces: dict[str, dict[str, Range]]  # per model's search-space key
     fixed: dict[str, dict[str, Num | str | bool]]  # untuned parameters, by the same key
 

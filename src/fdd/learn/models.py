@@ -101,33 +101,53 @@ def _mlp(p: dict, seed: int, _):
     return make_pipeline(StandardScaler(), mlp)
 
 
-def _fit_booster(model, X, y, w, eval_set):
+OnStep = Callable[[int, float], None]  # (steps done, held-out log loss) as a fit goes on
+
+
+def _fit_booster(model, X, y, w, eval_set, on_step: OnStep | None = None):
     """Early stopping on the log loss of ``eval_set``: with two classes XGBoost fits one
-    logistic output, whose loss is ``logloss`` (``mlogloss`` would refuse the labels)."""
+    logistic output, whose loss is ``logloss`` (``mlogloss`` would refuse the labels).
+    ``on_step`` hears that loss after every boosting round (and may raise to end the fit)."""
     model.set_params(eval_metric="logloss" if len(np.unique(y)) == 2 else "mlogloss")
     if eval_set is not None:
+        model.set_params(callbacks=[_round_callback(on_step)] if on_step else None)
         return model.fit(X, y, sample_weight=w, eval_set=[eval_set], verbose=False)
     model.set_params(early_stopping_rounds=None)
     return model.fit(X, y, sample_weight=w, verbose=False)
 
 
-def _fit_direct(model, X, y, w, eval_set):
+def _round_callback(on_step: OnStep):
+    """An XGBoost training callback (it must subclass xgboost's, imported only here) that
+    passes each round's held-out loss to ``on_step``."""
+    from xgboost.callback import TrainingCallback
+
+    class Rounds(TrainingCallback):
+        def after_iteration(self, model, epoch: int, evals_log) -> bool:
+            (losses,) = next(iter(evals_log.values())).values()  # one eval set, one metric
+            on_step(epoch + 1, float(losses[-1]))
+            return False  # early stopping is XGBoost's own callback
+
+    return Rounds()
+
+
+def _fit_direct(model, X, y, w, eval_set, on_step=None):
     return model.fit(X, y, sample_weight=w)
 
 
-def _fit_pipeline(model, X, y, w, eval_set):
+def _fit_pipeline(model, X, y, w, eval_set, on_step=None):
     """Sample weights go to the pipeline's last step (the scaler takes none)."""
     return model.fit(X, y, **{f"{model.steps[-1][0]}__sample_weight": w})
 
 
-def _fit_mlp(model, X, y, w, eval_set):
+def _fit_mlp(model, X, y, w, eval_set, on_step: OnStep | None = None):
     """Adam epochs until the log loss of ``eval_set`` (held-out runs the fit does not see)
     has not improved by ``tol`` for ``n_iter_no_change`` epochs (scikit-learn's own stop
     waits one more), at most ``max_iter``; the best epoch's weights are kept (``best_epoch_``),
     as XGBoost keeps its best iteration. The epochs' shuffles come from one continued random
     stream (not the orders of one ``fit``, which reshuffles its last permutation). A diverged
-    epoch (non-finite probabilities) counts as no improvement. Without a held-out share:
-    scikit-learn's ``fit``, which stops on the training loss."""
+    epoch (non-finite probabilities) counts as no improvement. ``on_step`` hears each epoch's
+    held-out loss. Without a held-out share: scikit-learn's ``fit``, which stops on the
+    training loss."""
     if eval_set is None:
         return _fit_pipeline(model, X, y, w, eval_set)
     from sklearn.metrics import log_loss
@@ -142,6 +162,8 @@ def _fit_mlp(model, X, y, w, eval_set):
         epochs += 1
         p = mlp.predict_proba(Xe)
         loss = log_loss(eval_set[1], p, labels=classes) if np.isfinite(p).all() else np.inf
+        if on_step is not None:
+            on_step(epochs, loss)
         stale = 0 if loss < best - mlp.tol else stale + 1
         if loss < best:
             best, mlp.best_epoch_ = loss, epochs
@@ -175,8 +197,9 @@ class ModelKind:
     """One classifier.
 
     ``build(params, seed, early_stopping_rounds)`` gives an unfitted estimator from the tuned
-    ``params`` merged with the config's fixed ones; ``fit(model, X, y, w, eval_set)`` fits it
-    with sample weights (``eval_set`` drives early stopping where ``early_stopping``);
+    ``params`` merged with the config's fixed ones; ``fit(model, X, y, w, eval_set, on_step)``
+    fits it with sample weights (``eval_set`` drives early stopping where ``early_stopping``,
+    and its log loss goes to ``on_step`` after each boosting round or epoch, for pruning);
     ``scores(model, X)`` gives class scores (n, classes) summing to 1.
     """
 
@@ -236,6 +259,13 @@ def check_models(cfg: TrainConfig, source: str) -> TrainConfig:
     missing = [m for m in cfg.models if MODELS[m].space not in cfg.spaces]
     if missing:
         raise ConfigError(f"{source}: spaces: must define every model in models; missing {missing}")
+    reporting = sorted(k.space for k in MODELS.values() if k.early_stopping)
+    silent = [k for k in cfg.pruning.models if k not in reporting]
+    if silent:
+        raise ConfigError(
+            f"{source}: pruning.models: keys must be among {', '.join(reporting)} (the models "
+            f"that report a held-out loss as they fit); got {silent}"
+        )
     for m in cfg.models:
         absent = [k for k in MODELS[m].fixed if k not in cfg.fixed.get(MODELS[m].space, {})]
         if absent:
@@ -272,7 +302,9 @@ class AllClasses:
     def kind(self) -> ModelKind:
         return MODELS[self.name]
 
-    def fit(self, X, y, w, eval_set=None):
+    def fit(self, X, y, w, eval_set=None, on_step: OnStep | None = None):
+        """Fit on codes 0..n-1; ``on_step`` hears the held-out loss as the fit goes on (a
+        model with ``early_stopping``, given ``eval_set``)."""
         self.present_ = np.unique(y)
         code = {c: i for i, c in enumerate(self.present_)}
         local = np.array([code[c] for c in y])
@@ -281,7 +313,7 @@ class AllClasses:
             eval_set = (eval_set[0][keep], np.array([code[c] for c in eval_set[1][keep]]))
             if len(eval_set[1]) == 0:
                 eval_set = None
-        self.kind.fit(self.model, X, local, w, eval_set)
+        self.kind.fit(self.model, X, local, w, eval_set, on_step)
         return self
 
     def scores(self, X) -> np.ndarray:

@@ -186,7 +186,7 @@ def train(
                 [classes[i] for i in y[rows]], [classes[i] for i in pred], s, classes
             )
             m["best_params"], m["validation_macro_f1"] = result.params, result.value
-            m["trials"] = result.n_trials
+            m["trials"], m["pruned_trials"] = result.n_trials, result.pruned
             fold_metrics[name].append(m)
             frame = _prediction_frame(df, rows, name, "cv", k, pred, s, classes)
             frame["novelty"] = scored[cols]
@@ -218,6 +218,7 @@ def train(
             episodes=episodes, stride_s=stride_s, seed=seed,
         )  # fmt: skip
         m["best_params"], m["trials"] = result.params, result.n_trials
+        m["pruned_trials"] = result.pruned
         frame = _prediction_frame(df, test_idx, name, "test", -1, pred, s, classes)
         layer = fit_from_predictions(
             cv_frame[cv_frame["model"] == name], table.runs, classes, stride_s=stride_s,

@@ -3,6 +3,12 @@
 The objective is a plain function of a trial; studies are seeded TPE, stored in a journal
 file in the experiment folder by default or in any RDB URL (``--storage``), so several
 machines can share one study; a rerun resumes a study instead of repeating its trials.
+
+A model that reports its held-out log loss as it fits (XGBoost per boosting round, the MLP per
+epoch) has its trials pruned by the median stopping rule (Golovin et al. 2017, Google Vizier;
+Optuna's ``MedianPruner``), as ``pruning`` in the train config sets: a trial whose best loss
+so far is worse than the median of the finished trials' at the same step ends there, pruned,
+and counts as one of the study's trials.
 """
 
 from __future__ import annotations
@@ -17,19 +23,20 @@ import numpy as np
 
 from fdd.errors import ConfigError
 from fdd.learn import split
-from fdd.learn.models import MODELS, AllClasses, sample_weights, suggest
+from fdd.learn.models import MODELS, AllClasses, OnStep, sample_weights, suggest
 
 if TYPE_CHECKING:
     import optuna
 
-    from fdd.config.train import TrainConfig
+    from fdd.config.train import PruneSteps, TrainConfig
 
 
 @dataclass(frozen=True)
 class TuneResult:
     params: dict
     value: float  # best macro-F1 on the validation runs
-    n_trials: int  # complete trials: fewer than asked when one scored a perfect 1.0
+    n_trials: int  # trials run (pruned ones too): fewer than asked when one scored a perfect 1.0
+    pruned: int  # of them, pruned
 
 
 @dataclass(frozen=True)
@@ -50,10 +57,17 @@ class Part:
 
 
 def fit_model(
-    name: str, params: dict, part: Part, cfg: TrainConfig, protocol: str, seed: int, n_classes: int
+    name: str,
+    params: dict,
+    part: Part,
+    cfg: TrainConfig,
+    protocol: str,
+    seed: int,
+    n_classes: int,
+    on_step: OnStep | None = None,
 ) -> AllClasses:
     """Fit ``name`` on ``part``; a model with early stopping stops on a held-out share of
-    its runs."""
+    its runs, whose log loss ``on_step`` hears as the fit goes on."""
     kind = MODELS[name]
     fixed = cfg.fixed.get(kind.space, {})
     built = kind.build(params | fixed, seed, cfg.early_stopping_rounds)
@@ -64,7 +78,8 @@ def fit_model(
         )
         f, e = part.take(fit_idx), part.take(es_idx)
         if len(np.unique(e.y)) >= 2:
-            return model.fit(f.X, f.y, sample_weights(f.labels, cfg.normal_weight), (e.X, e.y))
+            weights = sample_weights(f.labels, cfg.normal_weight)
+            return model.fit(f.X, f.y, weights, (e.X, e.y), on_step)
         # Too few runs for a hold-out with two classes: stopping on one class's loss would stop
         # at random, so the trial's n_estimators stands.
     return model.fit(part.X, part.y, sample_weights(part.labels, cfg.normal_weight))
@@ -73,16 +88,49 @@ def fit_model(
 def make_objective(
     name: str, fit: Part, val: Part, cfg: TrainConfig, protocol: str, seed: int, n_classes: int
 ) -> Callable[[optuna.Trial], float]:
-    """Macro-F1 on the validation part ``val`` of a model fitted on ``fit``."""
+    """Macro-F1 on the validation part ``val`` of a model fitted on ``fit``; pruned on its
+    held-out loss where ``pruning`` names the model."""
     from sklearn.metrics import f1_score
 
-    space = cfg.spaces[MODELS[name].space]
+    kind = MODELS[name]
+    space = cfg.spaces[kind.space]
+    steps = cfg.pruning.models.get(kind.space) if kind.early_stopping else None
 
     def objective(trial: optuna.Trial) -> float:
-        model = fit_model(name, suggest(trial, space), fit, cfg, protocol, seed, n_classes)
+        on_step = _pruning(trial, steps) if steps is not None else None
+        params = suggest(trial, space)
+        model = fit_model(name, params, fit, cfg, protocol, seed, n_classes, on_step)
         return float(f1_score(val.y, model.predict(val.X), average="macro"))
 
     return objective
+
+
+def _pruning(trial: optuna.Trial, steps: PruneSteps) -> OnStep:
+    """Report every ``steps.interval``-th step's held-out loss (negated: the study maximises)
+    and end the trial where the pruner says so."""
+    import optuna
+
+    def on_step(step: int, loss: float) -> None:
+        if step % steps.interval:
+            return
+        trial.report(-loss, step)
+        if trial.should_prune():
+            raise optuna.TrialPruned(f"held-out log loss {loss:.4g} at step {step}")
+
+    return on_step
+
+
+def pruner(cfg: TrainConfig, name: str):
+    """The median stopping rule for ``name``'s studies (past its warm-up steps, once
+    ``startup_trials`` trials are complete), or none where ``pruning`` leaves it out."""
+    import optuna
+
+    steps = cfg.pruning.models.get(MODELS[name].space)
+    if steps is None or not MODELS[name].early_stopping:
+        return optuna.pruners.NopPruner()
+    return optuna.pruners.MedianPruner(
+        n_startup_trials=cfg.pruning.startup_trials, n_warmup_steps=steps.warmup
+    )
 
 
 def tune(
@@ -119,6 +167,7 @@ def tune(
     study = optuna.create_study(
         direction="maximize",
         sampler=sampler,
+        pruner=pruner(cfg, name),
         storage=storage,
         study_name=study_name,
         load_if_exists=True,
@@ -127,13 +176,32 @@ def tune(
     if shared:
         shared_optimize(study, objective, cfg.trials, on_trial)
     else:
-        done = sum(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
+        done = len(ran(study.get_trials(deepcopy=False)))
         callbacks = [_stop_at_perfect] + ([lambda study, trial: on_trial()] if on_trial else [])
         if done < cfg.trials and not _perfect(study):
             study.optimize(objective, n_trials=cfg.trials - done, callbacks=callbacks)
-    complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    trials = study.get_trials(deepcopy=False)
+    complete = [t for t in trials if t.state == optuna.trial.TrialState.COMPLETE]
     best = max(complete, key=lambda t: (t.value, -t.number))
-    return TuneResult(dict(best.params), float(best.value), len(complete))
+    finished = ran(trials)
+    return TuneResult(
+        dict(best.params), float(best.value), len(finished), len(finished) - len(complete)
+    )
+
+
+def ran(trials: list, running: bool = False) -> list:
+    """The trials that count against a study's budget: complete ones and the pruner's (which
+    reported a step; a shared study's trial closed unrun reported none), and running ones
+    with ``running``."""
+    from optuna.trial import TrialState
+
+    return [
+        t
+        for t in trials
+        if t.state == TrialState.COMPLETE
+        or (t.state == TrialState.PRUNED and t.intermediate_values)
+        or (running and t.state == TrialState.RUNNING)
+    ]
 
 
 PERFECT = 1.0  # the highest macro-F1
@@ -160,24 +228,22 @@ _WORKER = f"{socket.gethostname()}:{os.getpid()}"  # who ran a shared trial, kep
 
 def shared_optimize(study, objective, trials: int, on_trial=None) -> None:
     """Run trials of a study other processes may be running too, until it holds exactly
-    ``trials`` complete ones (or one with a perfect score), then wait for theirs: every
-    process returns with the same study. A trial is taken only while complete and running
-    ones number fewer than ``trials``; when two processes take the last place at once, the
-    later trial (the storage numbers trials atomically) is closed as pruned, unrun. Each
-    trial runs through ``study.optimize`` so the storage's heartbeat covers it: the running
-    trials of a process that died are failed (``study_storage``) and run again here."""
+    ``trials`` run ones (``ran``: complete or pruned; or one with a perfect score), then wait
+    for theirs: every process returns with the same study. A trial is taken only while run
+    and running ones number fewer than ``trials``; when two processes take the last place at
+    once, the later trial (the storage numbers trials atomically) is closed as pruned, unrun
+    (it reported no step, so ``ran`` does not count it). Each trial runs through
+    ``study.optimize`` so the storage's heartbeat covers it: the running trials of a process
+    that died are failed (``study_storage``) and run again here."""
     import time
 
     import optuna
     from optuna.storages import fail_stale_trials
     from optuna.trial import TrialState
 
-    live = (TrialState.COMPLETE, TrialState.RUNNING)
-
     def within_budget(trial):
-        ahead = [
-            t for t in study.get_trials(deepcopy=False, states=live) if t.number < trial.number
-        ]
+        live = ran(study.get_trials(deepcopy=False), running=True)
+        ahead = [t for t in live if t.number < trial.number]
         if len(ahead) >= trials:
             raise optuna.TrialPruned("another process took the last trial")
         trial.set_user_attr("worker", _WORKER)
@@ -186,9 +252,10 @@ def shared_optimize(study, objective, trials: int, on_trial=None) -> None:
     waiting = None  # (since, complete count) while the last places run elsewhere
     while True:
         fail_stale_trials(study)
-        done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
-        running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
-        complete, perfect = len(done), _perfect(study, done)
+        every = study.get_trials(deepcopy=False)
+        done = [t for t in every if t.state == TrialState.COMPLETE]
+        running = [t for t in every if t.state == TrialState.RUNNING]
+        complete, perfect = len(ran(every)), _perfect(study, done)
         if complete >= trials or (perfect and not running):
             return
         if perfect or complete + len(running) >= trials:
@@ -204,7 +271,7 @@ def shared_optimize(study, objective, trials: int, on_trial=None) -> None:
             time.sleep(POLL_S)  # the last places are taken: wait for them
             continue
         waiting = None
-        done = [lambda _, t: on_trial() if t.state == TrialState.COMPLETE else None]
+        done = [lambda _, t: on_trial() if ran([t]) else None]
         study.optimize(within_budget, n_trials=1, callbacks=done if on_trial else [])
 
 
