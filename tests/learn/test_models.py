@@ -74,4 +74,6 @@ def test_models_with_early_stopping_report_each_steps_held_out_loss():
         steps, losses = zip(*heard, strict=True)
         assert list(steps) == list(range(1, len(steps) + 1))
         best = int(np.argmin(losses))
-        assert np.isclose(log_loss(ye, model.scores(Xe)), losses[best], rtol=1e-5), name
+        p = model.scores(Xe)
+        p /= p.sum(axis=1, keepdims=True)  # XGBoost's float32 probabilities, summed in float64
+        assert np.isclose(log_loss(ye, p), losses[best], rtol=1e-5), name

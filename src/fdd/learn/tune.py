@@ -94,7 +94,7 @@ def make_objective(
 
     kind = MODELS[name]
     space = cfg.spaces[kind.space]
-    steps = cfg.pruning.models.get(kind.space) if kind.early_stopping else None
+    steps = cfg.pruning.models.get(kind.space)  # only models that report one (check_models)
 
     def objective(trial: optuna.Trial) -> float:
         on_step = _pruning(trial, steps) if steps is not None else None
@@ -126,7 +126,7 @@ def pruner(cfg: TrainConfig, name: str):
     import optuna
 
     steps = cfg.pruning.models.get(MODELS[name].space)
-    if steps is None or not MODELS[name].early_stopping:
+    if steps is None:
         return optuna.pruners.NopPruner()
     return optuna.pruners.MedianPruner(
         n_startup_trials=cfg.pruning.startup_trials, n_warmup_steps=steps.warmup
