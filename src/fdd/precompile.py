@@ -1,8 +1,9 @@
 """Compile fdd's numba kernels into their on-disk cache (``make install`` runs it).
 
-The kernels (the simulation's LiDAR, AMCL and navigation loops, the features' scan matching
-and run baselines) compile on first use, about 20 s on a 2-core machine, and every process
-after that loads them from the cache beside their sources in well under a second. One short
+The kernels (the simulation's LiDAR, AMCL and navigation loops; the features' scan matching,
+scan against the map, per-scan statistics and run baselines) compile on first use, about 30 s
+on a 2-core machine, and every process after that loads them from the cache beside their
+sources in well under a second. One short
 run under the ideal profile and one under stretch, each taken through feature extraction,
 reach every kernel with the argument types a campaign gives them, so a machine pays the
 compilation once at install, not in the first campaign's workers or in each test worker.

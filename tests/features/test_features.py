@@ -192,6 +192,44 @@ def test_invalid_runs_of_hand_made_scans():
     np.testing.assert_allclose(got["lidar_invalid_adjacent_frac"], (40 + 11) / (42 + 12))
 
 
+def test_scan_entropy_of_hand_made_scans():
+    """20 bins over [min, max]: a scan whose beams fill every bin equally has entropy ln 20,
+    one of two ranges ln 2, a flat one (every beam in the first bin) 0."""
+    n = T + 60
+    ranges = np.full((n, B), 3.0)
+    ranges[0::3] = 1.0 + np.repeat(np.arange(20), 18)[:B] * 0.1 + 0.05  # 18 beams a bin
+    ranges[1::3, : B // 2] = 5.0
+    b, _, _ = synthetic(ranges=ranges)
+    counts = np.bincount(np.repeat(np.arange(20), 18)[:B], minlength=20) / B
+    per_scan = np.tile([-(counts * np.log(counts)).sum(), np.log(2), 0.0], n)[:n]
+    got = compute(b, ["lidar_entropy_mean"])["lidar_entropy_mean"]
+    np.testing.assert_allclose(got, per_scan[b.rows].mean(axis=1), rtol=1e-12)
+
+
+def test_pc1_score_is_the_leading_principal_component():
+    """Scans moving along one spatial pattern with a known time course (plus small noise):
+    the PC1 score follows that course (up to its arbitrary sign) with the eigenvalue's scale,
+    and a window without variance has a zero score, not NaN."""
+    rng = np.random.default_rng(3)
+    n = T + 60
+    course = np.sin(np.arange(n) * 0.3)
+    pattern = np.cos(np.arange(B) * 0.05)
+    ranges = 3.0 + 0.2 * course[:, None] * pattern + rng.normal(0.0, 1e-3, (n, B))
+    ranges[-T:] = 3.0  # the last window is flat
+    b, _, _ = synthetic(ranges=ranges)
+    variances, score = b.pca
+    gram = b.gram[:-1]
+    vals, vecs = np.linalg.eigh(gram)
+    want = vecs[:, :, -1] * np.sqrt(np.clip(vals[:, -1:], 0.0, None))
+    sign = np.sign((score[:-1] * want).sum(axis=1, keepdims=True))
+    np.testing.assert_allclose(score[:-1], sign * want, atol=1e-9 * np.abs(want).max())
+    np.testing.assert_allclose(variances[:-1], vals[:, ::-1] / (T - 1), rtol=1e-9, atol=1e-15)
+    centred = course[b.rows[0]] - course[b.rows[0]].mean()  # the first window's, noise aside
+    cos = abs(score[0] @ centred) / np.linalg.norm(score[0]) / np.linalg.norm(centred)
+    assert cos > 0.999
+    assert not score[-1].any() and not variances[-1].any()
+
+
 def test_linear_motion_has_known_speed_and_slope():
     """Driving at 0.2 m/s towards what the scan sees: every range shrinks by 2 cm a sample, so
     the per-scan mean range has a slope of -0.02 m per sample index."""

@@ -157,18 +157,3 @@ def test_a_laser_mounted_off_the_axis_and_far_endpoints():
     res = residuals(moved, TRUE_POSE[None], ranges[None], 12.0)
     assert not res.inlier[0, : 10 // BEAM_STEP].any()
     assert res.fit[0, 0] == pytest.approx(0.1, abs=3e-3)
-
-
-def test_scans_in_chunks_give_the_values_of_one_pass(monkeypatch):
-    import fdd.features.scan_map as scan_map
-
-    rng = np.random.default_rng(5)
-    n = scan_map.CHUNK * 2 + 17  # two full chunks and a partial one
-    poses = TRUE_POSE + rng.normal(0.0, [0.1, 0.1, 0.05], (n, 3))
-    ranges = np.tile(scan_from(TRUE_POSE), (n, 1)) + rng.normal(0.0, 0.01, (n, len(ANGLES)))
-    sm = room_map()
-    chunked = residuals(sm, poses, ranges, 12.0)
-    monkeypatch.setattr(scan_map, "CHUNK", n)
-    whole = residuals(sm, poses, ranges, 12.0)
-    for field in ("e", "inlier", "fit", "fit_rms", "offset_only"):
-        np.testing.assert_array_equal(getattr(chunked, field), getattr(whole, field))

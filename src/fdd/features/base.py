@@ -258,11 +258,22 @@ class Batch:
         descending, and the PC1 score over time (W, T), via the T x T Gram matrix. In float64:
         a float32 Gram's rounding depends on the BLAS kernel the CPU gets (1e-7 relative
         between two machines' variances), a float64 one's stays below the 1e-9 the recorded
-        reference allows (tests/features/test_reference.py)."""
-        vals, vecs = np.linalg.eigh(self.gram)
-        vals = np.clip(vals[:, ::-1], 0.0, None)
-        scores = vecs[:, :, -1] * np.sqrt(vals[:, :1])
-        return vals / max(self.T - 1, 1), scores
+        reference allows (tests/features/test_reference.py).
+
+        Every eigenvalue, but only PC1's vector: the values alone (``eigvalsh``) and two steps
+        of inverse iteration shifted just past the largest cost 60 % of a full ``eigh``, and
+        give its vector to 1e-10 (the score's sign is arbitrary, and no feature reads it)."""
+        gram = self.gram
+        vals = np.clip(np.linalg.eigvalsh(gram)[:, ::-1], 0.0, None)
+        top = vals[:, 0]
+        shifted = gram - (top * (1 + 1e-7) + 1e-300)[:, None, None] * np.eye(self.T)
+        # Start from the Gram's column of the largest diagonal: it holds PC1 unless the
+        # window has no variance at all (then the score is 0 whatever the vector).
+        vec = gram[np.arange(self.n), :, np.argmax(np.diagonal(gram, axis1=1, axis2=2), axis=1)]
+        for _ in range(2):
+            vec = np.linalg.solve(shifted, vec[..., None])[..., 0]
+            vec /= np.maximum(np.linalg.norm(vec, axis=1, keepdims=True), 1e-300)
+        return vals / max(self.T - 1, 1), vec * np.sqrt(vals[:, :1])
 
     @cached_property
     def var_explained(self) -> np.ndarray:

@@ -213,14 +213,10 @@ def _noise_sigma(d2: np.ndarray) -> np.ndarray:
 
 def _invalid_run(invalid: np.ndarray) -> np.ndarray:
     """Per scan: the longest run of consecutive invalid beams (``invalid`` (n, B) bool), as a
-    fraction of the beams; from where runs start and end, which are few."""
-    pad = np.zeros((len(invalid), 1), np.int8)
-    step = np.diff(np.concatenate([pad, invalid.view(np.int8), pad], axis=1), axis=1)
-    rows, start = np.nonzero(step == 1)
-    end = np.nonzero(step == -1)[1]  # each row's ends in the order of its starts
-    longest = np.zeros(len(invalid), np.int64)
-    np.maximum.at(longest, rows, end - start)
-    return longest / invalid.shape[1]
+    fraction of the beams."""
+    from fdd.features.scan_stats import longest_run  # numba: imported when first needed
+
+    return longest_run(invalid) / invalid.shape[1]
 
 
 def invalid_frac(b: Batch) -> np.ndarray:
@@ -383,12 +379,9 @@ def pca_pc1_slope(b: Batch) -> np.ndarray:
 
 def _entropy(r: np.ndarray) -> np.ndarray:
     """Per scan: entropy of its 20-bin histogram over [min, max] (natural log)."""
-    lo, hi = r.min(axis=1, keepdims=True), r.max(axis=1, keepdims=True)
-    idx = np.clip(((r - lo) / np.maximum(hi - lo, EPS) * N_BINS).astype(np.int64), 0, N_BINS - 1)
-    rows = np.arange(len(r))[:, None]
-    counts = np.bincount((idx + N_BINS * rows).ravel(), minlength=len(r) * N_BINS)
-    p = counts.reshape(len(r), N_BINS) / r.shape[1]
-    return -(p * np.log(np.where(p > 0, p, 1.0))).sum(axis=1)
+    from fdd.features.scan_stats import histogram_entropy  # numba: imported when first needed
+
+    return histogram_entropy(r, N_BINS, EPS)
 
 
 @feature("lidar_entropy_mean", F, "mean over scans of the 20-bin entropy of the scan")

@@ -1,0 +1,148 @@
+"""The scan against the map, compiled: each scan's walk from its endpoints to the map surface
+and its least-squares fit in one pass over its beams (``scan_map`` says what and why).
+
+One scan at a time, beam by beam, in float64 and a fixed order: the Newton steps read the
+distance field where the beam ends, the inliers' normal equations are summed as they are met
+and solved by Cholesky, so no (scans, beams) temporaries are made and no BLAS or LAPACK kernel,
+which a machine may pick by its CPU, touches a value.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+TERMS = 6  # cos, sin, bias, dx, dy, yaw (scan_map.FIT_TERMS)
+AS_GIVEN = 3  # the first three: the offset with the pose taken as given
+
+
+@numba.njit(cache=True, error_model="numpy")
+def fit_scans(
+    sdf, origin, resolution, laser, cos_t, sin_t, poses, ranges, step, range_max,
+    newton_steps, gate, min_cos, converged, min_beams, e, inlier, fit, rms, offset_only,
+):  # pragma: no cover (compiled)  # fmt: skip
+    """Per scan k (``ranges[k, ::step]`` at base_link pose ``poses[k]``, map frame): the
+    residuals ``e[k]`` (0 where not an inlier), ``inlier[k]``, the fit ``fit[k]``, the inliers'
+    rms about it and the as-given offset; every output is written in place."""
+    h, w = sdf.shape
+    inv = 1.0 / resolution
+    lx, ly, lyaw = laser
+    n_beams = cos_t.shape[0]
+    basis = np.zeros((n_beams, TERMS))
+    gram = np.zeros((TERMS, TERMS))
+    rhs = np.zeros(TERMS)
+    for k in range(poses.shape[0]):
+        x, y, yaw = poses[k, 0], poses[k, 1], poses[k, 2]
+        ox = x + np.cos(yaw) * lx - np.sin(yaw) * ly
+        oy = y + np.sin(yaw) * lx + np.cos(yaw) * ly
+        c, s = np.cos(yaw + lyaw), np.sin(yaw + lyaw)
+        gram[:] = 0.0
+        rhs[:] = 0.0
+        count = 0
+        for b in range(n_beams):
+            r = ranges[k, b * step]
+            inlier[k, b] = False
+            e[k, b] = 0.0
+            if not (r > 0.0 and r < range_max):  # False for NaN
+                continue
+            ux, uy = c * cos_t[b] - s * sin_t[b], s * cos_t[b] + c * sin_t[b]
+            err = 0.0
+            nx = ny = cos_inc = step_len = 0.0
+            for _ in range(newton_steps):
+                along = r - err
+                d, gx, gy = _sample(sdf, h, w, origin, inv, ox + along * ux, oy + along * uy)
+                inv_norm = 1.0 / max(np.sqrt(gx * gx + gy * gy), 1e-6)
+                nx, ny = gx * inv_norm, gy * inv_norm  # towards free space
+                cos_inc = -(ux * nx + uy * ny)
+                step_len = d / max(cos_inc, min_cos)
+                err -= step_len
+            if not (abs(err) < gate and cos_inc > min_cos and abs(step_len) < converged):
+                continue
+            inlier[k, b] = True
+            e[k, b] = err
+            inv_cos = 1.0 / cos_inc
+            terms = (
+                cos_t[b], sin_t[b], 1.0,
+                # The normal in the laser frame (turned by -(yaw + laser yaw)), and the yaw term.
+                -(c * nx + s * ny) * inv_cos,
+                -(-s * nx + c * ny) * inv_cos,
+                -(r - err) * (-uy * nx + ux * ny) * inv_cos,
+            )  # fmt: skip
+            for i in range(TERMS):
+                basis[count, i] = terms[i]
+            for i in range(TERMS):
+                rhs[i] += terms[i] * err
+                for j in range(i, TERMS):
+                    gram[i, j] += terms[i] * terms[j]
+            count += 1
+        fit[k, :] = 0.0
+        rms[k] = offset_only[k] = 0.0
+        if count < min_beams:
+            continue
+        for i in range(TERMS):
+            for j in range(i):
+                gram[i, j] = gram[j, i]
+        coef = _ridge_solve(gram, rhs, TERMS)
+        fit[k, :] = coef
+        offset_only[k] = _ridge_solve(gram, rhs, AS_GIVEN)[0]
+        total = 0.0
+        m = 0
+        for b in range(n_beams):
+            if not inlier[k, b]:
+                continue
+            model = 0.0
+            for i in range(TERMS):
+                model += coef[i] * basis[m, i]
+            m += 1
+            resid = e[k, b] - model
+            total += resid * resid
+        rms[k] = np.sqrt(total / count)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _sample(sdf, h, w, origin, inv, x, y):  # pragma: no cover (compiled)
+    """The bilinear distance at (x, y) and its gradient, the patch's own derivatives (exact
+    for a straight wall along a grid axis); clamped at the border."""
+    fx = min(max((x - origin[0]) * inv - 0.5, 0.0), w - 1.0001)
+    fy = min(max((y - origin[1]) * inv - 0.5, 0.0), h - 1.0001)
+    j, i = int(fx), int(fy)
+    tx, ty = fx - j, fy - i
+    f00, f01 = float(sdf[i, j]), float(sdf[i, j + 1])
+    f10, f11 = float(sdf[i + 1, j]), float(sdf[i + 1, j + 1])
+    bottom = f00 + (f01 - f00) * tx
+    top = f10 + (f11 - f10) * tx
+    d = bottom + (top - bottom) * ty
+    gx = ((f01 - f00) + (f11 - f10 - f01 + f00) * ty) * inv
+    gy = (top - bottom) * inv
+    return d, gx, gy
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _ridge_solve(gram, rhs, k):  # pragma: no cover (compiled)
+    """x with (G + ridge I) x = rhs over the first k terms, the ridge 1e-6 of G's mean diagonal
+    (plus 1e-12), so a direction the beams do not constrain gets ~0 rather than noise: by
+    Cholesky, in a fixed order."""
+    trace = 0.0
+    for i in range(k):
+        trace += gram[i, i]
+    ridge = 1e-6 * trace / k + 1e-12
+    low = np.zeros((k, k))
+    for i in range(k):
+        for j in range(i + 1):
+            acc = gram[i, j] + (ridge if i == j else 0.0)
+            for m in range(j):
+                acc -= low[i, m] * low[j, m]
+            low[i, j] = np.sqrt(max(acc, 1e-300)) if i == j else acc / low[j, j]
+    y = np.zeros(k)
+    for i in range(k):
+        acc = rhs[i]
+        for m in range(i):
+            acc -= low[i, m] * y[m]
+        y[i] = acc / low[i, i]
+    x = np.zeros(k)
+    for i in range(k - 1, -1, -1):
+        acc = y[i]
+        for m in range(i + 1, k):
+            acc -= low[m, i] * x[m]
+        x[i] = acc / low[i, i]
+    return x
