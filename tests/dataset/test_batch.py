@@ -95,6 +95,16 @@ def test_files_follow_the_schema_and_carry_provenance(demo):
     assert set(labels) == {"Normal", "Dropout"}  # OFF 9 s, then ON 10 s
 
 
+def test_a_run_read_in_part_has_the_columns_of_the_whole(demo):
+    path = next(demo.glob("scenario=dropout_high/*.parquet"))
+    whole = read_run(path)
+    part = read_run(path, ["label", "t", "ranges"])
+    assert part.column_names == ["label", "t", "ranges"]
+    assert part.equals(whole.select(["label", "t", "ranges"]))
+    with pytest.raises(DataContractError, match="no column speed"):
+        read_run(path, ["t", "speed"])
+
+
 def test_dataset_doc_lists_every_column():
     doc = (REPO_ROOT / "docs" / "dataset.md").read_text()
     assert schema.markdown() in doc, "regenerate with: python -m fdd.dataset.schema"

@@ -97,16 +97,28 @@ def read_metadata(path: Path) -> RunMetadata:
     return RunMetadata.from_parquet(meta, str(path))
 
 
-def read_run(path: Path) -> pa.Table:
-    """One run's table, checked: readable, of this schema version, all rows present."""
+def read_run(path: Path, columns: list[str] | None = None) -> pa.Table:
+    """One run's table, checked: readable, of this schema version, all rows present. With
+    ``columns``, only those (in that order), so a reader that needs a few of a run's columns
+    does not decode the rest (the range codes are as large as the ranges)."""
     meta = read_metadata(path)
     try:
-        table = pq.read_table(path)
+        if columns is None:
+            table = pq.read_table(path)
+        else:  # the ranges too: an older version's range codes are made from them
+            stored = pq.read_schema(path).names
+            table = pq.read_table(path, columns=[c for c in stored if c in {*columns, "ranges"}])
     except (OSError, pa.ArrowException) as exc:
         raise DataContractError(f"{path}: corrupt or truncated run file ({exc})") from None
     if table.num_rows != meta.rows:
         raise DataContractError(f"{path}: {table.num_rows} rows, metadata says {meta.rows}")
-    return upgrade(table, meta)
+    table = upgrade(table, meta)
+    if columns is None:
+        return table
+    missing = [c for c in columns if c not in table.column_names]
+    if missing:
+        raise DataContractError(f"{path}: no column {', '.join(missing)} in this run file")
+    return table.select(columns)
 
 
 def clean_partials(out: Path) -> int:

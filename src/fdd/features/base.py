@@ -171,13 +171,12 @@ class Batch:
         return self.R.astype(np.float64)
 
     def _window_sums(self, per_row: np.ndarray) -> np.ndarray:
-        """Sums (W, k) over each window's rows of a per-row array (n, k), by cumulative sums
-        along contiguous memory (numpy's cumsum down the columns of a row-major array is
-        slower; the additions, and so the sums, are the same)."""
-        cols = np.ascontiguousarray(per_row.T)
-        c = np.zeros((cols.shape[0], cols.shape[1] + 1))
-        np.cumsum(cols, axis=1, out=c[:, 1:])
-        return (c[:, self.rows[:, -1] + 1] - c[:, self.rows[:, 0]]).T
+        """Sums (W, k) over each window's rows of a per-row array (n, k): compiled, since a
+        window's rows are contiguous and numpy's cumulative sums down the columns of a
+        row-major array, the alternative, take a transposed copy and lose digits besides."""
+        from fdd.features.kernels import window_sums  # numba: imported when first needed
+
+        return window_sums(np.ascontiguousarray(per_row, np.float64), self.rows[:, 0], self.T)
 
     @cached_property
     def moments(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

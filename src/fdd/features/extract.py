@@ -108,7 +108,7 @@ def run_batch(path: Path, window: WindowConfig) -> tuple[dict, Batch | None, Run
             f"{path}: recorded without labels (imported from a bag without /fdd/label), so it "
             "has no windows to learn or score; fdd diagnose gives its verdicts"
         )
-    table = read_run(path)
+    table = read_run(path, [*SIGNALS, "nav_state", "label", "fault_active", "ranges"])
     cols = signals_of(table)
     labels = table.column("label").to_numpy()  # str objects
     if window.policy == "fault_active":  # a recorded run's faults may come without configs

@@ -214,7 +214,7 @@ def _noise_sigma(d2: np.ndarray) -> np.ndarray:
 def _invalid_run(invalid: np.ndarray) -> np.ndarray:
     """Per scan: the longest run of consecutive invalid beams (``invalid`` (n, B) bool), as a
     fraction of the beams."""
-    from fdd.features.scan_stats import longest_run  # numba: imported when first needed
+    from fdd.features.kernels import longest_run  # numba: imported when first needed
 
     return longest_run(invalid) / invalid.shape[1]
 
@@ -379,7 +379,7 @@ def pca_pc1_slope(b: Batch) -> np.ndarray:
 
 def _entropy(r: np.ndarray) -> np.ndarray:
     """Per scan: entropy of its 20-bin histogram over [min, max] (natural log)."""
-    from fdd.features.scan_stats import histogram_entropy  # numba: imported when first needed
+    from fdd.features.kernels import histogram_entropy  # numba: imported when first needed
 
     return histogram_entropy(r, N_BINS, EPS)
 

@@ -636,7 +636,7 @@ def _timelines(exp: Experiment, model: str, figs: _Figures) -> str:
         if not path.exists():
             out += html.para(f"{path}: missing, no timeline for {c}.", "note")
             continue
-        table = read_run(path).select(["t", "ranges", "label"])
+        table = read_run(path, ["t", "ranges", "label"])
         ranges = np.stack(table.column("ranges").to_numpy(zero_copy_only=False))
         w = test[test["run_id"] == run]
         correct = (w["predicted"] == w["label"]).mean()

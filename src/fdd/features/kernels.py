@@ -1,5 +1,7 @@
-"""Per-scan LiDAR statistics that numpy takes several passes and temporaries for, compiled:
-one pass over each scan's beams (``lidar`` registers the features that read them)."""
+"""The features' loops that numpy takes several passes and temporaries for, compiled: per-scan
+LiDAR statistics in one pass over a scan's beams (``lidar`` registers the features that read
+them), and sums over each window's rows (``Batch``). Imported where first used: numba takes
+0.4 s to import."""
 
 from __future__ import annotations
 
@@ -42,4 +44,16 @@ def longest_run(flags):  # pragma: no cover (compiled)
         for b in range(beams):
             run = run + 1 if flags[k, b] else 0
             out[k] = max(out[k], run)
+    return out
+
+
+@numba.njit(cache=True)
+def window_sums(per_row, first, size):  # pragma: no cover (compiled)
+    """Sums (W, k) of the per-row array ``per_row`` (n, k) over the ``size`` rows of each
+    window from row ``first[w]``: row by row in order, so every machine adds alike."""
+    out = np.zeros((first.shape[0], per_row.shape[1]))
+    for w in range(first.shape[0]):
+        for t in range(first[w], first[w] + size):
+            for j in range(per_row.shape[1]):
+                out[w, j] += per_row[t, j]
     return out
