@@ -68,6 +68,7 @@ def test_the_guard_sees_a_feature_that_reads_ground_truth(demo_raw, tmp_path, mo
         return cols
 
     monkeypatch.setattr(extract, "signals_of", leaky)
+    monkeypatch.setattr(extract, "READ", (*extract.READ, "gt_x"))  # reading it, too
     path = sorted(demo_raw.glob("scenario=*/*.parquet"))[0]
     table = pq.read_table(path)
     i = table.schema.get_field_index("gt_x")

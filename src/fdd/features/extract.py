@@ -45,6 +45,8 @@ from fdd.sim.robot import mounted_laser
 from fdd.threads import default_workers, one_thread_per_child
 
 RECOVERY_MODES = ("spin", "backup")  # navigator modes that count as a recovery
+# The columns extraction reads from a run file: the inputs, and the labels for the windows'.
+READ = (*SIGNALS, "nav_state", "ranges", "label", "fault_active")
 
 
 def signals_of(table: pa.Table) -> dict[str, np.ndarray]:
@@ -108,7 +110,7 @@ def run_batch(path: Path, window: WindowConfig) -> tuple[dict, Batch | None, Run
             f"{path}: recorded without labels (imported from a bag without /fdd/label), so it "
             "has no windows to learn or score; fdd diagnose gives its verdicts"
         )
-    table = read_run(path, [*SIGNALS, "nav_state", "label", "fault_active", "ranges"])
+    table = read_run(path, list(READ))
     cols = signals_of(table)
     labels = table.column("label").to_numpy()  # str objects
     if window.policy == "fault_active":  # a recorded run's faults may come without configs
