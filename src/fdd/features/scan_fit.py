@@ -31,47 +31,55 @@ def fit_scans(
     basis = np.zeros((n_beams, TERMS))
     gram = np.zeros((TERMS, TERMS))
     rhs = np.zeros(TERMS)
+    # Per beam of the scan; each loop over the beams has independent iterations, so the
+    # CPU overlaps the beams' chains of lookups and divisions.
+    r, ux, uy = np.zeros(n_beams), np.zeros(n_beams), np.zeros(n_beams)
+    err, nx, ny = np.zeros(n_beams), np.zeros(n_beams), np.zeros(n_beams)
+    cos_inc, step_len = np.zeros(n_beams), np.zeros(n_beams)
     for k in range(poses.shape[0]):
         x, y, yaw = poses[k, 0], poses[k, 1], poses[k, 2]
         ox = x + np.cos(yaw) * lx - np.sin(yaw) * ly
         oy = y + np.sin(yaw) * lx + np.cos(yaw) * ly
         c, s = np.cos(yaw + lyaw), np.sin(yaw + lyaw)
+        for b in range(n_beams):
+            value = ranges[k, b * step]
+            r[b] = value if value > 0.0 and value < range_max else 0.0  # NaN is not valid
+            ux[b], uy[b] = c * cos_t[b] - s * sin_t[b], s * cos_t[b] + c * sin_t[b]
+            err[b] = 0.0
+        for _ in range(newton_steps):
+            for b in range(n_beams):
+                along = r[b] - err[b]
+                d, gx, gy = _sample(sdf, h, w, origin, inv, ox + along * ux[b], oy + along * uy[b])
+                inv_norm = 1.0 / max(np.sqrt(gx * gx + gy * gy), 1e-6)
+                nx[b], ny[b] = gx * inv_norm, gy * inv_norm  # towards free space
+                cos_inc[b] = -(ux[b] * nx[b] + uy[b] * ny[b])
+                step_len[b] = d / max(cos_inc[b], min_cos)
+                err[b] -= step_len[b]
         gram[:] = 0.0
         rhs[:] = 0.0
         count = 0
         for b in range(n_beams):
-            r = ranges[k, b * step]
-            inlier[k, b] = False
-            e[k, b] = 0.0
-            if not (r > 0.0 and r < range_max):  # False for NaN
+            inlier[k, b] = (
+                r[b] > 0.0
+                and abs(err[b]) < gate
+                and cos_inc[b] > min_cos
+                and abs(step_len[b]) < converged
+            )
+            e[k, b] = err[b] if inlier[k, b] else 0.0
+            if not inlier[k, b]:
                 continue
-            ux, uy = c * cos_t[b] - s * sin_t[b], s * cos_t[b] + c * sin_t[b]
-            err = 0.0
-            nx = ny = cos_inc = step_len = 0.0
-            for _ in range(newton_steps):
-                along = r - err
-                d, gx, gy = _sample(sdf, h, w, origin, inv, ox + along * ux, oy + along * uy)
-                inv_norm = 1.0 / max(np.sqrt(gx * gx + gy * gy), 1e-6)
-                nx, ny = gx * inv_norm, gy * inv_norm  # towards free space
-                cos_inc = -(ux * nx + uy * ny)
-                step_len = d / max(cos_inc, min_cos)
-                err -= step_len
-            if not (abs(err) < gate and cos_inc > min_cos and abs(step_len) < converged):
-                continue
-            inlier[k, b] = True
-            e[k, b] = err
-            inv_cos = 1.0 / cos_inc
+            inv_cos = 1.0 / cos_inc[b]
             terms = (
                 cos_t[b], sin_t[b], 1.0,
                 # The normal in the laser frame (turned by -(yaw + laser yaw)), and the yaw term.
-                -(c * nx + s * ny) * inv_cos,
-                -(-s * nx + c * ny) * inv_cos,
-                -(r - err) * (-uy * nx + ux * ny) * inv_cos,
+                -(c * nx[b] + s * ny[b]) * inv_cos,
+                -(-s * nx[b] + c * ny[b]) * inv_cos,
+                -(r[b] - err[b]) * (-uy[b] * nx[b] + ux[b] * ny[b]) * inv_cos,
             )  # fmt: skip
             for i in range(TERMS):
                 basis[count, i] = terms[i]
             for i in range(TERMS):
-                rhs[i] += terms[i] * err
+                rhs[i] += terms[i] * err[b]
                 for j in range(i, TERMS):
                     gram[i, j] += terms[i] * terms[j]
             count += 1
