@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -12,6 +15,7 @@ from fdd.config.sim import load_sim_config
 from fdd.dataset.batch import plan, run_campaign
 from fdd.features.extract import run_windows
 from fdd.features.pool import pool
+from fdd.paths import REPO_ROOT
 
 SCENARIOS = (
     "normal",
@@ -23,22 +27,35 @@ SCENARIOS = (
 )
 MAP_PART = "scan against the map: residuals and fits per scan"
 REPEATS = 3  # passes over the runs; the best counts (this machine's speed varies)
+ROUNDS = 3  # with a commit to compare: each tree timed this often, in turns
 
 
-def run(machine: str) -> str:
+def _timed(tree: Path, files: list[Path]) -> tuple[int, float]:
+    """Windows and the best pass's seconds of ``tree``'s code (its ``src``) over ``files``."""
+    env = os.environ | {"PYTHONPATH": str(tree / "src")}
+    script = Path(__file__).with_name("time_features.py")
+    out = subprocess.run([sys.executable, str(script), str(REPEATS), *map(str, files)],
+                         env=env, check=True, capture_output=True, text=True).stdout  # fmt: skip
+    windows, seconds = out.split()
+    return int(windows), float(seconds)
+
+
+def run(machine: str, before: Path | None = None) -> str:
+    """``before``: another commit's checkout, timed in turns with this one's on the same runs."""
     sim = load_sim_config()
     specs = plan([(load_scenario(s), 2, 250.0) for s in SCENARIOS], sim, seed=1)
+    trees = {"this": REPO_ROOT} | ({"before": before} if before else {})
     with tempfile.TemporaryDirectory() as tmp:
         assert run_campaign(specs, Path(tmp), workers=2).ok
         files = sorted(Path(tmp).glob("scenario=*/*.parquet"))
+        best = {name: float("inf") for name in trees}
+        for _ in range(ROUNDS if before else 1):  # in turns: a slow spell slows both
+            for name, tree in trees.items():
+                windows, seconds = _timed(tree, files)
+                best[name] = min(best[name], seconds)
+        seconds = best["this"]
         window = load_features_config().window
-        run_windows(files[0], window)  # warm up imports and caches
-        passes = []
-        for _ in range(REPEATS):
-            start = time.perf_counter()
-            windows = sum(len(run_windows(p, window)[0]["run_id"]) for p in files)
-            passes.append(time.perf_counter() - start)
-        seconds = min(passes)
+        run_windows(files[0], window)  # imports and numba's cache, before the parts are timed
         parts = [_parts(p, window) for p in files]
     per_run_ms = seconds / len(files) * 1e3
     per_run = {k: sum(p[k] for p in parts) / len(files) for k in parts[0]}
@@ -46,6 +63,7 @@ def run(machine: str) -> str:
     cast = per_run[MAP_PART]
     share = f"{cast * 1e3:.0f} ms ({cast / total:.0%} of the parts below)"
     budget = windows / len(files) / 2000
+    compared = _before_row(before, windows / best["before"], windows / seconds) if before else ""
     breakdown = "\n".join(
         f"| {k} | {v * 1e3:.0f} ms | {v / total:.0%} |" for k, v in per_run.items()
     )
@@ -58,7 +76,7 @@ The full pool ({len(pool())} features) on {windows} windows of {len(files)} 250 
 | what | measured | target (DESIGN section 7) |
 |---|---|---|
 | windows per second, one core | **{windows / seconds:,.0f}** | >= 2,000 |
-| time per run ({windows / len(files):.0f} windows on average) | {per_run_ms:.0f} ms | |
+{compared}| time per run ({windows / len(files):.0f} windows on average) | {per_run_ms:.0f} ms | |
 | of which the scan against the map (residuals, fits) | {share} | must not dominate |
 
 Where a run's time goes (the same runs, each part timed alone, in the order extraction
@@ -69,6 +87,15 @@ meets them; {total * 1e3:.0f} ms per run in all). At 2,000 windows per second a 
 |---|---|---|
 {breakdown}
 """
+
+
+def _before_row(tree: Path, rate: float, now: float) -> str:
+    commit = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"],
+                            check=True, capture_output=True, text=True).stdout.strip()  # fmt: skip
+    return (
+        f"| the same, at commit {commit} (timed in turns with this one, best of "
+        f"{ROUNDS} x {REPEATS} passes each) | {rate:,.0f} (this one {now / rate:.2f}x) | |\n"
+    )
 
 
 def _parts(path: Path, window) -> dict[str, float]:
