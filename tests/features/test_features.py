@@ -2,6 +2,8 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fdd.config.features import load_features_config
 from fdd.faults.schedule import active, on_phases
@@ -204,6 +206,23 @@ def test_scan_entropy_of_hand_made_scans():
     per_scan = np.tile([-(counts * np.log(counts)).sum(), np.log(2), 0.0], n)[:n]
     got = compute(b, ["lidar_entropy_mean"])["lidar_entropy_mean"]
     np.testing.assert_allclose(got, per_scan[b.rows].mean(axis=1), rtol=1e-12)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(0.0, 0.5))
+def test_per_scan_statistics_in_one_pass_equal_numpy_s(seed, lost):
+    """The compiled table of per-scan statistics against numpy's formulas, on scans with
+    returns near and far and a share ``lost`` of beams beyond range_max."""
+    from fdd.features.kernels import scan_statistics
+
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(0.2, 11.9, (50, B))
+    r[rng.random(r.shape) < lost] = 20.0
+    got = scan_statistics(r, 12.0, 10.0, 2.0)
+    d = np.diff(r, axis=1)
+    want = [r.mean(1), r.std(1), r.min(1), np.where(r < 12.0, r, 0.0).max(1),
+            np.abs(d).mean(1), (d * d).sum(1), (r >= 10.0).mean(1), (r < 2.0).mean(1)]  # fmt: skip
+    np.testing.assert_allclose(got, np.stack(want, axis=1), rtol=1e-12, atol=1e-12)
 
 
 def test_pc1_score_is_the_leading_principal_component():

@@ -147,6 +147,14 @@ class Batch:
     def t(self) -> np.ndarray:
         return self["t"]
 
+    def per_run(self, key: str, fn) -> np.ndarray:
+        """``fn(scans (n, B) float64)``, any per-row array (a table of statistics, one row a
+        scan), computed once per run and not gathered into windows."""
+        key = "run:" + key
+        if key not in self._cache:
+            self._cache[key] = fn(self.run_ranges)
+        return self._cache[key]
+
     def per_scan(self, key: str, fn) -> np.ndarray:
         """``fn(scans (n, B) float64) -> (n,)``, computed once per run row, as (W, T); statistics
         of the batch's other per-row arrays (``invalid``, ``second_diff``) ignore the scans."""
@@ -171,9 +179,9 @@ class Batch:
         return self.R.astype(np.float64)
 
     def _window_sums(self, per_row: np.ndarray) -> np.ndarray:
-        """Sums (W, k) over each window's rows of a per-row array (n, k): compiled, since a
-        window's rows are contiguous and numpy's cumulative sums down the columns of a
-        row-major array, the alternative, take a transposed copy and lose digits besides."""
+        """Sums (W, k) over each window's rows of a per-row array (n, k), compiled: a window's
+        rows are contiguous, so each sum is one short pass in order (numpy's way, differences
+        of cumulative sums, needs a transposed copy and loses digits to the subtraction)."""
         from fdd.features.kernels import window_sums  # numba: imported when first needed
 
         return window_sums(np.ascontiguousarray(per_row, np.float64), self.rows[:, 0], self.T)

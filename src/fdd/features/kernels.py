@@ -34,6 +34,41 @@ def histogram_entropy(ranges, n_bins, eps):  # pragma: no cover (compiled)
     return out
 
 
+@numba.njit(cache=True, error_model="numpy")
+def scan_statistics(ranges, range_max, far, close):  # pragma: no cover (compiled)
+    """Per scan (rows of ``ranges`` (n, B), B >= 2): mean, std, min, the largest valid range
+    (< ``range_max``; 0 without one), mean |r[b] - r[b-1]|, sum (r[b] - r[b-1])^2, and the
+    fractions >= ``far`` and < ``close``, as (n, 8): one pass, and a second about the mean for
+    the std (as numpy's), every sum in beam order."""
+    n, beams = ranges.shape
+    out = np.zeros((n, 8))
+    for k in range(n):
+        total = step_abs = step_sq = top = 0.0
+        low = ranges[k, 0]
+        n_far = n_close = 0
+        for b in range(beams):
+            v = ranges[k, b]
+            total += v
+            low = min(low, v)
+            if v < range_max:
+                top = max(top, v)
+            n_far += v >= far
+            n_close += v < close
+            if b:
+                d = v - ranges[k, b - 1]
+                step_abs += abs(d)
+                step_sq += d * d
+        mean = total / beams
+        spread = 0.0
+        for b in range(beams):
+            c = ranges[k, b] - mean
+            spread += c * c
+        out[k, 0], out[k, 1], out[k, 2], out[k, 3] = mean, np.sqrt(spread / beams), low, top
+        out[k, 4], out[k, 5] = step_abs / (beams - 1), step_sq
+        out[k, 6], out[k, 7] = n_far / beams, n_close / beams
+    return out
+
+
 @numba.njit(cache=True)
 def longest_run(flags):  # pragma: no cover (compiled)
     """Per row of ``flags`` (n, B) bool: the length of its longest run of True."""

@@ -46,7 +46,7 @@ def roughness(b: Batch) -> np.ndarray:
 
 
 def _roughness(b: Batch) -> np.ndarray:
-    return b.per_scan("roughness", lambda r: (np.diff(r, axis=1) ** 2).sum(axis=1))
+    return b.per_scan("roughness", lambda _: _scan_table(b, "roughness"))
 
 
 @feature("lidar_normalized_mean", F, predecessor=True)
@@ -115,13 +115,13 @@ def mean_slope_expert(b: Batch) -> np.ndarray:
 
 @feature("frac_close_mean", F, "fraction of all ranges < 2 m", predecessor=True)
 def frac_close_mean(b: Batch) -> np.ndarray:
-    return b.per_scan("close", lambda r: (r < CLOSE).mean(axis=1)).mean(axis=1)
+    return b.per_scan("lidar_close_frac", lambda _: _scan_table(b, "close")).mean(axis=1)
 
 
 @feature("frac_far_slope", F, predecessor=True)
 def frac_far_slope(b: Batch) -> np.ndarray:
     """Slope_t of the per-scan fraction of ranges >= 10 m"""
-    return slope_t(b.per_scan("far", lambda r: (r >= FAR).mean(axis=1)), b.t)
+    return slope_t(b.per_scan("lidar_far_frac", lambda _: _scan_table(b, "far")), b.t)
 
 
 @feature("front_back_diff", F, "|mean sector 0 - mean sector 2|", predecessor=True)
@@ -224,37 +224,34 @@ def invalid_frac(b: Batch) -> np.ndarray:
     return b.invalid.mean(axis=1)
 
 
-def _ranges(fn):
-    """A per-scan statistic of the run's ranges alone, ``fn(ranges (n, B)) -> (n,)``."""
-    return lambda b: fn(b.run_ranges)
+SCAN_TABLE = ("mean", "std", "min", "valid_max", "diff_abs", "roughness", "far", "close")
 
 
-_scan_stat("lidar_scan_mean", "the scan's mean range", _ranges(lambda r: r.mean(axis=1)))
-_scan_stat("lidar_scan_std", "the scan's across-beam std", _ranges(lambda r: r.std(axis=1)))
+def _scan_table(b: Batch, stat: str) -> np.ndarray:
+    """Per run row: the scan's ``stat`` of ``SCAN_TABLE``, all eight from one compiled pass
+    over the run's scans (``kernels.scan_statistics``)."""
+    from fdd.features.kernels import scan_statistics  # numba: imported when first needed
+
+    table = b.per_run("scan_table", lambda r: scan_statistics(r, b.range_max, FAR, CLOSE))
+    return table[:, SCAN_TABLE.index(stat)]
+
+
+def _table_stat(stat: str):
+    return lambda b: _scan_table(b, stat)
+
+
+_scan_stat("lidar_scan_mean", "the scan's mean range", _table_stat("mean"))
+_scan_stat("lidar_scan_std", "the scan's across-beam std", _table_stat("std"))
 _scan_stat(
     "lidar_invalid_frac",
     "the fraction of beams >= range_max (no return or dropped)",
     invalid_frac,
 )
-_scan_stat(
-    "lidar_far_frac", "the fraction of ranges >= 10 m", _ranges(lambda r: (r >= FAR).mean(axis=1))
-)
-_scan_stat(
-    "lidar_close_frac",
-    "the fraction of ranges < 2 m",
-    _ranges(lambda r: (r < CLOSE).mean(axis=1)),
-)
-_scan_stat("lidar_min", "the scan's minimum range", _ranges(lambda r: r.min(axis=1)))
-_scan_stat(
-    "lidar_valid_max",
-    "the scan's largest valid range",
-    lambda b: np.where(b.run_ranges < b.range_max, b.run_ranges, 0.0).max(axis=1),
-)
-_scan_stat(
-    "lidar_diff_abs",
-    "mean |r[b] - r[b-1]| across beams",
-    _ranges(lambda r: np.abs(np.diff(r, axis=1)).mean(axis=1)),
-)
+_scan_stat("lidar_far_frac", "the fraction of ranges >= 10 m", _table_stat("far"))
+_scan_stat("lidar_close_frac", "the fraction of ranges < 2 m", _table_stat("close"))
+_scan_stat("lidar_min", "the scan's minimum range", _table_stat("min"))
+_scan_stat("lidar_valid_max", "the scan's largest valid range", _table_stat("valid_max"))
+_scan_stat("lidar_diff_abs", "mean |r[b] - r[b-1]| across beams", _table_stat("diff_abs"))
 _scan_stat(
     "lidar_noise_sigma",
     "1.4826 median |second difference along beams| / sqrt 6 (a range-noise estimate)",
@@ -441,4 +438,4 @@ def scan_mean_range(b: Batch) -> np.ndarray:
 
 @feature("lidar_min_min", F, "the smallest range in the window")
 def min_min(b: Batch) -> np.ndarray:
-    return b.per_scan("lidar_min", lambda r: r.min(axis=1)).min(axis=1)
+    return b.per_scan("lidar_min", lambda _: _scan_table(b, "min")).min(axis=1)

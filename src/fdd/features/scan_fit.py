@@ -1,10 +1,12 @@
 """The scan against the map, compiled: each scan's walk from its endpoints to the map surface
 and its least-squares fit in one pass over its beams (``scan_map`` says what and why).
 
-One scan at a time, beam by beam, in float64 and a fixed order: the Newton steps read the
-distance field where the beam ends, the inliers' normal equations are summed as they are met
-and solved by Cholesky, so no (scans, beams) temporaries are made and no BLAS or LAPACK kernel,
-which a machine may pick by its CPU, touches a value.
+One scan at a time, in float64 and a fixed order: each Newton step reads the distance field at
+every beam's endpoint before the next step (the beams' chains of lookups and divisions are
+independent, so the CPU overlaps them), then the inliers' normal equations are summed beam by
+beam and solved by Cholesky. No (scans, beams) temporaries are made, and no BLAS or LAPACK
+kernel, which a machine may pick by its CPU, touches a value. numpy's error model: a division
+is IEEE's, without a zero check per division.
 """
 
 from __future__ import annotations
@@ -31,8 +33,7 @@ def fit_scans(
     basis = np.zeros((n_beams, TERMS))
     gram = np.zeros((TERMS, TERMS))
     rhs = np.zeros(TERMS)
-    # Per beam of the scan; each loop over the beams has independent iterations, so the
-    # CPU overlaps the beams' chains of lookups and divisions.
+    # Per beam of the scan, step by step.
     r, ux, uy = np.zeros(n_beams), np.zeros(n_beams), np.zeros(n_beams)
     err, nx, ny = np.zeros(n_beams), np.zeros(n_beams), np.zeros(n_beams)
     cos_inc, step_len = np.zeros(n_beams), np.zeros(n_beams)
