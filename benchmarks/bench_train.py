@@ -1,6 +1,7 @@
 """`make paper`'s two trainings at paper scale (grouped and the paper's leaky protocol, all
-four models, 5 outer folds x 40 trials, the default workers: one per core) and the
-Diagnoser's latency per window."""
+four models, 5 outer folds x 40 trials, the default workers: one per core), on `make paper`'s
+windows and families (pure windows, the paper's five families: ``PURE`` and ``FIVE`` in the
+Makefile), and the Diagnoser's latency per window."""
 
 from __future__ import annotations
 
@@ -24,6 +25,8 @@ from fdd.learn.train import train
 from fdd.paths import CONFIG_DIR
 
 PROTOCOLS = ("grouped", "paper")
+POLICY = "pure"  # make paper's PURE
+FAMILIES = ["lidar", "pose", "residual", "temporal", "map"]  # make paper's FIVE
 PAPER_F1 = {  # the paper's Table III (XGBoost, a random window split: leaky)
     "Normal": 0.74,
     "Dropout": 1.00,
@@ -62,10 +65,11 @@ def run(machine: str) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         raw = Path(tmp) / "raw"
         assert run_campaign(specs, raw, workers=2).ok
-        extract_features(raw, Path(tmp) / "w.parquet", load_features_config().window, workers=2)
+        window = load_features_config(overrides={"window": {"policy": POLICY}}).window
+        extract_features(raw, Path(tmp) / "w.parquet", window, workers=2)
         table = read_table(Path(tmp) / "w.parquet")
         for protocol in PROTOCOLS:
-            cfg = load_train_config(overrides={"protocol": protocol})
+            cfg = load_train_config(overrides={"protocol": protocol, "families": FAMILIES})
             start, cpu0 = time.perf_counter(), cpu_seconds()
             exps[protocol] = train(table, cfg, Path(tmp) / f"paper-{protocol}")
             walls[protocol] = time.perf_counter() - start
@@ -97,7 +101,8 @@ def summary(exps, walls, cpu, trials, latencies, cfg, machine: str) -> str:
     return f"""## Training at paper scale (`python benchmarks/run.py train`)
 
 `make paper`'s two trainings, one after the other: `train` with the grouped and the paper's
-(leaky) protocol, {", ".join(cfg.models)}, {cfg.folds} outer folds + the final model,
+(leaky) protocol, {", ".join(cfg.models)} on the {", ".join(cfg.families)} families and
+{POLICY} windows, {cfg.folds} outer folds + the final model,
 {cfg.trials} Optuna trials per study, {os.cpu_count()} worker processes (the default), on the
 paper campaign's {m["n_windows"]} windows of {m["n_runs"]} runs (grouped test: {m["n_test_runs"]}
 held-out runs); the campaign and its features are made first and not timed; {machine}.
