@@ -76,7 +76,9 @@ def run(machine: str) -> str:
             cpu[protocol] = cpu_seconds() - cpu0
         trials = {p: trial_seconds(exps[p].path / "optuna.journal") for p in PROTOCOLS}
         drift = next(raw.glob("scenario=imu_drift/*.parquet"))
-        latencies = diagnoser_latencies(exps["grouped"].path, drift)
+        # The first pass loads the compiled kernels from their cache; a deployed diagnoser
+        # runs for hours, so the second pass is its latency.
+        latencies = [diagnoser_latencies(exps["grouped"].path, drift) for _ in range(2)]
     return summary(exps, walls, cpu, trials, latencies, cfg, machine)
 
 
@@ -84,7 +86,8 @@ def summary(exps, walls, cpu, trials, latencies, cfg, machine: str) -> str:
     """The section's Markdown."""
     m = exps["grouped"].metrics
     f, t = m["folds"]["xgboost"], m["test"]["xgboost"]
-    latency_ms = 1e3 * sum(latencies) / len(latencies)
+    first_ms, latency_ms = (1e3 * sum(pass_) / len(pass_) for pass_ in latencies)
+    latency = f"{latency_ms:.1f} ms (the first pass, loading the kernels: {first_ms:.1f} ms)"
     budget = (cfg.folds + 1) * cfg.trials
     models = "\n".join(
         f"| {p} | {name} | {exps[p].metrics['folds'][name]['macro_f1_mean']:.3f} | "
@@ -114,7 +117,7 @@ held-out runs); the campaign and its features are made first and not timed; {mac
 | CPU of both (this process and its workers) | {sum(cpu.values()) / 60:.1f} CPU-min | |
 | XGBoost outer-fold macro-F1 (grouped) | {f["macro_f1_mean"]:.3f} +- {f["macro_f1_std"]:.3f} | |
 | XGBoost test macro-F1 (held-out runs) | {t["macro_f1"]:.3f} | >= 0.95 at 20 cm |
-| Diagnoser latency per window (features + prediction) | {latency_ms:.1f} ms | |
+| Diagnoser latency per window (features + prediction; a second pass over one run) | {latency} | |
 
 Per model: the trials its six studies ran (a study ends at a perfect validation macro-F1,
 which no later trial can beat), of them the ones the median rule pruned (`pruning` in
