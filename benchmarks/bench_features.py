@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
+
+from trees import run_under, short_commit
 
 from fdd.config.features import load_features_config
 from fdd.config.scenario import load_scenario
@@ -32,11 +31,7 @@ ROUNDS = 3  # with a commit to compare: each tree timed this often, in turns
 
 def _timed(tree: Path, files: list[Path]) -> tuple[int, float]:
     """Windows and the best pass's seconds of ``tree``'s code (its ``src``) over ``files``."""
-    env = os.environ | {"PYTHONPATH": str(tree / "src")}
-    script = Path(__file__).with_name("time_features.py")
-    out = subprocess.run([sys.executable, str(script), str(REPEATS), *map(str, files)],
-                         env=env, check=True, capture_output=True, text=True).stdout  # fmt: skip
-    windows, seconds = out.split()
+    windows, seconds = run_under(tree, "time_features.py", str(REPEATS), *map(str, files)).split()
     return int(windows), float(seconds)
 
 
@@ -90,10 +85,8 @@ meets them; {total * 1e3:.0f} ms per run in all). At 2,000 windows per second a 
 
 
 def _before_row(tree: Path, rate: float, now: float) -> str:
-    commit = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"],
-                            check=True, capture_output=True, text=True).stdout.strip()  # fmt: skip
     return (
-        f"| the same, at commit {commit} (timed in turns with this one, best of "
+        f"| the same, at commit {short_commit(tree)} (timed in turns with this one, best of "
         f"{ROUNDS} x {REPEATS} passes each) | {rate:,.0f} (this one {now / rate:.2f}x) | |\n"
     )
 

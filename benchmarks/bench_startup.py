@@ -4,10 +4,9 @@ same for another commit's code, in turns (issue 30: at most 2 s more than before
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
+
+from trees import run_under, short_commit
 
 from fdd.paths import REPO_ROOT
 
@@ -16,16 +15,7 @@ ROUNDS = 3  # fresh processes per tree; the fastest of each figure counts
 
 
 def _fresh(tree: Path) -> list[float]:
-    env = os.environ | {"PYTHONPATH": str(tree / "src")}
-    script = Path(__file__).with_name("time_startup.py")
-    out = subprocess.run([sys.executable, str(script), PROFILE, str(SECONDS)], env=env,
-                         check=True, capture_output=True, text=True).stdout  # fmt: skip
-    return [float(v) for v in out.split()]
-
-
-def _commit(tree: Path) -> str:
-    return subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"],
-                          check=True, capture_output=True, text=True).stdout.strip()  # fmt: skip
+    return [float(v) for v in run_under(tree, "time_startup.py", PROFILE, str(SECONDS)).split()]
 
 
 def run(machine: str, before: Path | None = None) -> str:
@@ -39,7 +29,7 @@ def run(machine: str, before: Path | None = None) -> str:
     rows = []
     for tree, (sim1, sim2, feat1, feat2) in best.items():
         extra = sim1 - sim2 + feat1 - feat2
-        rows.append(f"| {_commit(tree)} ({trees[tree]}) | {sim1:.2f} s | {sim2:.2f} s | "
+        rows.append(f"| {short_commit(tree)} ({trees[tree]}) | {sim1:.2f} s | {sim2:.2f} s | "
                     f"{feat1:.2f} s | {feat2:.2f} s | **{extra:.2f} s** |")  # fmt: skip
     table = "\n".join(rows)
     return f"""## A worker's first run (`python benchmarks/run.py startup [--before COMMIT]`)

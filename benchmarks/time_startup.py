@@ -33,14 +33,14 @@ def main(profile: str, seconds: float) -> list[float]:
         assert outcome.ok, outcome.error
         times.append(time.perf_counter() - begin)
         begin = time.perf_counter()
-    from fdd.features.extract import run_windows
-
-    window = load_features_config().window
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "run.parquet"
         path.write_bytes(outcome.data)
+        window = load_features_config().window
         for _ in range(2):
             begin = time.perf_counter()
+            from fdd.features.extract import run_windows  # the first pass pays its import
+
             run_windows(path, window)
             times.append(time.perf_counter() - begin)
     return times
