@@ -3,9 +3,10 @@ point-to-line ICP on scipy's cKDTree, on a stretch Normal run; and the other est
 
 The cKDTree variant is this benchmark's own comparison: nearest neighbours in the older scan's
 points, the line through the nearest two, the same gates, Gauss-Newton steps and validity
-rule, one scan pair at a time (a tree per scan). Both start at rest. Where the ``kiss-icp``
-package is installed (it is not one of fdd's dependencies), KISS-ICP (scan to local map, its
-defaults but the ranges, one thread) runs over the same scans as 3D points at z = 0.
+rule, one scan pair at a time (a tree per scan), from rest (fdd's starts each pair from the
+last trusted one). Where the ``kiss-icp`` package is installed (it is not one of fdd's
+dependencies), KISS-ICP (scan to local map, its defaults but the ranges, one thread) runs over
+the same scans as 3D points at z = 0.
 """
 
 from __future__ import annotations

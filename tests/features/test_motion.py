@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from fdd.features.base import Batch
-from fdd.features.motion import RESIDUALS, MotionState, baseline_columns, column, motion_signals
+from fdd.features.motion import (
+    RESIDUALS,
+    STEADY,
+    MotionState,
+    baseline_columns,
+    column,
+    motion_signals,
+)
 from fdd.features.pool import compute, pool
 from fdd.sim.lidar import beam_angles, logged_indices
 from tests.analytic import room_scan
@@ -39,6 +46,27 @@ def drive(n=300, gyro_bias=0.0, acc_bias=0.0, gyro_step_at=None, step=0.0, noise
     return signals, scans
 
 
+def straight(acc_bias=0.0, shake=0.0, n=200):
+    """A base driving up the room along x = 3 m at 10 Hz: 0.1 m/s^2 to 0.25 m/s (2.5 s), steady
+    to 15 s, 0.1 m/s^2 down to rest at 17.5 s, at rest after; its accelerometer reads the
+    acceleration plus ``acc_bias`` and, while the speed changes, a shaking of +-``shake``
+    alternating row by row (what a stepped drive does to a 10 Hz sample)."""
+    t = np.arange(n) * DT
+    v = np.clip(np.minimum(0.1 * t, 0.1 * (17.5 - t)), 0.0, 0.25)
+    a = np.where(t < 2.5, 0.1, np.where((t >= 15.0) & (t < 17.5), -0.1, 0.0))
+    y = 1.0 + np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * DT)])
+    ramp = a != 0
+    acc = a + acc_bias + np.where(ramp, shake * (-1.0) ** np.arange(n), 0.0)
+    yaw = np.full(n, np.pi / 2)
+    signals = {
+        "t": t, "tf_x": np.zeros(n), "tf_y": y - 1.0, "tf_yaw": yaw,
+        "imu_gyro_z": np.zeros(n), "imu_acc_x": acc,
+    }  # fmt: skip
+    laser = np.stack([3.0 - LASER[1] * np.ones(n), y + LASER[0], yaw + LASER[2]], axis=1)
+    scans = np.stack([room_scan(p, ANGLES, RANGE_MAX) for p in laser]).astype(np.float32)
+    return signals, scans
+
+
 def run(signals, scans):
     return motion_signals(signals, scans, ANGLES, LASER, RANGE_MAX, MotionState())[0]
 
@@ -49,7 +77,7 @@ def biased():
 
 
 def test_each_residual_sees_its_sensor_error(biased):
-    mean = {k: np.nanmean(biased[column(k)][2:]) for k in RESIDUALS}
+    mean = {k: np.nanmean(biased[column(k)][2:]) for k in RESIDUALS if k not in STEADY}
     assert mean["yaw_gyro_lidar"] == pytest.approx(0.004, abs=1e-3)
     assert mean["yaw_odom_gyro"] == pytest.approx(-0.004, abs=1e-9)
     assert mean["yaw_odom_lidar"] == pytest.approx(0.0, abs=1e-3)
@@ -81,6 +109,40 @@ def test_blocks_give_the_same_bytes_as_one_pass():
     whole = run(signals, scans)
     state, parts = MotionState(), []
     for lo, hi in ((0, 1), (1, 2), (2, 37), (37, 38), (38, 120)):
+        block = {k: v[lo:hi] for k, v in signals.items()}
+        out, state = motion_signals(block, scans[lo:hi], ANGLES, LASER, RANGE_MAX, state)
+        parts.append(out)
+    for k, v in whole.items():
+        np.testing.assert_array_equal(np.concatenate([p[k] for p in parts]), v, err_msg=k)
+
+
+def test_steady_rows_see_the_accelerometer_bias_alone():
+    bias, shake = 0.15, 1.5  # m/s^2: 3x the stretch specification; the stepped drive's shaking
+    out = run(*straight(acc_bias=bias, shake=shake))
+    steady, every = out[column("accel_imu_odom_steady")], out[column("accel_imu_odom")]
+    rows = np.arange(len(steady))
+    # Row i reads the IMU at row i - 1 against the speed change over rows i - 2 to i; it is
+    # steady once that change and the previous row's are 0: three rows after a ramp ends
+    # (rows 25 and 175), and no longer from the row whose IMU sample starts one (150).
+    cruising = ((rows >= 28) & (rows <= 150)) | (rows >= 178)
+    np.testing.assert_array_equal(np.isfinite(steady), cruising)
+    np.testing.assert_allclose(steady[cruising], bias, atol=1e-9)
+    np.testing.assert_array_equal(every[cruising], steady[cruising])
+    shaken = ((rows >= 2) & (rows <= 25)) | (
+        (rows >= 151) & (rows <= 175)
+    )  # row 1: no speed before
+    assert np.abs(every[shaken] - bias).min() > 1.0  # every row of the shaking is in it
+
+
+def test_a_turn_is_not_steady(biased):
+    assert np.isnan(biased[column("accel_imu_odom_steady")]).all()  # 0.3 rad/s all along
+
+
+def test_steady_rows_continue_across_blocks():
+    signals, scans = straight(acc_bias=0.05, shake=1.0)
+    whole = run(signals, scans)
+    state, parts = MotionState(), []
+    for lo, hi in ((0, 26), (26, 27), (27, 151), (151, 200)):  # cuts at and after a ramp
         block = {k: v[lo:hi] for k, v in signals.items()}
         out, state = motion_signals(block, scans[lo:hi], ANGLES, LASER, RANGE_MAX, state)
         parts.append(out)

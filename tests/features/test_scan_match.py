@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -41,6 +43,41 @@ def test_recovers_a_known_motion(x, y, yaw, forward, side, turn):
     # Straight walls sampled every 1 deg: the estimate is exact to the point sampling.
     np.testing.assert_allclose([m.x[0], m.y[0]], truth[:2], atol=2e-3)
     assert abs(m.yaw[0] - truth[2]) < 1e-3
+
+
+def spin_up():
+    """Scans of a base turning faster and faster, to 0.3 rad a scan (3 rad/s at 10 Hz), while
+    it creeps 1 cm a scan: its poses and scans."""
+    turns = np.r_[np.linspace(0.0, 0.3, 16), np.full(8, 0.3)]
+    poses = [np.array([3.0, 4.0, 0.3])]
+    for turn in turns:
+        p = poses[-1]
+        poses.append(p + np.array([0.01 * np.cos(p[2]), 0.01 * np.sin(p[2]), turn]))
+    return poses, np.stack([scan(p) for p in poses])
+
+
+def test_each_pair_starts_from_the_last_trusted_one():
+    poses, scans = spin_up()
+    m = scan_motion(scans[:-1], scans[1:], ANGLES, RANGE_MAX)
+    truth = np.array([relative(a, b) for a, b in itertools.pairwise(poses)])
+    assert m.valid.all()
+    np.testing.assert_allclose(m.yaw, truth[:, 2], atol=1e-3)
+    # Matched from rest, the fast pairs fall outside the first gate's reach and are lost.
+    alone = [
+        scan_motion(scans[i : i + 1], scans[i + 1 : i + 2], ANGLES, RANGE_MAX) for i in (15, 20)
+    ]
+    assert not any(a.valid[0] for a in alone)
+
+
+def test_a_guess_continues_the_pairs_across_calls():
+    _, scans = spin_up()
+    whole = scan_motion(scans[:-1], scans[1:], ANGLES, RANGE_MAX)
+    first = scan_motion(scans[:18], scans[1:19], ANGLES, RANGE_MAX)
+    guess = (first.x[-1], first.y[-1], first.yaw[-1])
+    rest = scan_motion(scans[18:-1], scans[19:], ANGLES, RANGE_MAX, guess)
+    for key in ("x", "y", "yaw", "valid"):
+        joined = np.concatenate([getattr(first, key), getattr(rest, key)])
+        np.testing.assert_array_equal(joined, getattr(whole, key), err_msg=key)
 
 
 def test_noisy_scans_stay_within_their_noise():

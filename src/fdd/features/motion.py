@@ -13,7 +13,16 @@ scans matched, ``scan_match``). Row i's values describe the interval from row i 
     acceleration  IMU       a_x at row i - 1, the middle of two speed intervals
                   others    (v_i - v_(i-1)) / dt
 
-The residuals are the differences of ``RESIDUALS``. Each also carries its *run baseline*: the
+The residuals are the differences of ``RESIDUALS``. Those of ``STEADY`` are kept on *steady*
+rows only: rows whose wheel odometry shows neither a forward acceleration (``STEADY_ACCEL``)
+nor a turn (``STEADY_YAW``) over the row and the one before. A base's velocity loop changes
+the wheels' speed in steps, at its control rate, and each step shakes the chassis: an
+accelerometer sampled at 10 Hz reads that shaking at the moment of its sample, tens of times
+the specification's bias (in the stretch world, -1.8 m/s^2 while the base accelerates at
+0.3 m/s^2; docs/features.md). At a steady speed it reads its bias and its noise alone (a
+constant-velocity update, as IMU calibration uses).
+
+Each residual also carries its *run baseline*: the
 mean of its values over all rows before row i (a recursive estimate, running sums from the
 start of the run). A window's residual against its run baseline sees a
 change against the unit's own calibration; a run-constant offset (a unit's turn-on bias, its
@@ -39,7 +48,11 @@ RESIDUALS = {  # name: (estimate, estimate) of one quantity, first minus second
     "speed_odom_lidar": ("odom", "lidar"),
     "accel_imu_lidar": ("imu", "lidar"),
     "accel_imu_odom": ("imu", "odom"),
+    "accel_imu_odom_steady": ("imu", "odom"),
 }
+STEADY = frozenset({"accel_imu_odom_steady"})  # kept on steady rows only
+STEADY_ACCEL = 0.02  # m/s^2 of the odometry's forward acceleration: 1/15 of Stretch's limit
+STEADY_YAW = 0.05  # rad/s of the odometry's yaw rate: a turn of 3 deg/s
 INPUTS = ("t", "tf_x", "tf_y", "tf_yaw", "imu_gyro_z", "imu_acc_x")
 
 
@@ -76,6 +89,8 @@ class MotionState:
     last: dict[str, float] | None = None
     scan: np.ndarray | None = None
     speeds: tuple[float, float] = (np.nan, np.nan)  # odometry, LiDAR (m/s) of the last row
+    calm: bool = False  # the last row's odometry neither accelerated nor turned
+    guess: tuple[float, float, float] | None = None  # the last pair's laser motion, if trusted
     history: np.ndarray = field(default_factory=lambda: np.zeros((len(RESIDUALS), 8)))
 
 
@@ -97,7 +112,8 @@ def motion_signals(
     from fdd.features.run_baseline import baseline_pass
     from fdd.features.scan_match import base_motion, scan_motion
 
-    lidar = base_motion(scan_motion(scans[:-1], scans[1:], angles, range_max), laser)
+    laser_motion = scan_motion(scans[:-1], scans[1:], angles, range_max, state.guess)
+    lidar = base_motion(laser_motion, laser)
     heading = cols["tf_yaw"][:-1] + 0.5 * np.diff(cols["tf_yaw"])
     forward = np.cos(heading) * np.diff(cols["tf_x"]) + np.sin(heading) * np.diff(cols["tf_y"])
     ok = lidar.valid
@@ -116,10 +132,13 @@ def motion_signals(
         "lidar": (speed["lidar"] - prev_lidar) / dt,
     }
     quantity = {"yaw": yaw, "speed": speed, "accel": accel}
+    calm = (np.abs(accel["odom"]) < STEADY_ACCEL) & (np.abs(yaw["odom"]) < STEADY_YAW)
+    steady = calm & np.concatenate([[state.calm], calm[:-1]])
     residuals = {}
     for name, (a, b) in RESIDUALS.items():
         q = quantity[name.split("_", 1)[0]]
-        residuals[name] = q[a] - q[b]
+        r = q[a] - q[b]
+        residuals[name] = np.where(steady, r, np.nan) if name in STEADY else r
     if state.last is None:  # the run's first row has no interval
         residuals = {k: np.concatenate([[np.nan], v]) for k, v in residuals.items()}
         ok = np.concatenate([[False], ok])
@@ -133,7 +152,13 @@ def motion_signals(
             out[col] = values
     last = {k: float(v[-1]) for k, v in cols.items()}
     speeds = (float(speed["odom"][-1]), float(speed["lidar"][-1])) if m else state.speeds
-    return out, MotionState(last, np.array(scans[-1]), speeds, history)
+    last_calm = bool(calm[-1]) if m else state.calm
+    guess = state.guess
+    if m:
+        trusted = bool(laser_motion.valid[-1])
+        guess = (laser_motion.x[-1], laser_motion.y[-1], laser_motion.yaw[-1]) if trusted else None
+    state = MotionState(last, np.array(scans[-1]), speeds, last_calm, guess, history)
+    return out, state
 
 
 def with_motion(signals: dict, scans: np.ndarray, scan_map, range_max: float, state: MotionState):

@@ -4,9 +4,10 @@ odometry could be trusted.
 
 Which residuals move isolates the sensor (reference/redundancy.md): a gyro bias moves
 gyro - LiDAR and odometry - gyro but not odometry - LiDAR; a wheel's scale error moves both
-odometry residuals and not gyro - LiDAR; an accelerometer bias moves the two acceleration
-residuals. No feature here holds a residual's level itself: a run-constant offset only
-identifies a unit (its turn-on bias, its wheels). A level enters only as the change against the
+odometry residuals and not gyro - LiDAR; an accelerometer bias moves the acceleration
+residuals, and on steady rows (``motion.STEADY``) nothing else of a healthy base does. No
+feature here holds a residual's level itself: a run-constant offset only identifies a unit
+(its turn-on bias, its wheels). A level enters only as the change against the
 run's own history (``_shift``, and the run's CUSUMs against it); trends and spreads do not
 see an offset at all.
 """
@@ -17,7 +18,7 @@ import numpy as np
 
 from fdd.errors import DataContractError
 from fdd.features.base import EPS, Batch
-from fdd.features.motion import MIN_HISTORY, RESIDUALS, baseline_columns, column
+from fdd.features.motion import MIN_HISTORY, RESIDUALS, STEADY, baseline_columns, column
 from fdd.features.registry import feature, register
 
 F = "redundancy"
@@ -102,7 +103,7 @@ _STATS = {
 for _name, (_a, _b) in RESIDUALS.items():
     _quantity = {"yaw": "yaw rate (rad/s)", "speed": "forward speed (m/s)",
                  "accel": "forward acceleration (m/s^2)"}[_name.split("_", 1)[0]]  # fmt: skip
-    _r = f"{_a} - {_b} {_quantity}"
+    _r = f"{_a} - {_b} {_quantity}" + (" on steady rows" if _name in STEADY else "")
     for _stat, _fn in _STATS.items():
         register(
             f"{_name}_{_stat}", F, _TEXT[_stat].format(r=_r),

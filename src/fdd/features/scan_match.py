@@ -6,8 +6,12 @@ associated by its bearing with the segment between the two older points that bra
 (projective association: a scan's points are ordered by angle, so the bracketing pair is a
 ``searchsorted`` away, with no tree to build or query). The point's distance along that
 segment's normal is the residual (Censi 2008, PL-ICP); linearised in the rotation, each
-iteration solves one 3 x 3 normal-equation system per pair. The estimate starts at rest, not
-at the wheel odometry, so LiDAR odometry is an estimate independent of the encoders.
+iteration solves one 3 x 3 normal-equation system per pair. The estimate starts from the
+previous pair's motion when that pair was trusted (a base moves at nearly constant velocity
+over 0.1 s), else at rest; never at the wheel odometry, so LiDAR odometry stays an estimate
+independent of the encoders. From rest a turning base's pairs end on the 20-iteration cap
+or in a wrong minimum, whose yaw errors of several degrees a residual's noise estimate and
+CUSUMs then carry.
 
 A pair whose normal matrix is poorly conditioned (a corridor constrains no motion along it),
 or with too few matched points, is marked invalid rather than trusted (reference/redundancy.md).
@@ -38,20 +42,32 @@ class Motion:
     valid: np.ndarray  # (P,) bool
 
 
-def scan_motion(prev: np.ndarray, curr: np.ndarray, angles: np.ndarray, range_max: float) -> Motion:
+def scan_motion(
+    prev: np.ndarray,
+    curr: np.ndarray,
+    angles: np.ndarray,
+    range_max: float,
+    guess: tuple[float, float, float] | None = None,
+) -> Motion:
     """The laser's motion from each scan of ``prev`` (P, B) to the same row of ``curr`` (m);
-    ``angles`` (B,) rad ascending, returns at or beyond ``range_max`` (and NaN) are not points."""
+    ``angles`` (B,) rad ascending, returns at or beyond ``range_max`` (and NaN) are not points.
+    ``guess``: where the first pair's iterations start (the trusted motion of the pair before
+    it, from an earlier block), else at rest."""
     prev = np.ascontiguousarray(prev, np.float64)
     curr = np.ascontiguousarray(curr, np.float64)
     out = np.zeros((len(prev), 5))
-    _match(prev, curr, np.asarray(angles, np.float64), float(range_max), np.array(GATES), out)
+    start = np.array(guess if guess is not None else (0.0, 0.0, 0.0), np.float64)
+    _match(
+        prev, curr, np.asarray(angles, np.float64), float(range_max), np.array(GATES), start, out
+    )
     valid = (out[:, 3] >= MIN_PAIRS) & (out[:, 4] > MIN_EIGEN)
     return Motion(out[:, 0], out[:, 1], out[:, 2], valid)
 
 
 @numba.njit(cache=True)
-def _match(prev, curr, angles, range_max, gates, out):  # pragma: no cover (compiled)
-    """Per pair: ICP from rest; out holds x, y, yaw, matched points, smallest eigenvalue per
+def _match(prev, curr, angles, range_max, gates, start, out):  # pragma: no cover (compiled)
+    """Per pair: ICP from the previous pair's motion if it was trusted, else at rest (the
+    first pair from ``start``); out holds x, y, yaw, matched points, smallest eigenvalue per
     matched point of the last normal matrix. Loops run in a fixed order: the same sums on
     every machine."""
     n_pairs, n_beams = prev.shape
@@ -74,7 +90,12 @@ def _match(prev, curr, angles, range_max, gates, out):  # pragma: no cover (comp
             nx[b], ny[b] = (-sy / length, sx / length) if both else (0.0, 0.0)
             seg_ok[b] = both
         seg_ok[n_beams - 1] = False
-        tx = ty = th = 0.0
+        if p == 0:
+            tx, ty, th = start[0], start[1], start[2]
+        elif out[p - 1, 3] >= MIN_PAIRS and out[p - 1, 4] > MIN_EIGEN:
+            tx, ty, th = out[p - 1, 0], out[p - 1, 1], out[p - 1, 2]
+        else:
+            tx = ty = th = 0.0
         count = 0
         for it in range(ITERATIONS):
             gate = gates[min(it, len(gates) - 1)]
