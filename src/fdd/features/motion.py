@@ -15,12 +15,11 @@ scans matched, ``scan_match``). Row i's values describe the interval from row i 
 
 The residuals are the differences of ``RESIDUALS``. Those of ``STEADY`` are kept on *steady*
 rows only: rows whose wheel odometry shows neither a forward acceleration (``STEADY_ACCEL``)
-nor a turn (``STEADY_YAW``) over the row and the one before. A base's velocity loop changes
-the wheels' speed in steps, at its control rate, and each step shakes the chassis: an
-accelerometer sampled at 10 Hz reads that shaking at the moment of its sample, tens of times
-the specification's bias (in the stretch world, -1.8 m/s^2 while the base accelerates at
-0.3 m/s^2; docs/features.md). At a steady speed it reads its bias and its noise alone (a
-constant-velocity update, as IMU calibration uses).
+nor a turn (``STEADY_YAW``) over the row and the one before. While the speed changes, the
+drive's steps shake the chassis, and an accelerometer sampled at 10 Hz reads that shaking at
+the moment of its sample, tens of times the specification's bias (in the simulated base,
+-1.78 m/s^2 while it accelerates at 0.3 m/s^2: docs/realism.md). At a steady speed it reads
+its bias and its noise alone (a constant-velocity update, as IMU calibration uses).
 
 Each residual also carries its *run baseline*: the
 mean of its values over all rows before row i (a recursive estimate, running sums from the
@@ -81,7 +80,8 @@ def baseline_columns(name: str) -> tuple[str, str, str, str]:
 @dataclass
 class MotionState:
     """What the next block needs of the rows before it: the last row's inputs, scan and
-    speeds, and each residual's history (``run_baseline.baseline_pass``): running count and
+    speeds, whether it was calm, LiDAR odometry's last trusted motion (where the next pair
+    starts), and each residual's history (``run_baseline.baseline_pass``): running count and
     sum (taken about its first value, so a long run's sum of a steady residual loses no
     digits), the running mean of its first differences (its noise), its last value and its
     two CUSUMs."""

@@ -9,9 +9,9 @@ segment's normal is the residual (Censi 2008, PL-ICP); linearised in the rotatio
 iteration solves one 3 x 3 normal-equation system per pair. The estimate starts from the
 previous pair's motion when that pair was trusted (a base moves at nearly constant velocity
 over 0.1 s), else at rest; never at the wheel odometry, so LiDAR odometry stays an estimate
-independent of the encoders. From rest a turning base's pairs end on the 20-iteration cap
-or in a wrong minimum, whose yaw errors of several degrees a residual's noise estimate and
-CUSUMs then carry.
+independent of the encoders. From rest, the pairs of a turning base or of noisy scans can
+end on the iteration cap or in a wrong minimum, and the residuals' noise estimates and
+CUSUMs carry the error.
 
 A pair whose normal matrix is poorly conditioned (a corridor constrains no motion along it),
 or with too few matched points, is marked invalid rather than trusted (reference/redundancy.md).
