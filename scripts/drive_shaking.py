@@ -13,11 +13,13 @@ read.
 from __future__ import annotations
 
 import argparse
+import sys
 
 import mujoco
 import numpy as np
 
 from fdd.config.sim import load_sim_config
+from fdd.errors import FddError
 from fdd.sim.clock import EventClock
 from fdd.sim.robot import DiffDrive, RobotHandles, place_robot
 from fdd.sim.world import make_world
@@ -27,7 +29,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--profile", default="stretch")
     args = parser.parse_args()
-    cfg = load_sim_config(profile=args.profile)
+    try:
+        cfg = load_sim_config(profile=args.profile)
+    except FddError as exc:
+        sys.exit(f"drive_shaking: {exc}")
     world = make_world(cfg)
     m, d = world.model, mujoco.MjData(world.model)
     h = RobotHandles.from_model(m)
