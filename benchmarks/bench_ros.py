@@ -54,7 +54,7 @@ def _layer_seconds(exp, blocks: Diagnoser, run_file: Path) -> float:
     novelty, layer = blocks.novelty, exp.decision("xgboost")
     xn = np.column_stack([batch[f] for f in novelty.features])
     seconds = _median_seconds(
-        lambda _k: run_alarms(layer, t_end, scores, novelty=novelty.score(xn))
+        lambda _k: run_alarms(layer, t_end, scores, None, *novelty.assess(xn, scores))
     )
     extra = [f for f in novelty.features if f not in blocks.features]
     if extra:

@@ -368,3 +368,79 @@ def test_sustained_moderate_novelty_raises_unknown_through_the_slow_cusum():
     # An experiment of an older fdd has no sustained CUSUM, and keeps working.
     old = {k: v for k, v in both.to_dict().items() if not k.startswith("sustained")}
     assert DecisionLayer.from_dict(old).sustained_at is None
+
+
+def test_each_features_evidence_is_the_tail_of_the_class_the_model_favours():
+    """Two classes, two steady features, held out by run: a window's evidence in a feature
+    is log(1 / 0.05) plus its tail excess against the class its scores favour, 0 inside the
+    threshold, and no more than log(held-out windows + 1); its novelty is ``score``'s."""
+    from fdd.learn.novelty import TAIL, Novelty
+
+    rng = np.random.default_rng(2)
+    runs = np.repeat(np.arange(20), 30)
+    y = (runs >= 10).astype(int)
+    X = rng.normal(0.0, 1.0, size=(600, 2)) + 6.0 * y[:, None]
+    model = Novelty.fit(X, y, runs, ["a", "b"])
+    assert model.classes == (0, 1) and model.held == (300, 300)
+    x = np.array([[0.0, 0.0], [0.0, 9.0], [6.0, 6.0], [500.0, 0.0]])
+    near_zero = np.tile([0.9, 0.1], (4, 1))
+    novelty, evidence = model.assess(x, near_zero)
+    np.testing.assert_array_equal(novelty, model.score(x))
+    d = np.abs(x - model.centers[0]) / model.scales[0]
+    e = (d - model.thresholds[0]) / model.excess[0]
+    expected = np.where(e > 0, np.minimum(np.log(1 / TAIL) + e, np.log(301)), 0.0)
+    np.testing.assert_allclose(evidence, expected)
+    assert evidence[0].tolist() == [0.0, 0.0] and evidence[1, 1] > 3.0
+    assert evidence[3, 0] == pytest.approx(np.log(301))  # as small as 300 windows resolve
+    # The same windows as the model's scores favour the other class: (6, 6) is inside it.
+    _, other = model.assess(x, near_zero[:, ::-1])
+    assert other[2].tolist() == [0.0, 0.0] and other[0].min() > 3.0
+
+
+def test_a_feature_moved_a_little_in_every_window_raises_unknown_through_its_own_cusum():
+    """One feature 4 nats a window (just beyond the held-out tail), the others nothing: the
+    window's score stays below every reference window's (p = 1, the fast and sustained
+    CUSUMs stay at zero), and the feature's CUSUM gains 2 nats a window and reaches its
+    level of 7 at the fourth, 9 s after the first, at 18 s; it peaks at 12 after the sixth,
+    and calm windows take 2 off each: the sixth brings it back to zero, at 42 s."""
+    reference = tuple(np.linspace(1.0, 2.0, 999))
+    fast = {**layer().to_dict(), "novelty_reference": reference, "novelty_drift": 3.0,
+            "unknown_at": 10.0, "sustained_drift": 2.0, "sustained_at": 10.0}  # fmt: skip
+    per_feature = DecisionLayer(**{**fast, "feature_levels": (100.0, 7.0, 100.0)})
+    t = np.arange(1, 17) * 3.0
+    evidence = np.zeros((16, 3))
+    evidence[2:8, 1] = 4.0
+    normal = np.tile([0.9, 0.05, 0.05], (16, 1))
+    novelty = np.zeros(16)
+    _, active, alarms = run_alarms(per_feature, t, normal, novelty=novelty, evidence=evidence)
+    assert [(a.cls, a.raised_at, a.cleared_at) for a in alarms] == [("Unknown", 18.0, 42.0)]
+    assert run_alarms(DecisionLayer(**fast), t, normal, novelty=novelty, evidence=evidence)[2] == []
+    assert run_alarms(per_feature, t, normal, novelty=novelty)[2] == []  # no evidence, no part
+    f = per_feature.start()  # one window at a time is the same
+    pushed = zip(t, normal, evidence, strict=True)
+    online = [f.push(float(ti), s, None, 0.0, e)[1] for ti, s, e in pushed]
+    assert online == list(active) and f.alarms == alarms
+    old = {k: v for k, v in per_feature.to_dict().items() if k != "feature_levels"}
+    assert DecisionLayer.from_dict(old).feature_levels == ()  # an older fdd's experiment
+
+
+def test_feature_levels_take_the_factor_that_keeps_each_left_out_run_within_the_budget():
+    """Three runs of Normal driving, one feature quiet and one with an excursion per run of
+    peaks 10, 20 and 30 nats (evidence 12, 22, 32 in one window, the CUSUM peaking at 10,
+    20, 30). Each run left out in turn, the others' largest times the factor is its level:
+    up to 1.5 the third run (30 against 20 x 1.5 = 30: a peak at the level raises) does; at
+    1.75 none (30 against 35, 20 and 10 against 52.5). The levels are 1.75 x 30 = 52.5 and
+    the floor for the quiet feature."""
+    from fdd.learn.alarms import _excursion_peaks, _feature_channel
+
+    runs = []
+    for peak in (10.0, 20.0, 30.0):
+        e = np.zeros((6, 2))
+        e[2, 1] = peak + 2.0
+        runs.append(e)
+    np.testing.assert_array_equal(_excursion_peaks(runs[1]), [[0.0, 20.0]])
+    levels, fitted = _feature_channel(runs, allowed=0, floor=5.0)
+    assert fitted["factor"] == 1.75 and levels == (5.0, 52.5)
+    assert [c["alarms"] for c in fitted["curve"]] == [1, 1, 1, 0]  # 1.0, 1.25, 1.5, 1.75
+    assert _feature_channel(runs, allowed=1, floor=5.0)[0] == (5.0, 30.0)
+    assert _feature_channel(runs[:1], allowed=0, floor=5.0)[0] == ()  # one run: no channel

@@ -24,7 +24,12 @@ is beyond 99 % of the held-out ones, where Normal driving has such windows now a
 alarm of class ``Unknown`` is raised when either reaches its level while no known fault is
 raised or likelier than not (a known fault's onset windows straddle two states and are novel,
 but that fault is on its way to its own alarm), and cleared when both return to zero or a known
-fault is raised.
+fault is raised. A third part of the channel reads each feature on its own
+(``Novelty.assess``): a CUSUM per feature of its evidence less ``FEATURE_DRIFT``, for a fault
+that moves one feature a little in every window, which one score per window (the most novel
+feature's) never shows; each feature's level is its largest excursion on the hours of Normal
+driving times a factor, the smallest factor whose alarms stay within the budget on each of
+those runs left out of the levels in turn (``_feature_channel``).
 
 Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, the robot) and
 a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
@@ -52,6 +57,9 @@ RAISE_LOGITS = np.arange(0.0, 30.01, 0.25)  # candidate raise thresholds, as log
 UNKNOWN_LEVELS = np.arange(1.0, 200.01, 0.5)  # candidate CUSUM levels for "Unknown" (nats)
 UNKNOWN_DRIFTS = np.arange(1.0, 6.01, 0.5)  # candidate nats a window takes off that CUSUM
 SUSTAINED_P = 0.01  # the p-value of a moderately novel window, which the sustained CUSUM serves
+FEATURE_DRIFT = 2.0  # nats a window takes off each feature's CUSUM: beyond the held-out tail
+# (5 %, 3.0 nats and more) a window adds 1 nat and more, inside it takes 2 off
+FEATURE_FACTORS = np.arange(1.0, 10.01, 0.25)  # candidate multiples of the largest excursion
 
 
 @dataclass(frozen=True)
@@ -71,11 +79,13 @@ class Alarm:
 @dataclass(frozen=True)
 class Driving:
     """One run of Normal driving as a model scores it, its windows in time order: their
-    ends (s), class probabilities (n, k) and novelty scores (None: no Unknown channel)."""
+    ends (s), class probabilities (n, k), novelty scores (None: no Unknown channel) and
+    evidence per feature (n, d; None: no per-feature part)."""
 
     t_end: np.ndarray
     scores: np.ndarray
     novelty: np.ndarray | None = None
+    evidence: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -95,6 +105,7 @@ class DecisionLayer:
     unknown_at: float | None = None  # the CUSUM level raising "Unknown" (None: no channel)
     sustained_drift: float = 0.0  # the same of the sustained CUSUM
     sustained_at: float | None = None  # its level (None: no sustained CUSUM)
+    feature_levels: tuple[float, ...] = ()  # each novelty feature's CUSUM level (): none
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -115,6 +126,7 @@ class DecisionLayer:
             unknown_at=d["unknown_at"],
             sustained_drift=float(d.get("sustained_drift", 0.0)),  # an older fdd had none
             sustained_at=d.get("sustained_at"),
+            feature_levels=tuple(d.get("feature_levels", ())),
         )
 
     def start(self) -> AlarmFilter:
@@ -233,6 +245,18 @@ class NoveltyCusum:
         return self.g
 
 
+class FeatureCusums:
+    """The per-feature part of the Unknown channel: g = max(0, g + evidence - FEATURE_DRIFT),
+    one statistic per novelty feature."""
+
+    def __init__(self, features: int):
+        self.g = np.zeros(features)
+
+    def push(self, evidence: np.ndarray) -> np.ndarray:
+        self.g = np.maximum(0.0, self.g + np.asarray(evidence, dtype=float) - FEATURE_DRIFT)
+        return self.g
+
+
 class AlarmFilter:
     """The layer on one run, window by window: what the robot runs."""
 
@@ -246,6 +270,9 @@ class AlarmFilter:
                              (layer.sustained_drift, layer.sustained_at)):  # fmt: skip
             if layer.unknown_at is not None and level is not None:
                 self.cusums.append((NoveltyCusum(layer.novelty_reference, drift), level))
+        levels = np.asarray(layer.feature_levels, dtype=float)
+        self.features = FeatureCusums(len(levels)) if self.cusums and len(levels) else None
+        self._levels = levels
         normal = layer.classes.index(NORMAL)
         self._faults = np.array([i for i in range(len(layer.classes)) if i != normal])
         self._unknown: list[Alarm] = []
@@ -257,20 +284,26 @@ class AlarmFilter:
         scores: np.ndarray,
         size: Size | None = None,
         novelty: float | None = None,
+        evidence: np.ndarray | None = None,
     ) -> tuple[np.ndarray, str | None]:
         """The posterior after the window ending at ``t`` and the class of the alarm active
         then (None: no alarm). ``size`` is the window's size estimate (class, value, unit),
-        ``novelty`` its novelty score (``fdd.learn.novelty``; None: no Unknown channel)."""
+        ``novelty`` its novelty score and ``evidence`` its evidence per feature
+        (``Novelty.assess``; None: no Unknown channel, or no per-feature part)."""
         posterior = self.forward.push(t, scores)
         self.hysteresis.push(t, posterior, size)
         known = self.hysteresis.active
         if self.cusums and novelty is not None:
             g = [c.push(novelty) for c, _ in self.cusums]
+            reached = any(gi >= level for gi, (_, level) in zip(g, self.cusums, strict=True))
+            if self.features is not None and evidence is not None:
+                gf = self.features.push(evidence)
+                g.append(float(gf.max()))
+                reached = reached or bool((gf >= self._levels).any())
             if self._open is not None and (max(g) <= 0.0 or known is not None):
                 self._unknown.append(Alarm(UNKNOWN, self._open[0], t, self._open[1]))
                 self._open = None
             explained = self._faults.size and posterior[self._faults].max() >= self.layer.clear_at
-            reached = any(gi >= level for gi, (_, level) in zip(g, self.cusums, strict=True))
             if self._open is None and known is None and not explained and reached:
                 self._open = (t, 0.0)
             if self._open is not None:
@@ -294,6 +327,7 @@ def run_alarms(
     scores: np.ndarray,
     sizes: list[Size | None] | None = None,
     novelty: np.ndarray | None = None,
+    evidence: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, list[Alarm]]:
     """One run's windows (in time order) through a fresh filter: the posteriors (n, k), the
     active alarm's class after each window (None: none) and the alarms."""
@@ -306,6 +340,7 @@ def run_alarms(
             scores[i],
             None if sizes is None else sizes[i],
             None if novelty is None else float(novelty[i]),
+            None if evidence is None else evidence[i],
         )
     return posteriors, active, f.alarms
 
@@ -453,8 +488,16 @@ def fit_layer(
                                                   "unknown_at": level,
                                                   "sustained_drift": sustained[0],
                                                   "sustained_at": sustained[1]}))  # fmt: skip
-    total = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty)[2])
-                for d in driving)  # fmt: skip
+        evidence = [d.evidence for d in driving]
+        if source == "alarm data" and driving and all(e is not None for e in evidence):
+            spent = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty)[2])
+                        for d in driving)  # fmt: skip
+            ceiling = float(np.log(len(reference) + 1.0))
+            floor = (novel_windows(stride_s, window_s) - 1) * (ceiling - FEATURE_DRIFT)
+            levels, fitted["features"] = _feature_channel(evidence, allowed - spent, floor)
+            layer = DecisionLayer(**(asdict(layer) | {"feature_levels": levels}))
+    total = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty,
+                               evidence=d.evidence)[2]) for d in driving)  # fmt: skip
     fitted |= {"alarms_at_raise": total, "budget_met": bool(hours and total <= allowed)}
     return DecisionLayer(**(asdict(layer) | {"fitted": fitted}))
 
@@ -464,14 +507,18 @@ def _at(values: np.ndarray | None, index: np.ndarray) -> np.ndarray | None:
 
 
 def driving_runs(
-    scores: np.ndarray, run_id: np.ndarray, t_end: np.ndarray, novelty: np.ndarray | None = None
+    scores: np.ndarray,
+    run_id: np.ndarray,
+    t_end: np.ndarray,
+    novelty: np.ndarray | None = None,
+    evidence: np.ndarray | None = None,
 ) -> list[Driving]:
     """Windows of Normal driving (any order) as one ``Driving`` per run, in run order."""
     out = []
     for run in sorted(set(run_id)):
         mine = np.flatnonzero(run_id == run)
         mine = mine[np.argsort(t_end[mine], kind="stable")]
-        out.append(Driving(t_end[mine], scores[mine], _at(novelty, mine)))
+        out.append(Driving(t_end[mine], scores[mine], _at(novelty, mine), _at(evidence, mine)))
     return out
 
 
@@ -531,6 +578,49 @@ def _unknown_channel(
     return (best["drift"], best["level"]), pair, fitted
 
 
+def _feature_channel(
+    runs: list[np.ndarray], allowed: float, floor: float
+) -> tuple[tuple[float, ...], dict]:
+    """Each feature's CUSUM level from the evidence (n, d) of runs of Normal driving: the
+    feature's largest excursion over the runs times the smallest of ``FEATURE_FACTORS`` at
+    which, each run in turn left out of the largest, the left-out runs' excursions reaching
+    a level number at most ``allowed``; ``floor`` at least (a window length of novel data
+    after the first window, as ``novel_windows``). The factor, not the largest alone: a
+    feature's largest excursion over a few hours is a sample of its tail, and an unseen hour
+    exceeds it more often the more features there are; leaving a run out measures how often.
+    None (``()``) when no factor keeps the budget, or there is a single run."""
+    peaks = [_excursion_peaks(e) for e in runs]
+    largest = np.array([p.max(axis=0) if len(p) else np.zeros(e.shape[1])
+                        for p, e in zip(peaks, runs, strict=True)])  # fmt: skip
+    curve = []
+    for factor in FEATURE_FACTORS if len(runs) > 1 else []:
+        raised = 0
+        for r, p in enumerate(peaks):
+            others = np.delete(largest, r, axis=0).max(axis=0)
+            raised += int((p >= np.maximum(factor * others, floor)).any(axis=1).sum())
+        curve.append({"factor": float(factor), "alarms": raised})
+        if raised <= allowed:
+            levels = np.maximum(factor * largest.max(axis=0), floor)
+            return tuple(levels.tolist()), {"factor": float(factor), "curve": curve}
+    return (), {"factor": None, "curve": curve}
+
+
+def _excursion_peaks(evidence: np.ndarray) -> np.ndarray:
+    """(excursions, d): each feature's CUSUM peak over each excursion of a run's windows
+    (from all at zero until all are back at zero)."""
+    cusums = FeatureCusums(evidence.shape[1])
+    rows, peak = [], np.zeros(evidence.shape[1])
+    for e in evidence:
+        g = cusums.push(e)
+        peak = np.maximum(peak, g)
+        if not g.any() and peak.any():
+            rows.append(peak)
+            peak = np.zeros_like(peak)
+    if peak.any():
+        rows.append(peak)
+    return np.array(rows, dtype=float).reshape(-1, evidence.shape[1])
+
+
 def novel_windows(stride_s: float, window_s: float) -> int:
     """Novel windows in a row, at least, that raise Unknown (windows of ``window_s`` every
     ``stride_s``): one and those spanning a window length of new data after it, 3 at the
@@ -575,6 +665,7 @@ def alarms_by_run(
     run_id: np.ndarray,
     t_end: np.ndarray,
     novelty: np.ndarray | None = None,
+    evidence: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, dict[str, list[Alarm]]]:
     """The layer over the windows of many runs (any order), each run from its start: per
     window the class of the active alarm (NORMAL when none) and P(fault), and each run's
@@ -587,8 +678,9 @@ def alarms_by_run(
         mine = np.flatnonzero(run_id == run)
         mine = mine[np.argsort(t_end[mine], kind="stable")]
         posteriors, active, out[run] = run_alarms(
-            layer, t_end[mine], scores[mine], novelty=_at(novelty, mine)
-        )
+            layer, t_end[mine], scores[mine], novelty=_at(novelty, mine),
+            evidence=_at(evidence, mine),
+        )  # fmt: skip
         decision[mine] = np.where(active == None, NORMAL, active)  # noqa: E711 (elementwise)
         fault[mine] = 1.0 - posteriors[:, normal]
     return decision, fault, out

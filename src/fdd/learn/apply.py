@@ -173,8 +173,10 @@ def evaluate_dataset(
             _columns(frame, saved["features"], f"the {name} model", path)
         )
         novelty = saved["novelty"]
-        novel = None if novelty is None else novelty.score(
-            _columns(frame, novelty.features, "the novelty model", path))  # fmt: skip
+        novel = evidence = None
+        if novelty is not None:
+            read = _columns(frame, novelty.features, "the novelty model", path)
+            novel, evidence = novelty.assess(read, scores)
         predicted = np.array([classes[i] for i in scores.argmax(axis=1)], dtype=object)
         scenario = frame["scenario"].to_numpy(dtype=object)
         m = held_out_metrics(
@@ -184,7 +186,7 @@ def evaluate_dataset(
         )  # fmt: skip
         m["per_scenario"] = per_scenario(frame, predicted)
         layer = exp.decision(name)
-        decision, fault, raised = alarms_by_run(layer, scores, runs, t_end, novel)
+        decision, fault, raised = alarms_by_run(layer, scores, runs, t_end, novel, evidence)
         m["alarms"] = alarm_metrics(
             raised, decision, run_id=runs, t_end=t_end, scenario=scenario, episodes=episodes,
             stride_s=stride_s, window_s=stride_s * window.size / window.stride,

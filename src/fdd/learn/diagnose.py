@@ -169,9 +169,10 @@ class Diagnoser:
         x = np.column_stack([values[f] for f in self.features])
         self.undefined |= {f for f in self.features if not np.isfinite(values[f]).all()}
         scores = self.model.scores(x)
-        novel = None
+        novel = evidence = None
         if self.novelty is not None:
-            novel = self.novelty.score(np.column_stack([values[f] for f in self.novelty.features]))
+            read = np.column_stack([values[f] for f in self.novelty.features])
+            novel, evidence = self.novelty.assess(read, scores)
         picked = scores.argmax(axis=1)
         labels = [self.classes[i] for i in picked]
         sizes: list[float | None] = [None] * len(labels)
@@ -193,7 +194,11 @@ class Diagnoser:
             if self.filter is not None:
                 size = None if sizes[i] is None else (c, sizes[i], unit)
                 posterior, alarm = self.filter.push(
-                    float(t_end[i]), scores[i], size, None if novel is None else float(novel[i])
+                    float(t_end[i]),
+                    scores[i],
+                    size,
+                    None if novel is None else float(novel[i]),
+                    None if evidence is None else evidence[i],
                 )
                 fault = 1.0 - float(posterior[self.classes.index(NORMAL)])
             out.append(Diagnosis(c, float(scores[i, picked[i]]), sizes[i], unit, alarm, fault))

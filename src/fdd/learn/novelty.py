@@ -56,6 +56,8 @@ class Novelty:
     scales: np.ndarray  # (k, d) per class, the robust sigma
     thresholds: np.ndarray  # (k, d) the held-out distances' tail threshold
     excess: np.ndarray  # (k, d) their mean excess over it
+    classes: tuple[int, ...] = ()  # the class index of each row (an older fdd stored none)
+    held: tuple[int, ...] = ()  # each class's held-out distances: how small a p-value can be
 
     @classmethod
     def fit(
@@ -70,7 +72,7 @@ class Novelty:
         Z = np.where(finite, X, fill)
         groups = np.asarray(groups, dtype=object)
         rng = np.random.default_rng(seed)
-        centers, scales, thresholds, excess = [], [], [], []
+        centers, scales, thresholds, excess, kept, counts = [], [], [], [], [], []
         for c in np.unique(y):
             mine = y == c
             if mine.sum() < MIN_WINDOWS:
@@ -93,21 +95,52 @@ class Novelty:
             scales.append(scale)
             thresholds.append(u)
             excess.append(np.maximum(mean_over, MIN_EXCESS))
-        return cls(tuple(features), fill, *(np.array(a) for a in (centers, scales, thresholds,
-                                                                   excess)))  # fmt: skip
+            kept.append(int(c))
+            counts.append(len(d))
+        arrays = (np.array(a) for a in (centers, scales, thresholds, excess))
+        return cls(tuple(features), fill, *arrays, tuple(kept), tuple(counts))
 
     def score(self, X: np.ndarray) -> np.ndarray:
         """(n,) the smallest over classes of the largest tail excess over features; 0 for a
         window inside every feature's held-out tail threshold of some class."""
-        X = np.asarray(X, dtype=float)
-        Z = np.where(np.isfinite(X), X, self.fill)
+        Z = self._filled(X)
         out = np.empty(len(Z))
         for start in range(0, len(Z), CHUNK):
-            z = Z[start : start + CHUNK, None, :]
-            d = np.abs(z - self.centers[None]) / self.scales[None]
-            e = np.maximum(d - self.thresholds[None], 0.0) / self.excess[None]
-            out[start : start + CHUNK] = e.max(axis=2).min(axis=1)
+            out[start : start + CHUNK] = (
+                self._excess(Z[start : start + CHUNK]).max(axis=2).min(axis=1)
+            )
         return out
+
+    def assess(self, X: np.ndarray, scores: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """``score`` and (n, d) each feature's evidence (nats): -log p, p the exponential
+        tail's probability of a distance this far beyond the threshold from the class the
+        model's ``scores`` (n, classes) favour among those with a shape, and at least one
+        over the class's held-out distances and one (a p-value cannot be smaller than the
+        held-out windows resolve); 0 inside the threshold. None for a model an older fdd
+        fitted, which did not keep its rows' classes."""
+        Z = self._filled(X)
+        if not self.classes:
+            return self.score(Z), None
+        rows = np.asarray(scores, dtype=float)[:, list(self.classes)].argmax(axis=1)
+        cap = np.log(np.asarray(self.held, dtype=float) + 1.0)
+        novelty, evidence = np.empty(len(Z)), np.empty(Z.shape)
+        for start in range(0, len(Z), CHUNK):
+            e = self._excess(Z[start : start + CHUNK])
+            novelty[start : start + CHUNK] = e.max(axis=2).min(axis=1)
+            c = rows[start : start + CHUNK]
+            mine = e[np.arange(len(c)), c]
+            nats = np.minimum(np.log(1.0 / TAIL) + mine, cap[c][:, None])
+            evidence[start : start + CHUNK] = np.where(mine > 0.0, nats, 0.0)
+        return novelty, evidence
+
+    def _filled(self, X: np.ndarray) -> np.ndarray:
+        X = np.asarray(X, dtype=float)
+        return np.where(np.isfinite(X), X, self.fill)
+
+    def _excess(self, z: np.ndarray) -> np.ndarray:
+        """(n, k, d) the tail excess of windows ``z`` (n, d) over each class and feature."""
+        d = np.abs(z[:, None, :] - self.centers[None]) / self.scales[None]
+        return np.maximum(d - self.thresholds[None], 0.0) / self.excess[None]
 
 
 def _robust(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

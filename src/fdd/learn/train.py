@@ -209,7 +209,7 @@ def train(
             part = (X[train_idx], y[train_idx], groups[train_idx])
             by_columns[cols] = _fit_novelty(*part, features, cols, seed)
         novelties[name] = by_columns[cols]
-        novel = novelties[name].score(X[test_idx][:, cols])
+        novel, evidence = novelties[name].assess(X[test_idx][:, cols], s)
         pred = s.argmax(axis=1)
         predicted = np.array([classes[i] for i in pred], dtype=object)
         m = held_out_metrics(
@@ -228,7 +228,9 @@ def train(
             driving=_driving(alarm_table, features, keep, model, novelties[name]),
         )  # fmt: skip
         decisions[name] = layer
-        decision, fault, raised = alarms_by_run(layer, s, test_runs, t_end[test_idx], novel)
+        decision, fault, raised = alarms_by_run(
+            layer, s, test_runs, t_end[test_idx], novel, evidence
+        )
         m["alarms"] = alarm_metrics(
             raised, decision, run_id=test_runs, t_end=t_end[test_idx],
             scenario=test_scenario, episodes=episodes, stride_s=stride_s,
@@ -366,7 +368,8 @@ def _driving(alarm: FeatureTable | None, features: list[str], keep, model, novel
     a = alarm.frame
     runs, t_end = a["run_id"].to_numpy(dtype=object), a["t_end"].to_numpy(dtype=float)
     scores = model.scores(a[features].to_numpy(dtype=float)[:, keep])
-    return driving_runs(scores, runs, t_end, novelty.score(a[list(novelty.features)].to_numpy()))
+    novel, evidence = novelty.assess(a[list(novelty.features)].to_numpy(), scores)
+    return driving_runs(scores, runs, t_end, novel, evidence)
 
 
 def _source(alarm: FeatureTable | None) -> dict | None:
