@@ -92,7 +92,9 @@ def rows(
 def raised_when_known(exp_dir: Path, cls: str) -> str:
     """``cls``'s episodes raised by the experiment at ``exp_dir``, which trained on the class:
     its held-out predictions of the class's runs (the folds' and the test split's), through
-    its decision layer with the Unknown channel, as the report counts them."""
+    its decision layer with the Unknown channel, as the report counts them, but for the
+    channel's per-feature CUSUMs: the stored predictions keep a window's novelty score, not
+    its evidence per feature."""
     exp = read_experiment(exp_dir)
     p = exp.predictions
     runs = exp.runs

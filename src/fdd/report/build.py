@@ -453,6 +453,13 @@ def _decision(exp: Experiment, model: str, figs: _Figures) -> str:
             else f", or one less {layer.sustained_drift:g} nats (sustained moderate novelty) "
             f"reaches {layer.sustained_at:g}"
         )
+        + (
+            ""
+            if not layer.feature_levels
+            else f", or a feature's own CUSUM of its evidence reaches its level "
+            f"({layer.fitted['features']['factor']:g} times its largest excursion on "
+            "the hours of Normal driving)"
+        )
     )
     text = (
         f"Window probabilities go through a causal filter over the classes (a sticky HMM, "
