@@ -128,6 +128,23 @@ def test_unmapped_objects_and_no_returns_are_not_inliers():
     assert np.abs(res.fit[0]).max() < 2e-3
 
 
+@pytest.mark.parametrize("start", [0, 60, 120, 200])
+def test_an_unmapped_object_inside_the_gate_does_not_bend_the_fit(start, monkeypatch):
+    """40 beams end 30 cm short of their wall (clutter standing near it, inside GATE), with a
+    10 cm offset on the scan: one least-squares fit reads up to 10 cm of offset and 4 cm of
+    range bias that are not there; refitted on the beams near the fit, it reads d0 alone."""
+    import fdd.features.scan_map as scan_map
+
+    ranges = radial_offset(scan_from(TRUE_POSE), ANGLES, 0.1, 20.0)
+    ranges[start : start + 40] -= 0.3
+    fit = fit_of(ranges, TRUE_POSE)
+    assert fit["cos"] == pytest.approx(0.1, abs=1e-3)
+    assert max(abs(fit[k]) for k in ("sin", "bias", "dx", "dy", "yaw")) < 1e-3
+    monkeypatch.setattr(scan_map, "REFITS", 0)
+    once = fit_of(ranges, TRUE_POSE)
+    assert abs(once["cos"] - 0.1) > 0.03 or abs(once["bias"]) > 0.02
+
+
 def test_too_few_inliers_give_zeros():
     """20 beams hit the map with a 5 cm offset (a fit would read it); below MIN_BEAMS = 30
     inliers the scan gives zeros, and with 40 it gives the offset."""

@@ -21,16 +21,21 @@ AS_GIVEN = 3  # the first three: the offset with the pose taken as given
 @numba.njit(cache=True, error_model="numpy")
 def fit_scans(
     sdf, origin, resolution, laser, cos_t, sin_t, poses, ranges, step, range_max,
-    newton_steps, gate, min_cos, converged, min_beams, e, inlier, fit, rms, offset_only,
+    newton_steps, gate, min_cos, converged, min_beams, refits, trim, scale_floor,
+    e, inlier, fit, rms, offset_only,
 ):  # pragma: no cover (compiled)  # fmt: skip
     """Per scan k (``ranges[k, ::step]`` at base_link pose ``poses[k]``, map frame): the
     residuals ``e[k]`` (0 where not an inlier), ``inlier[k]``, the fit ``fit[k]``, the inliers'
-    rms about it and the as-given offset; every output is written in place."""
+    rms about it and the as-given offset; every output is written in place. The fit is refitted
+    on the inliers within ``trim`` robust sigmas of the last fit (at least ``scale_floor``)
+    until that set stops changing, ``refits`` times at most, while ``min_beams`` remain."""
     h, w = sdf.shape
     inv = 1.0 / resolution
     lx, ly, lyaw = laser
     n_beams = cos_t.shape[0]
     basis = np.zeros((n_beams, TERMS))
+    target, dev = np.zeros(n_beams), np.zeros(n_beams)
+    used = np.zeros(n_beams, dtype=np.bool_)
     gram = np.zeros((TERMS, TERMS))
     rhs = np.zeros(TERMS)
     # Per beam of the scan, step by step.
@@ -79,33 +84,65 @@ def fit_scans(
             )  # fmt: skip
             for i in range(TERMS):
                 basis[count, i] = terms[i]
-            for i in range(TERMS):
-                rhs[i] += terms[i] * err[b]
-                for j in range(i, TERMS):
-                    gram[i, j] += terms[i] * terms[j]
+            target[count] = err[b]
             count += 1
         fit[k, :] = 0.0
         rms[k] = offset_only[k] = 0.0
         if count < min_beams:
             continue
-        for i in range(TERMS):
-            for j in range(i):
-                gram[i, j] = gram[j, i]
+        used[:count] = True
+        _normal_equations(basis, target, used, count, gram, rhs)
         coef = _ridge_solve(gram, rhs, TERMS)
-        fit[k, :] = coef
         offset_only[k] = _ridge_solve(gram, rhs, AS_GIVEN)[0]
+        for _ in range(refits):
+            _deviations(basis, target, coef, count, dev)
+            limit = trim * max(1.4826 * np.median(dev[:count]), scale_floor)
+            changed, kept = False, 0
+            for m in range(count):
+                near = dev[m] < limit
+                changed = changed or near != used[m]
+                kept += near
+            if not changed or kept < min_beams:
+                break
+            for m in range(count):
+                used[m] = dev[m] < limit
+            _normal_equations(basis, target, used, count, gram, rhs)
+            coef = _ridge_solve(gram, rhs, TERMS)
+            offset_only[k] = _ridge_solve(gram, rhs, AS_GIVEN)[0]
+        fit[k, :] = coef
+        _deviations(basis, target, coef, count, dev)
         total = 0.0
-        m = 0
-        for b in range(n_beams):
-            if not inlier[k, b]:
-                continue
-            model = 0.0
-            for i in range(TERMS):
-                model += coef[i] * basis[m, i]
-            m += 1
-            resid = e[k, b] - model
-            total += resid * resid
+        for m in range(count):
+            total += dev[m] * dev[m]
         rms[k] = np.sqrt(total / count)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _deviations(basis, target, coef, count, dev):  # pragma: no cover (compiled)
+    """|residual| of each of the ``count`` inliers about the fit ``coef``, into ``dev``."""
+    for m in range(count):
+        model = 0.0
+        for i in range(TERMS):
+            model += coef[i] * basis[m, i]
+        dev[m] = abs(target[m] - model)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _normal_equations(basis, target, used, count, gram, rhs):  # pragma: no cover (compiled)
+    """The normal equations (``gram``, symmetric, and ``rhs``, in place) of the ``used`` ones
+    of the first ``count`` inliers, summed in beam order."""
+    gram[:] = 0.0
+    rhs[:] = 0.0
+    for m in range(count):
+        if not used[m]:
+            continue
+        for i in range(TERMS):
+            rhs[i] += basis[m, i] * target[m]
+            for j in range(i, TERMS):
+                gram[i, j] += basis[m, i] * basis[m, j]
+    for i in range(TERMS):
+        for j in range(i):
+            gram[i, j] = gram[j, i]
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -11,7 +11,11 @@ least-squares fit per scan over the beams that hit the map,
     e_i = a cos theta_i + b sin theta_i + c + delta . g_i + eps h_i,
 
 estimates the offset (a), a range bias (c) and the pose error AMCL made, from nothing a deployed
-robot lacks: the map, the laser's mount, the scan and the pose the navigator uses.
+robot lacks: the map, the laser's mount, the scan and the pose the navigator uses. Beams that end
+on an unmapped object near a mapped surface (clutter by a wall, a person) pass the gate, and a
+few of them bend one least-squares fit into an offset and a bias; so the fit is refitted on the
+beams within a few robust sigmas of the last one until that set stops changing (trimmed least
+squares, the rejection step of robust scan matching).
 
 Expected ranges are not cast from the sensor. Each beam's residual is found by walking back
 from its measured endpoint to the map surface with Newton steps on the map's signed distance
@@ -36,6 +40,9 @@ GATE = 0.5  # m; residuals beyond are unmapped objects (clutter, people) or othe
 MIN_COS = 0.3  # cos of incidence below which a beam grazes its surface: no reliable residual
 MIN_BEAMS = 30  # inliers a scan needs for the fit; fewer give zeros
 CONVERGED = 0.01  # m; a beam whose last Newton step is longer has not found its surface
+REFITS = 10  # at most, least-squares refits on the inliers near the last fit (trimmed LS)
+TRIM = 3.0  # robust sigmas (1.4826 MAD of the fit's residuals) an inlier may lie from the fit
+SCALE_FLOOR = 0.01  # m; the robust sigma at least this, so a clean scan keeps its beams
 FIT_TERMS = ("cos", "sin", "bias", "dx", "dy", "yaw")
 
 
@@ -102,8 +109,8 @@ def residuals(sm: ScanMap, poses: np.ndarray, ranges: np.ndarray, range_max: flo
     fit_scans(
         sm.sdf, np.array(sm.origin), sm.resolution, np.array(sm.laser), np.cos(theta),
         np.sin(theta), poses, np.ascontiguousarray(ranges, dtype=np.float32), BEAM_STEP,
-        float(range_max), NEWTON_STEPS, GATE, MIN_COS, CONVERGED, MIN_BEAMS,
-        e, inlier, fit, rms, offset_only,
+        float(range_max), NEWTON_STEPS, GATE, MIN_COS, CONVERGED, MIN_BEAMS, REFITS, TRIM,
+        SCALE_FLOOR, e, inlier, fit, rms, offset_only,
     )  # fmt: skip
     if not located.all():
         lost = ~located
