@@ -7,6 +7,7 @@ import numpy as np
 import optuna
 import pytest
 
+from fdd.errors import ConfigError
 from fdd.learn import tune as tune_module
 from fdd.learn.models import load_train_config
 from fdd.learn.tune import Part, tune
@@ -110,3 +111,23 @@ def test_pruning_names_the_models_that_report_a_loss():
             None,
             {"pruning": {"startup_trials": 1, "models": {"svm": EVERY_ROUND["models"]["xgboost"]}}},
         )
+
+
+def test_a_study_resumes_on_its_own_inputs_only(tmp_path, monkeypatch):
+    """More trials continue a study; its trials are not taken for a study of other windows
+    (features extracted again) or of another objective, nor when they carry no record."""
+    storage = optuna.storages.JournalStorage(
+        optuna.storages.journal.JournalFileBackend(str(tmp_path / "optuna.journal"))
+    )
+    first, _ = _tune(0.5, tmp_path, "resumed", storage=storage, trials=2)
+    more, study = _tune(0.5, tmp_path, "resumed", storage=storage)
+    assert first.n_trials == 2 and more.n_trials == len(study.trials) == TRIALS
+    with pytest.raises(ConfigError, match="'resumed' holds 6 trials run on other inputs"):
+        _tune(0.6, tmp_path, "resumed", storage=storage)
+    with pytest.raises(ConfigError, match="other inputs"):
+        _tune(0.5, tmp_path, "resumed", storage=storage, normal_weight=3.0)
+    monkeypatch.setattr(tune_module, "_check_inputs", lambda study, digest: None)
+    _tune(0.5, tmp_path, "unrecorded", storage=storage, trials=1)  # as an older fdd wrote it
+    monkeypatch.undo()
+    with pytest.raises(ConfigError, match="1 trials run on inputs it did not record"):
+        _tune(0.5, tmp_path, "unrecorded", storage=storage)

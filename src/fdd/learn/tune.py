@@ -2,7 +2,10 @@
 
 The objective is a plain function of a trial; studies are seeded TPE, stored in a journal
 file in the experiment folder by default or in any RDB URL (``--storage``), so several
-machines can share one study; a rerun resumes a study instead of repeating its trials.
+machines can share one study; a rerun resumes a study instead of repeating its trials. A study
+records a digest of what its trials were run on (the fitting and validation windows, their runs
+and the config that shapes the objective), so trials of other inputs (features extracted again
+by a newer fdd, other runs, another search space) are never taken for this study's.
 
 A model that reports its held-out log loss as it fits (XGBoost per boosting round, the MLP per
 epoch) has its trials pruned by the median stopping rule (Golovin et al. 2017, Google Vizier;
@@ -13,6 +16,8 @@ and counts as one of the study's trials.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 import socket
 from collections.abc import Callable
@@ -29,6 +34,12 @@ if TYPE_CHECKING:
     import optuna
 
     from fdd.config.train import PruneSteps, TrainConfig
+
+
+INPUTS = "fdd_inputs"  # the study's user attribute holding its inputs' digest
+# Config fields no study's objective reads: more trials continue a study, other models or
+# alarm settings leave it as it is.
+STUDY_FREE = {"trials", "models", "alarms", "shap_windows", "magnitude"}
 
 
 @dataclass(frozen=True)
@@ -172,6 +183,7 @@ def tune(
         study_name=study_name,
         load_if_exists=True,
     )
+    _check_inputs(study, inputs_digest(name, fit, val, cfg, protocol, seed, n_classes))
     objective = make_objective(name, fit, val, cfg, protocol, seed, n_classes)
     if shared:
         shared_optimize(study, objective, cfg.trials, on_trial)
@@ -186,6 +198,41 @@ def tune(
     finished = ran(trials)
     return TuneResult(
         dict(best.params), float(best.value), len(finished), len(finished) - len(complete)
+    )
+
+
+def inputs_digest(
+    name: str, fit: Part, val: Part, cfg: TrainConfig, protocol: str, seed: int, n_classes: int
+) -> str:
+    """What a study's trials depend on, as a digest: the model, the windows and runs of both
+    parts, and the config but for ``STUDY_FREE``."""
+    digest = hashlib.sha256()
+    spec = cfg.model_dump(mode="json", exclude=STUDY_FREE)
+    digest.update(json.dumps([name, protocol, seed, n_classes, spec], sort_keys=True).encode())
+    for part in (fit, val):
+        for values in (part.X, part.y):
+            digest.update(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+        digest.update("\0".join(map(str, part.groups)).encode())
+    return digest.hexdigest()
+
+
+def _check_inputs(study: optuna.Study, digest: str) -> None:
+    """Record ``digest`` on a study with no trial yet; refuse one whose trials ran on other
+    inputs (or on inputs an older fdd did not record)."""
+    if study.user_attrs.get(INPUTS) == digest:
+        return
+    trials = study.get_trials(deepcopy=False)
+    if not trials:
+        study.set_user_attr(INPUTS, digest)
+        return
+    what = (
+        "other inputs" if INPUTS in study.user_attrs else "inputs it did not record (an older fdd)"
+    )
+    raise ConfigError(
+        f"study {study.study_name!r} holds {len(trials)} trials run on {what}: features "
+        "extracted again, other runs or another config give other trials; remove the "
+        "experiment's optuna.journal (or the study from the --storage database), or train "
+        "into another --exp"
     )
 
 
