@@ -66,7 +66,8 @@ def rescore(exp_dir: Path, alarm_data: Path, normal: Path) -> str:
     hours = table(exp, alarm_data).frame
     scores, novel, evidence = scored(hours)
     driving = driving_runs(scores, hours["run_id"].to_numpy(dtype=object),
-                           hours["t_end"].to_numpy(dtype=float), novel, evidence)  # fmt: skip
+                           hours["t_end"].to_numpy(dtype=float), novel, evidence,
+                           hours[cols].to_numpy(dtype=float))  # fmt: skip
     window, stride_s = exp.window, exp.metrics["stride_s"]
     window_s = stride_s * window["size"] / window["stride"]
     alarms = exp.config["alarms"]
@@ -98,7 +99,8 @@ def rescore(exp_dir: Path, alarm_data: Path, normal: Path) -> str:
     cells = [f"{per[c]['raised']} of {per[c]['episodes']} ({per[c]['unknown']} Unknown)"
              for c in left if c in per]  # fmt: skip
     factor = layer.fitted.get("features", {}).get("factor")
-    part = "none" if not layer.feature_levels else f"factor {factor:g}"
+    unsummed = sum(lv is None for lv in layer.feature_levels)
+    part = "none" if not layer.feature_levels else f"factor {factor:g}, {unsummed} not summed"
     return (f"| {', '.join(left)} | {'; '.join(cells)} | {alarm_rate(out['normal'])} | "
             f"{part} |")  # fmt: skip
 

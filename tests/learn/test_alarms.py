@@ -1,5 +1,7 @@
 """The decision layer and calibration, against hand-computed values."""
 
+import json
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -444,3 +446,40 @@ def test_feature_levels_take_the_factor_that_keeps_each_left_out_run_within_the_
     assert [c["alarms"] for c in fitted["curve"]] == [1, 1, 1, 0]  # 1.0, 1.25, 1.5, 1.75
     assert _feature_channel(runs, allowed=1, floor=5.0)[0] == (5.0, 30.0)
     assert _feature_channel(runs[:1], allowed=0, floor=5.0)[0] == ()  # one run: no channel
+
+
+def test_a_feature_constant_within_runs_is_not_summed():
+    """The runs of the test above with a third feature that is one unit's constant: the same
+    in every window of a run, another in each run, and 300 nats beyond the tail in the
+    third run alone. Summed, no factor keeps that run within the budget when it is left out;
+    its run means carry all of its variance (the first two vary within runs, their means
+    alike), so it is not summed and the levels are those above. The share between runs by
+    hand: runs [0, 2] and [2, 4] have means 1 and 3 (variance 2) and variance 1 within each,
+    so 2 / 3."""
+    from fdd.learn.alarms import _feature_channel, run_share
+
+    runs, values = [], []
+    for k, peak in enumerate((10.0, 20.0, 30.0)):
+        e = np.zeros((6, 3))
+        e[2, 1] = peak + 2.0
+        e[1:5, 2] = 77.0 if k == 2 else 0.0  # 4 windows x 75 nats: a peak of 300
+        runs.append(e)
+        v = np.tile([[1.0, -1.0, 0.0], [-1.0, 1.0, 0.0]], (3, 1))
+        v[:, 2] = k
+        values.append(v)
+    assert _feature_channel(runs, allowed=0, floor=5.0)[0] == ()
+    levels, fitted = _feature_channel(runs, allowed=0, floor=5.0, values=values)
+    assert levels == (5.0, 52.5, None) and fitted["not_summed"] == [2]
+    np.testing.assert_allclose(run_share([np.array([[0.0], [2.0]]), np.array([[2.0], [4.0]])]),
+                               [2 / 3])  # fmt: skip
+    np.testing.assert_array_equal(run_share(values), [0.0, 0.0, 1.0])
+    fast = {**layer().to_dict(), "novelty_reference": tuple(np.linspace(1.0, 2.0, 999)),
+            "novelty_drift": 3.0, "unknown_at": 10.0}  # fmt: skip
+    t, normal = np.arange(1, 7) * 3.0, np.tile([0.9, 0.05, 0.05], (6, 1))
+    for summed, raised in (((5.0, 52.5, None), []), ((5.0, 52.5, 100.0), [("Unknown", 9.0)])):
+        third = DecisionLayer(**{**fast, "feature_levels": summed})
+        alarms = run_alarms(third, t, normal, novelty=np.zeros(6), evidence=runs[2])[2]
+        assert [(a.cls, a.raised_at) for a in alarms] == raised
+    assert DecisionLayer.from_dict(third.to_dict()).feature_levels == (5.0, 52.5, 100.0)
+    kept = DecisionLayer(**{**fast, "feature_levels": levels})
+    assert DecisionLayer.from_dict(json.loads(json.dumps(kept.to_dict()))) == kept

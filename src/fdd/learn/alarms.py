@@ -29,7 +29,13 @@ fault is raised. A third part of the channel reads each feature on its own
 that moves one feature a little in every window, which one score per window (the most novel
 feature's) never shows; each feature's level is its largest excursion on the hours of Normal
 driving times a factor, the smallest factor whose alarms stay within the budget on each of
-those runs left out of the levels in turn (``_feature_channel``).
+those runs left out of the levels in turn (``_feature_channel``). A CUSUM adds windows as
+independent pieces of evidence, so it reads only the features whose windows in a run of Normal
+driving are so: those whose run means carry at most ``RUN_SHARE`` of their variance there
+(``run_share``, the intraclass correlation of two windows of one run). One that is constant in
+a run and differs between runs (a unit's accelerometer offset, a room's range noise) would add
+one unit's constant window after window and raise an alarm for every unusual unit; one score
+per window reads it.
 
 Everything is causal, so pushing windows one at a time (``AlarmFilter.push``, the robot) and
 a recording at once (``run_alarms``) give the same alarms: the second is the first in a loop.
@@ -43,6 +49,7 @@ Normal runs as the folds' held-out predictions have them.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import asdict, dataclass, field
 from itertools import pairwise
 
@@ -60,6 +67,7 @@ SUSTAINED_P = 0.01  # the p-value of a moderately novel window, which the sustai
 FEATURE_DRIFT = 2.0  # nats a window takes off each feature's CUSUM: beyond the held-out tail
 # (5 %, 3.0 nats and more) a window adds 1 nat and more, inside it takes 2 off
 FEATURE_FACTORS = np.arange(1.0, 10.01, 0.25)  # candidate multiples of the largest excursion
+RUN_SHARE = 0.5  # of a feature's variance over Normal driving, at most this between run means
 
 
 @dataclass(frozen=True)
@@ -79,13 +87,15 @@ class Alarm:
 @dataclass(frozen=True)
 class Driving:
     """One run of Normal driving as a model scores it, its windows in time order: their
-    ends (s), class probabilities (n, k), novelty scores (None: no Unknown channel) and
-    evidence per feature (n, d; None: no per-feature part)."""
+    ends (s), class probabilities (n, k), novelty scores (None: no Unknown channel), evidence
+    per feature (n, d; None: no per-feature part) and the novelty features' values (n, d;
+    None: every feature counts as varying within runs)."""
 
     t_end: np.ndarray
     scores: np.ndarray
     novelty: np.ndarray | None = None
     evidence: np.ndarray | None = None
+    values: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -105,7 +115,8 @@ class DecisionLayer:
     unknown_at: float | None = None  # the CUSUM level raising "Unknown" (None: no channel)
     sustained_drift: float = 0.0  # the same of the sustained CUSUM
     sustained_at: float | None = None  # its level (None: no sustained CUSUM)
-    feature_levels: tuple[float, ...] = ()  # each novelty feature's CUSUM level (): none
+    feature_levels: tuple[float | None, ...] = ()  # per novelty feature: its CUSUM level,
+    # None for one not summed (``RUN_SHARE``); (): no per-feature part
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -270,9 +281,10 @@ class AlarmFilter:
                              (layer.sustained_drift, layer.sustained_at)):  # fmt: skip
             if layer.unknown_at is not None and level is not None:
                 self.cusums.append((NoveltyCusum(layer.novelty_reference, drift), level))
-        levels = np.asarray(layer.feature_levels, dtype=float)
-        self.features = FeatureCusums(len(levels)) if self.cusums and len(levels) else None
-        self._levels = levels
+        self._read = np.array([lv is not None for lv in layer.feature_levels], dtype=bool)
+        self._levels = np.array([lv for lv in layer.feature_levels if lv is not None], dtype=float)
+        summed = self.cusums and len(self._levels)
+        self.features = FeatureCusums(len(self._levels)) if summed else None
         normal = layer.classes.index(NORMAL)
         self._faults = np.array([i for i in range(len(layer.classes)) if i != normal])
         self._unknown: list[Alarm] = []
@@ -297,7 +309,7 @@ class AlarmFilter:
             g = [c.push(novelty) for c, _ in self.cusums]
             reached = any(gi >= level for gi, (_, level) in zip(g, self.cusums, strict=True))
             if self.features is not None and evidence is not None:
-                gf = self.features.push(evidence)
+                gf = self.features.push(np.asarray(evidence)[self._read])
                 g.append(float(gf.max()))
                 reached = reached or bool((gf >= self._levels).any())
             if self._open is not None and (max(g) <= 0.0 or known is not None):
@@ -494,7 +506,9 @@ def fit_layer(
                         for d in driving)  # fmt: skip
             ceiling = float(np.log(len(reference) + 1.0))
             floor = (novel_windows(stride_s, window_s) - 1) * (ceiling - FEATURE_DRIFT)
-            levels, fitted["features"] = _feature_channel(evidence, allowed - spent, floor)
+            values = None if any(d.values is None for d in driving) else [
+                d.values for d in driving]  # fmt: skip
+            levels, fitted["features"] = _feature_channel(evidence, allowed - spent, floor, values)
             layer = DecisionLayer(**(asdict(layer) | {"feature_levels": levels}))
     total = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty,
                                evidence=d.evidence)[2]) for d in driving)  # fmt: skip
@@ -512,13 +526,15 @@ def driving_runs(
     t_end: np.ndarray,
     novelty: np.ndarray | None = None,
     evidence: np.ndarray | None = None,
+    values: np.ndarray | None = None,
 ) -> list[Driving]:
     """Windows of Normal driving (any order) as one ``Driving`` per run, in run order."""
     out = []
     for run in sorted(set(run_id)):
         mine = np.flatnonzero(run_id == run)
         mine = mine[np.argsort(t_end[mine], kind="stable")]
-        out.append(Driving(t_end[mine], scores[mine], _at(novelty, mine), _at(evidence, mine)))
+        out.append(Driving(t_end[mine], scores[mine], _at(novelty, mine), _at(evidence, mine),
+                           _at(values, mine)))  # fmt: skip
     return out
 
 
@@ -579,8 +595,8 @@ def _unknown_channel(
 
 
 def _feature_channel(
-    runs: list[np.ndarray], allowed: float, floor: float
-) -> tuple[tuple[float, ...], dict]:
+    runs: list[np.ndarray], allowed: float, floor: float, values: list[np.ndarray] | None = None
+) -> tuple[tuple[float | None, ...], dict]:
     """Each feature's CUSUM level from the evidence (n, d) of runs of Normal driving: the
     feature's largest excursion over the runs times the smallest of ``FEATURE_FACTORS`` at
     which, each run in turn left out of the largest, the left-out runs' excursions reaching
@@ -588,10 +604,14 @@ def _feature_channel(
     after the first window, as ``novel_windows``). The factor, not the largest alone: a
     feature's largest excursion over a few hours is a sample of its tail, and an unseen hour
     exceeds it more often the more features there are; leaving a run out measures how often.
-    None (``()``) when no factor keeps the budget, or there is a single run."""
-    peaks = [_excursion_peaks(e) for e in runs]
-    largest = np.array([p.max(axis=0) if len(p) else np.zeros(e.shape[1])
-                        for p, e in zip(peaks, runs, strict=True)])  # fmt: skip
+    A feature whose run means carry more than ``RUN_SHARE`` of its variance in the runs'
+    ``values`` gets None: it is not summed. None (``()``) when no factor keeps the budget, or
+    there is a single run."""
+    d = runs[0].shape[1] if runs else 0
+    read = np.ones(d, dtype=bool) if values is None else run_share(values) <= RUN_SHARE
+    peaks = [_excursion_peaks(e[:, read]) for e in runs]
+    largest = np.array([p.max(axis=0) if len(p) else np.zeros(read.sum()) for p in peaks])
+    fitted = {"not_summed": np.flatnonzero(~read).tolist()}
     curve = []
     for factor in FEATURE_FACTORS if len(runs) > 1 else []:
         raised = 0
@@ -600,9 +620,24 @@ def _feature_channel(
             raised += int((p >= np.maximum(factor * others, floor)).any(axis=1).sum())
         curve.append({"factor": float(factor), "alarms": raised})
         if raised <= allowed:
-            levels = np.maximum(factor * largest.max(axis=0), floor)
-            return tuple(levels.tolist()), {"factor": float(factor), "curve": curve}
-    return (), {"factor": None, "curve": curve}
+            levels = iter(np.maximum(factor * largest.max(axis=0), floor).tolist())
+            summed = tuple(next(levels) if r else None for r in read)
+            return summed, fitted | {"factor": float(factor), "curve": curve}
+    return (), fitted | {"factor": None, "curve": curve}
+
+
+def run_share(values: list[np.ndarray]) -> np.ndarray:
+    """(d,) the share of each feature's variance over runs (``values``, (n, d) each) that
+    lies between the runs' means: the variance of the means over it plus the mean variance
+    within a run; 0 for a feature constant everywhere. NaN windows are left out, and a run
+    with none of a feature's adds nothing to it."""
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a feature NaN in a whole run
+        means = np.array([np.nanmean(v, axis=0) for v in values])
+        within = np.nanmean(np.array([np.nanvar(v, axis=0) for v in values]), axis=0)
+        between = np.nanvar(means, axis=0, ddof=1) if len(values) > 1 else np.zeros_like(within)
+    total = np.nan_to_num(between) + np.nan_to_num(within)
+    return np.divide(np.nan_to_num(between), total, out=np.zeros_like(total), where=total > 0)
 
 
 def _excursion_peaks(evidence: np.ndarray) -> np.ndarray:

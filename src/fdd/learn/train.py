@@ -368,8 +368,9 @@ def _driving(alarm: FeatureTable | None, features: list[str], keep, model, novel
     a = alarm.frame
     runs, t_end = a["run_id"].to_numpy(dtype=object), a["t_end"].to_numpy(dtype=float)
     scores = model.scores(a[features].to_numpy(dtype=float)[:, keep])
-    novel, evidence = novelty.assess(a[list(novelty.features)].to_numpy(), scores)
-    return driving_runs(scores, runs, t_end, novel, evidence)
+    values = a[list(novelty.features)].to_numpy(dtype=float)
+    novel, evidence = novelty.assess(values, scores)
+    return driving_runs(scores, runs, t_end, novel, evidence, values)
 
 
 def _source(alarm: FeatureTable | None) -> dict | None:

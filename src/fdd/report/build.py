@@ -458,7 +458,10 @@ def _decision(exp: Experiment, model: str, figs: _Figures) -> str:
             if not layer.feature_levels
             else f", or a feature's own CUSUM of its evidence reaches its level "
             f"({layer.fitted['features']['factor']:g} times its largest excursion on "
-            "the hours of Normal driving)"
+            "the hours of Normal driving; "
+            f"{sum(lv is None for lv in layer.feature_levels)} of the "
+            f"{len(layer.feature_levels)} features, constant within a run there, are not "
+            "summed)"
         )
     )
     text = (
