@@ -196,3 +196,47 @@ def test_every_redundancy_feature_is_finite_on_a_drive():
     names = [n for n, f in pool().items() if f.family == "redundancy"]
     values = _features(*drive(n=200), names)
     assert all(np.isfinite(v).all() for v in values.values())
+
+
+def weaving(n=800, scale_rate=0.0, onset=400, noise=0.005, slip=0.03):
+    """A base at a steady 0.25 m/s, 6 s straight and 4 s turning at 0.3 rad/s in turn: its
+    odometry's yaw rate the true one plus ``scale_rate`` rad/s from row ``onset`` (a wheel's
+    scale error at that speed), its gyro the true one plus white ``noise`` and, while turning,
+    the wheels' contact slip as +-``slip`` row by row. The laser sees one scan throughout:
+    LiDAR odometry plays no part here."""
+    t = np.arange(n) * DT
+    w = np.where(t % 10.0 < 6.0, 0.0, W)
+    yaw = np.concatenate([[0.0], np.cumsum(w[1:] * DT)])
+    odom_yaw = yaw + np.concatenate([[0.0], np.cumsum(np.where(np.arange(1, n) >= onset,
+                                                               scale_rate, 0.0) * DT)])  # fmt: skip
+    gyro = w + np.random.default_rng(1).normal(0.0, noise, n)
+    gyro += np.where(w > 0, slip * (-1.0) ** np.arange(n), 0.0)
+    x = np.concatenate([[0.0], np.cumsum(0.25 * np.cos(yaw[:-1]) * DT)])
+    y = np.concatenate([[0.0], np.cumsum(0.25 * np.sin(yaw[:-1]) * DT)])
+    signals = {"t": t, "tf_x": x, "tf_y": y, "tf_yaw": odom_yaw, "imu_gyro_z": gyro,
+               "imu_acc_x": np.zeros(n)}  # fmt: skip
+    scan = room_scan((3.0, 4.0, 0.0), ANGLES, RANGE_MAX).astype(np.float32)
+    return signals, np.repeat(scan[None], n, axis=0), w
+
+
+def test_steady_rows_see_a_wheel_scale_error_through_the_turns():
+    rate = 0.004  # rad/s: a 3x UMBmark wheel mismatch at 0.25 m/s is about this
+    signals, scans, w = weaving(scale_rate=rate)
+    out = run(signals, scans)
+    steady, every = out[column("yaw_odom_gyro_steady")], out[column("yaw_odom_gyro")]
+    rows = np.arange(len(w))
+    # Row i spans rows i - 1 to i; steady when it and the row before turn at no rate (row 2:
+    # no speed before row 1's to tell its acceleration).
+    straight = (w == 0) & (np.roll(w, 1) == 0) & (rows >= 3)
+    np.testing.assert_array_equal(np.isfinite(steady), straight)
+    np.testing.assert_array_equal(steady[straight], every[straight])
+    expected = np.where(rows >= 400, rate, 0.0) - 0.5 * (
+        signals["imu_gyro_z"] + np.roll(signals["imu_gyro_z"], 1)
+    )
+    np.testing.assert_allclose(steady[straight], expected[straight], atol=1e-9)
+    # On steady rows 0.004 rad/s is about a row noise (two gyro samples' mean) and the CUSUM
+    # gains on it row by row; the turns' slip swamps the every-row residual's noise.
+    up_steady, up_every = (out[baseline_columns(k)[2]] for k in ("yaw_odom_gyro_steady",
+                                                                   "yaw_odom_gyro"))  # fmt: skip
+    assert up_steady[:400].max() < 15 and up_steady[-1] > 100
+    assert up_every[-1] < 30

@@ -19,7 +19,13 @@ nor a turn (``STEADY_YAW``) over the row and the one before. While the speed cha
 drive's steps shake the chassis, and an accelerometer sampled at 10 Hz reads that shaking at
 the moment of its sample, tens of times the specification's bias (in the simulated base,
 -1.78 m/s^2 while it accelerates at 0.3 m/s^2: docs/realism.md). At a steady speed it reads
-its bias and its noise alone (a constant-velocity update, as IMU calibration uses).
+its bias and its noise alone (a constant-velocity update, as IMU calibration uses). The
+same rows keep odometry - gyro yaw rate: in turns and speed changes the wheels slip on their
+contacts and two 10 Hz samples straddle a changing rate, while driving straight at a steady
+speed that residual is the gyro's noise and bias and a wheel's scale error alone (a row
+spread of about 9 mrad/s against 22 on every row in the stretch profile's Normal runs, `python
+scripts/residual_noise.py`), so a wheel's 0.6 % scale error (5 mrad/s at cruising speed)
+stands out of it.
 
 Each residual also carries its *run baseline*: the
 mean of its values over all rows before row i (a recursive estimate, running sums from the
@@ -44,19 +50,31 @@ RESIDUALS = {  # name: (estimate, estimate) of one quantity, first minus second
     "yaw_gyro_lidar": ("gyro", "lidar"),
     "yaw_odom_lidar": ("odom", "lidar"),
     "yaw_odom_gyro": ("odom", "gyro"),
+    "yaw_odom_gyro_steady": ("odom", "gyro"),
     "speed_odom_lidar": ("odom", "lidar"),
     "accel_imu_lidar": ("imu", "lidar"),
     "accel_imu_odom": ("imu", "odom"),
     "accel_imu_odom_steady": ("imu", "odom"),
 }
-STEADY = frozenset({"accel_imu_odom_steady"})  # kept on steady rows only
+STEADY = frozenset({"yaw_odom_gyro_steady", "accel_imu_odom_steady"})  # kept on steady rows only
 STEADY_ACCEL = 0.02  # m/s^2 of the odometry's forward acceleration: 1/15 of Stretch's limit
 STEADY_YAW = 0.05  # rad/s of the odometry's yaw rate: a turn of 3 deg/s
 INPUTS = ("t", "tf_x", "tf_y", "tf_yaw", "imu_gyro_z", "imu_acc_x")
 
 
 MIN_HISTORY = 100  # valid rows (10 s) before a baseline's CUSUM starts
-CUSUM_SLACK = 0.5  # per row, in the residual's row noise: a drift below half of it is ignored
+# A CUSUM's slack per row, in the residual's row noise: half the shift it is tuned to find
+# (Page's k = delta / 2), so a drift below it is ignored. One row noise by default; on steady
+# rows the yaw residual's target is a wheel's scale error at 3x UMBmark's (5 mrad/s at cruising
+# speed) in about 9 mrad/s of row noise (`python scripts/residual_noise.py data/physical/raw`,
+# the Normal runs), half a row noise.
+CUSUM_SLACK = {"yaw_odom_gyro_steady": 0.25}
+DEFAULT_SLACK = 0.5
+
+
+def slack(name: str) -> float:
+    """The CUSUM slack of residual ``name``."""
+    return CUSUM_SLACK.get(name, DEFAULT_SLACK)
 
 
 PREFIX = "motion:"  # of every column computed here: no run file has one
@@ -146,7 +164,7 @@ def motion_signals(
     history = state.history.copy()
     for k, (name, r) in enumerate(residuals.items()):
         per_row = np.zeros((len(r), 4))
-        baseline_pass(np.ascontiguousarray(r), history[k], MIN_HISTORY, CUSUM_SLACK, per_row)
+        baseline_pass(np.ascontiguousarray(r), history[k], MIN_HISTORY, slack(name), per_row)
         out[column(name)] = r
         for col, values in zip(baseline_columns(name), per_row.T, strict=True):
             out[col] = values

@@ -4,8 +4,9 @@ odometry could be trusted.
 
 Which residuals move isolates the sensor (reference/redundancy.md): a gyro bias moves
 gyro - LiDAR and odometry - gyro but not odometry - LiDAR; a wheel's scale error moves both
-odometry residuals and not gyro - LiDAR; an accelerometer bias moves the acceleration
-residuals, and on steady rows (``motion.STEADY``) nothing else of a healthy base does. No
+odometry residuals and not gyro - LiDAR, and on steady rows odometry - gyro by its share of
+the speed; an accelerometer bias moves the acceleration residuals, and on steady rows
+(``motion.STEADY``) nothing else of a healthy base does. No
 feature here holds a residual's level itself: a run-constant offset only identifies a unit
 (its turn-on bias, its wheels). A level enters only as the change against the
 run's own history (``_shift``, and the run's CUSUMs against it); trends and spreads do not
@@ -18,7 +19,14 @@ import numpy as np
 
 from fdd.errors import DataContractError
 from fdd.features.base import EPS, Batch
-from fdd.features.motion import MIN_HISTORY, RESIDUALS, STEADY, baseline_columns, column
+from fdd.features.motion import (
+    MIN_HISTORY,
+    RESIDUALS,
+    STEADY,
+    baseline_columns,
+    column,
+    slack,
+)
 from fdd.features.registry import feature, register
 
 F = "redundancy"
@@ -89,7 +97,7 @@ _TEXT = {
     "slope": "Slope_t of {r} over the window's valid rows",
     "std": "std of {r} over the window's valid rows",
     "cusum_up": "the run's one-sided CUSUM up of {r} against the mean of earlier rows, in its "
-    "row noise (mean |first difference| sqrt(pi) / 2), slack 0.5, at the window's last row",
+    "row noise (mean |first difference| sqrt(pi) / 2), slack {k}, at the window's last row",
     "cusum_down": "the same CUSUM down of {r}",
 }
 _STATS = {
@@ -106,7 +114,7 @@ for _name, (_a, _b) in RESIDUALS.items():
     _r = f"{_a} - {_b} {_quantity}" + (" on steady rows" if _name in STEADY else "")
     for _stat, _fn in _STATS.items():
         register(
-            f"{_name}_{_stat}", F, _TEXT[_stat].format(r=_r),
+            f"{_name}_{_stat}", F, _TEXT[_stat].format(r=_r, k=slack(_name)),
             lambda b, n=_name, fn=_fn: fn(b, n),
         )  # fmt: skip
 
