@@ -194,6 +194,22 @@ def test_invalid_runs_of_hand_made_scans():
     np.testing.assert_allclose(got["lidar_invalid_adjacent_frac"], (40 + 11) / (42 + 12))
 
 
+def test_dead_beams_and_new_gaps_of_hand_made_scans():
+    n = T + 60  # windows from rows 0, 30 and 60
+    ranges = np.full((n, B), 3.0)
+    ranges[:, 10:20] = 13.0  # a sector blocked in every scan: dead, and never newly lost
+    ranges[:70, 200] = 13.0  # one beam without a return until row 70: dead in the first window
+    ranges[50::2, 100:105] = 13.0  # a block of 5 beams (5.1 deg) lost in every second scan
+    ranges[50::2, 300:304] = 13.0  # and one of 4 (4.1 deg), narrower than a lost block
+    b, _, _ = synthetic(ranges=ranges)
+    got = compute(b, ["lidar_dead_beams", "lidar_new_gaps"])
+    np.testing.assert_allclose(got["lidar_dead_beams"], np.array([11, 10, 10]) / B)
+    # The block opens at rows 50, 52, ...; a window's 59 pairs end at its rows but the first:
+    # at 50-58 of the first, 50-88 of the second, 62-118 of the third.
+    opened = np.array([5, 20, 29]) / (T - 1)
+    np.testing.assert_allclose(got["lidar_new_gaps"], opened * 5 / B)
+
+
 def test_scan_entropy_of_hand_made_scans():
     """20 bins over [min, max]: a scan whose beams fill every bin equally has entropy ln 20,
     one of two ranges ln 2, a flat one (every beam in the first bin) 0."""

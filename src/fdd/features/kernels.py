@@ -92,3 +92,20 @@ def window_sums(per_row, first, size):  # pragma: no cover (compiled)
             for j in range(per_row.shape[1]):
                 out[w, j] += per_row[t, j]
     return out
+
+
+@numba.njit(cache=True)
+def beams_in_long_runs(flags, k):  # pragma: no cover (compiled)
+    """Per row of ``flags`` (n, B) bool: how many of its True lie in runs of at least ``k``."""
+    n, beams = flags.shape
+    out = np.zeros(n, np.int64)
+    for i in range(n):
+        run = 0
+        for b in range(beams + 1):
+            if b < beams and flags[i, b]:
+                run += 1
+            else:
+                if run >= k:
+                    out[i] += run
+                run = 0
+    return out

@@ -13,6 +13,7 @@ F = "lidar"
 CLOSE = 2.0  # m, the predecessor's "close" threshold
 FAR = 10.0  # m, the predecessor's "far" threshold
 N_BINS = 20
+NEW_GAP_DEG = 5.0  # a run of beams newly without a return at least this wide is a lost block
 
 
 @feature("lidar_normalized_entropy", F, predecessor=True)
@@ -337,6 +338,27 @@ def invalid_run_max(b: Batch) -> np.ndarray:
 def invalid_frac_max(b: Batch) -> np.ndarray:
     per = b.per_scan("lidar_invalid_frac", lambda _: invalid_frac(b))
     return per.max(axis=1)
+
+
+@feature("lidar_dead_beams", F)
+def dead_beams(b: Batch) -> np.ndarray:
+    """share of the beams without a return in every scan of the window (a healthy scanner's
+    gaps are the world's, dark or distant surfaces, and move across the beams as the robot
+    does; a sector blocked on the window stays)"""
+    return (b.R >= b.range_max).all(axis=1).mean(axis=1)
+
+
+@feature("lidar_new_gaps", F)
+def new_gaps(b: Batch) -> np.ndarray:
+    """mean over the window's consecutive scan pairs of the share of beams that lose their
+    return together, in runs of at least 5 deg of beams that all returned in the first scan (a
+    block lost at once; the world's gaps open a beam or two at a time, at their edges)"""
+    from fdd.features.kernels import beams_in_long_runs  # numba: imported when first needed
+
+    invalid = b.R >= b.range_max
+    opened = (invalid[:, 1:] & ~invalid[:, :-1]).reshape(-1, b.B)
+    k = max(2, round(b.B * NEW_GAP_DEG / 360.0))
+    return beams_in_long_runs(opened, k).reshape(b.n, -1).mean(axis=1) / b.B
 
 
 @feature("lidar_pca_var_exp_pc1", F, "lambda_1 / (sum lambda + 1e-10)")
