@@ -64,10 +64,10 @@ INPUTS = ("t", "tf_x", "tf_y", "tf_yaw", "imu_gyro_z", "imu_acc_x")
 
 MIN_HISTORY = 100  # valid rows (10 s) before a baseline's CUSUM starts
 # A CUSUM's slack per row, in the residual's row noise: half the shift it is tuned to find
-# (Page's k = delta / 2), so a drift below it is ignored. One row noise by default; on steady
-# rows the yaw residual's target is a wheel's scale error at 3x UMBmark's (5 mrad/s at cruising
-# speed) in about 9 mrad/s of row noise (`python scripts/residual_noise.py data/physical/raw`,
-# the Normal runs), half a row noise.
+# (Page's k = delta / 2), so a drift below it is ignored. By default a shift of one row noise;
+# on steady rows the yaw residual's target is a wheel's scale error at 3x UMBmark's (5 mrad/s
+# at cruising speed) in about 9 mrad/s of row noise (`python scripts/residual_noise.py
+# data/physical/raw`, the Normal runs): half a row noise.
 CUSUM_SLACK = {"yaw_odom_gyro_steady": 0.25}
 DEFAULT_SLACK = 0.5
 
