@@ -435,13 +435,14 @@ def test_the_novelty_score_reads_the_selection_and_the_cross_checks():
 
     cfg = load_train_config()
     features = ["lidar_p50", "map_offset_mean", "lidar_noise_sigma_mean",
-                "gyro_tf_yaw_residual_mean", "tf_speed_max", "yaw_odom_gyro_shift"]  # fmt: skip
-    keep = np.array([True, False, False, False, True, False])
-    # The selection, and the map and redundancy families, noise estimates and residuals; not
-    # the room's ranges, nor the speed, unless selected.
+                "gyro_tf_yaw_residual_mean", "tf_speed_max", "yaw_odom_gyro_shift",
+                "lidar_dead_beams", "lidar_invalid_frac_mean"]  # fmt: skip
+    keep = np.array([True, False, False, False, True, False, False, False])
+    # The selection, and the map and redundancy families, noise estimates, residuals and the
+    # LiDAR's health; not the room's ranges, nor the speed, nor its gaps, unless selected.
     assert cfg.alarms.novelty_features == "selected_and_cross_checks"
-    assert _novelty_columns(cfg, keep, features) == (0, 1, 2, 3, 4, 5)
-    assert _novelty_columns(cfg, ~keep, features) == (1, 2, 3, 5)
-    for which, cols in (("all", (0, 1, 2, 3, 4, 5)), ("selected", (0, 4))):
+    assert _novelty_columns(cfg, keep, features) == (0, 1, 2, 3, 4, 5, 6)
+    assert _novelty_columns(cfg, ~keep, features) == (1, 2, 3, 5, 6, 7)
+    for which, cols in (("all", (0, 1, 2, 3, 4, 5, 6, 7)), ("selected", (0, 4))):
         alarms = cfg.alarms.model_copy(update={"novelty_features": which})
         assert _novelty_columns(cfg.model_copy(update={"alarms": alarms}), keep, features) == cols

@@ -14,6 +14,9 @@ CLOSE = 2.0  # m, the predecessor's "close" threshold
 FAR = 10.0  # m, the predecessor's "far" threshold
 N_BINS = 20
 NEW_GAP_DEG = 5.0  # a run of beams newly without a return at least this wide is a lost block
+# The scanner's health whatever the room: what the Unknown channel reads beside the
+# cross-checks (``fdd.learn.novelty.cross_checks``).
+HEALTH = ("lidar_dead_beams", "lidar_new_gaps")
 
 
 @feature("lidar_normalized_entropy", F, predecessor=True)

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fdd.features.lidar import HEALTH
+
 MIN_WINDOWS = 5  # a class with fewer training windows gets no shape of its own
 FOLDS = 5  # held-out folds (by run) for the distances of unseen runs
 TAIL = 0.05  # the share of held-out distances beyond the tail threshold
@@ -39,12 +41,17 @@ CROSS_CHECK_FAMILIES = ("map", "redundancy")  # the scan against the map, sensor
 
 def cross_checks(features: list[str], families: dict[str, str]) -> list[str]:
     """The features (of ``families``: name -> family) that cross-check a sensor: the map and
-    redundancy families, the LiDAR's noise estimates and the residuals of one motion estimate
-    against another (``*_residual_*``: the pose against the command or the gyro)."""
+    redundancy families, the residuals of one motion estimate against another
+    (``*_residual_*``: the pose against the command or the gyro), and the LiDAR's health
+    whatever the room, its noise estimates, dead beams and blocks lost at once
+    (``fdd.features.lidar.HEALTH``)."""
     return [
         f
         for f in features
-        if families[f] in CROSS_CHECK_FAMILIES or "noise_sigma" in f or "_residual_" in f
+        if families[f] in CROSS_CHECK_FAMILIES
+        or "noise_sigma" in f
+        or "_residual_" in f
+        or f in HEALTH
     ]
 
 
