@@ -1,6 +1,7 @@
 """The decision layer and calibration, against hand-computed values."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -47,6 +48,24 @@ def test_the_expected_calibration_error_of_hand_made_windows():
     scores = np.tile([0.9, 0.1], (10, 1))
     y = np.array([0] * 6 + [1] * 4)
     assert expected_calibration_error(scores, y) == pytest.approx(0.3)
+
+
+def with_unknown() -> DecisionLayer:
+    """``layer()`` with an Unknown channel whose window score never raises on novelty 0."""
+    return replace(layer(), novelty_reference=tuple(np.linspace(1.0, 2.0, 999)),
+                   novelty_drift=3.0, unknown_at=10.0)  # fmt: skip
+
+
+def normal_driving(evidence: list[np.ndarray], values=None) -> list[Driving]:
+    """Runs of windows every 3 s that the model calls Normal, none novel, with ``evidence``
+    per feature (and the features' ``values``) per run."""
+    out = []
+    for k, e in enumerate(evidence):
+        n = len(e)
+        v = None if values is None else values[k]
+        out.append(Driving(np.arange(1, n + 1) * 3.0, np.tile([0.9, 0.05, 0.05], (n, 1)),
+                           np.zeros(n), e, v))  # fmt: skip
+    return out
 
 
 def test_one_step_of_the_forward_filter_is_bayes_rule():
@@ -441,11 +460,35 @@ def test_feature_levels_take_the_factor_that_keeps_each_left_out_run_within_the_
         e[2, 1] = peak + 2.0
         runs.append(e)
     np.testing.assert_array_equal(_excursion_peaks(runs[1]), [[0.0, 20.0]])
-    levels, fitted = _feature_channel(runs, allowed=0, floor=5.0)
+    unknown, driving = with_unknown(), normal_driving(runs)
+    levels, fitted = _feature_channel(unknown, driving, allowed=0, floor=5.0)
     assert fitted["factor"] == 1.75 and levels == (5.0, 52.5)
     assert [c["alarms"] for c in fitted["curve"]] == [1, 1, 1, 0]  # 1.0, 1.25, 1.5, 1.75
-    assert _feature_channel(runs, allowed=1, floor=5.0)[0] == (5.0, 30.0)
-    assert _feature_channel(runs[:1], allowed=0, floor=5.0)[0] == ()  # one run: no channel
+    assert _feature_channel(unknown, driving, allowed=1, floor=5.0)[0] == (5.0, 30.0)
+    assert _feature_channel(unknown, driving[:1], allowed=0, floor=5.0)[0] == ()  # one run
+
+
+def test_an_excursion_during_a_known_alarm_costs_no_alarm():
+    """Two runs of Normal driving, one feature: the first's excursion (peak 12) comes while
+    the model calls a fault in windows 2-9, the second's (peak 10) in Normal windows. With
+    the first run left out, a level of 10 x the factor is reached while its known alarm is
+    raised, so at factor 1 the layer raises that alarm alone: the budget's one alarm, spent
+    by the known classes, leaves the feature its level of 12. Counting the feature's
+    excursions apart from the alarms, the factor would have to rise to 1.25."""
+    from fdd.learn.alarms import _feature_channel
+
+    faulty, quiet = np.zeros((16, 1)), np.zeros((16, 1))
+    faulty[3, 0], quiet[2, 0] = 14.0, 12.0
+    driving = normal_driving([faulty, quiet])
+    called = driving[0].scores.copy()
+    called[2:10] = [0.02, 0.96, 0.02]
+    driving[0] = Driving(driving[0].t_end, called, driving[0].novelty, faulty)
+    unknown = with_unknown()
+    alarms = run_alarms(unknown, driving[0].t_end, called, novelty=driving[0].novelty)[2]
+    assert [a.cls for a in alarms] == ["Dropout"]
+    levels, fitted = _feature_channel(unknown, driving, allowed=1, floor=5.0)
+    assert fitted["factor"] == 1.0 and levels == (12.0,) and fitted["curve"][0]["alarms"] == 1
+    assert _feature_channel(unknown, driving, allowed=0, floor=5.0)[0] == ()
 
 
 def test_a_feature_constant_within_runs_is_not_summed():
@@ -467,8 +510,9 @@ def test_a_feature_constant_within_runs_is_not_summed():
         v = np.tile([[1.0, -1.0, 0.0], [-1.0, 1.0, 0.0]], (3, 1))
         v[:, 2] = k
         values.append(v)
-    assert _feature_channel(runs, allowed=0, floor=5.0)[0] == ()
-    levels, fitted = _feature_channel(runs, allowed=0, floor=5.0, values=values)
+    unknown = with_unknown()
+    assert _feature_channel(unknown, normal_driving(runs), allowed=0, floor=5.0)[0] == ()
+    levels, fitted = _feature_channel(unknown, normal_driving(runs, values), allowed=0, floor=5.0)
     assert levels == (5.0, 52.5, None) and fitted["not_summed"] == [2]
     np.testing.assert_allclose(run_share([np.array([[0.0], [2.0]]), np.array([[2.0], [4.0]])]),
                                [2 / 3])  # fmt: skip

@@ -28,8 +28,9 @@ fault is raised. A third part of the channel reads each feature on its own
 (``Novelty.assess``): a CUSUM per feature of its evidence less ``FEATURE_DRIFT``, for a fault
 that moves one feature a little in every window, which one score per window (the most novel
 feature's) never shows; each feature's level is its largest excursion on the hours of Normal
-driving times a factor, the smallest factor whose alarms stay within the budget on each of
-those runs left out of the levels in turn (``_feature_channel``). A CUSUM adds windows as
+driving times a factor, the smallest factor at which the layer's alarms, every class and
+part counted, stay within the budget on each of those runs left out of the levels in turn
+(``_feature_channel``). A CUSUM adds windows as
 independent pieces of evidence, so it reads only the features whose windows in a run of Normal
 driving are so: those whose run means carry at most ``RUN_SHARE`` of their variance there
 (``run_share``, the intraclass correlation of two windows of one run). One that is constant in
@@ -50,7 +51,7 @@ Normal runs as the folds' held-out predictions have them.
 from __future__ import annotations
 
 import warnings
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from itertools import pairwise
 
 import numpy as np
@@ -500,16 +501,11 @@ def fit_layer(
                                                   "unknown_at": level,
                                                   "sustained_drift": sustained[0],
                                                   "sustained_at": sustained[1]}))  # fmt: skip
-        evidence = [d.evidence for d in driving]
-        if source == "alarm data" and driving and all(e is not None for e in evidence):
-            spent = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty)[2])
-                        for d in driving)  # fmt: skip
+        if source == "alarm data" and driving and all(d.evidence is not None for d in driving):
             ceiling = float(np.log(len(reference) + 1.0))
             floor = (novel_windows(stride_s, window_s) - 1) * (ceiling - FEATURE_DRIFT)
-            values = None if any(d.values is None for d in driving) else [
-                d.values for d in driving]  # fmt: skip
-            levels, fitted["features"] = _feature_channel(evidence, allowed - spent, floor, values)
-            layer = DecisionLayer(**(asdict(layer) | {"feature_levels": levels}))
+            levels, fitted["features"] = _feature_channel(layer, driving, allowed, floor)
+            layer = replace(layer, feature_levels=levels)
     total = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty,
                                evidence=d.evidence)[2]) for d in driving)  # fmt: skip
     fitted |= {"alarms_at_raise": total, "budget_met": bool(hours and total <= allowed)}
@@ -595,34 +591,44 @@ def _unknown_channel(
 
 
 def _feature_channel(
-    runs: list[np.ndarray], allowed: float, floor: float, values: list[np.ndarray] | None = None
+    layer: DecisionLayer, driving: list[Driving], allowed: float, floor: float
 ) -> tuple[tuple[float | None, ...], dict]:
-    """Each feature's CUSUM level from the evidence (n, d) of runs of Normal driving: the
-    feature's largest excursion over the runs times the smallest of ``FEATURE_FACTORS`` at
-    which, each run in turn left out of the largest, the left-out runs' excursions reaching
-    a level number at most ``allowed``; ``floor`` at least (a window length of novel data
-    after the first window, as ``novel_windows``). The factor, not the largest alone: a
-    feature's largest excursion over a few hours is a sample of its tail, and an unseen hour
-    exceeds it more often the more features there are; leaving a run out measures how often.
-    A feature whose run means carry more than ``RUN_SHARE`` of its variance in the runs'
-    ``values`` gets None: it is not summed. None (``()``) when no factor keeps the budget, or
-    there is a single run."""
-    d = runs[0].shape[1] if runs else 0
-    read = np.ones(d, dtype=bool) if values is None else run_share(values) <= RUN_SHARE
-    peaks = [_excursion_peaks(e[:, read]) for e in runs]
+    """Each feature's CUSUM level from the evidence of runs of Normal driving (``driving``):
+    the feature's largest excursion over the runs times the smallest of ``FEATURE_FACTORS``
+    at which, each run in turn left out of the largest, ``layer`` with those levels raises at
+    most ``allowed`` alarms on the left-out runs, of every class and part: an excursion while
+    an alarm is already raised, or a fault likelier than not, adds none, and one that outlasts
+    it adds one. ``floor`` at least (a window length of novel data after the first window, as
+    ``novel_windows``). The factor, not the largest alone: a feature's largest excursion over
+    a few hours is a sample of its tail, and an unseen hour exceeds it more often the more
+    features there are; leaving a run out measures how often. A feature whose run means
+    carry more than ``RUN_SHARE`` of its variance in the runs' ``values`` gets None: it is
+    not summed. None (``()``) when no factor keeps the budget, or there is a single run."""
+    d = driving[0].evidence.shape[1] if driving else 0
+    values = [r.values for r in driving]
+    read = np.ones(d, dtype=bool)
+    if values and all(v is not None for v in values):
+        read = run_share(values) <= RUN_SHARE
+    peaks = [_excursion_peaks(r.evidence[:, read]) for r in driving]
     largest = np.array([p.max(axis=0) if len(p) else np.zeros(read.sum()) for p in peaks])
     fitted = {"not_summed": np.flatnonzero(~read).tolist()}
+
+    def summed(levels: np.ndarray) -> tuple[float | None, ...]:
+        kept = iter(levels.tolist())
+        return tuple(next(kept) if r else None for r in read)
+
     curve = []
-    for factor in FEATURE_FACTORS if len(runs) > 1 else []:
+    for factor in FEATURE_FACTORS if len(driving) > 1 else []:
         raised = 0
-        for r, p in enumerate(peaks):
+        for r, run in enumerate(driving):
             others = np.delete(largest, r, axis=0).max(axis=0)
-            raised += int((p >= np.maximum(factor * others, floor)).any(axis=1).sum())
+            trial = replace(layer, feature_levels=summed(np.maximum(factor * others, floor)))
+            raised += len(run_alarms(trial, run.t_end, run.scores, novelty=run.novelty,
+                                     evidence=run.evidence)[2])  # fmt: skip
         curve.append({"factor": float(factor), "alarms": raised})
         if raised <= allowed:
-            levels = iter(np.maximum(factor * largest.max(axis=0), floor).tolist())
-            summed = tuple(next(levels) if r else None for r in read)
-            return summed, fitted | {"factor": float(factor), "curve": curve}
+            levels = summed(np.maximum(factor * largest.max(axis=0), floor))
+            return levels, fitted | {"factor": float(factor), "curve": curve}
     return (), fitted | {"factor": None, "curve": curve}
 
 
