@@ -28,7 +28,7 @@ from fdd.features.table import FeatureTable, read_table
 from fdd.learn.alarms import alarms_by_run, driving_runs, fit_from_predictions
 from fdd.learn.artifacts import Experiment, read_experiment
 from fdd.learn.evaluate import alarm_metrics, alarm_rate, fault_episodes
-from fdd.learn.novelty import Novelty
+from fdd.learn.novelty import Novelty, cross_checked
 
 
 def table(exp: Experiment, data: Path, policy: str | None = None) -> FeatureTable:
@@ -75,7 +75,7 @@ def rescore(exp_dir: Path, alarm_data: Path, normal: Path) -> str:
         cv, exp.runs, classes, stride_s=stride_s, window_s=window_s,
         normal_weight=exp.config["normal_weight"],
         budget_per_hour=alarms["false_alarms_per_hour"], clear_at=alarms["clear_at"],
-        unknown_share=alarms["unknown_share"], driving=driving,
+        unknown_share=alarms["unknown_share"], driving=driving, summable=cross_checked(cols),
     )  # fmt: skip
     left = exp.config["left_out"]
     out = {}

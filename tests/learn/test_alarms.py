@@ -466,6 +466,10 @@ def test_feature_levels_take_the_factor_that_keeps_each_left_out_run_within_the_
     assert [c["alarms"] for c in fitted["curve"]] == [1, 1, 1, 0]  # 1.0, 1.25, 1.5, 1.75
     assert _feature_channel(unknown, driving, allowed=1, floor=5.0)[0] == (5.0, 30.0)
     assert _feature_channel(unknown, driving[:1], allowed=0, floor=5.0)[0] == ()  # one run
+    # A feature that cross-checks no sensor (a room's ranges) is not summed: the quiet one
+    # alone keeps the budget at the first factor.
+    quiet_only = _feature_channel(unknown, driving, 0, 5.0, summable=np.array([True, False]))
+    assert quiet_only[0] == (5.0, None) and quiet_only[1]["factor"] == 1.0
 
 
 def test_an_excursion_during_a_known_alarm_costs_no_alarm():

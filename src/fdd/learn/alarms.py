@@ -30,7 +30,9 @@ that moves one feature a little in every window, which one score per window (the
 feature's) never shows; each feature's level is its largest excursion on the hours of Normal
 driving times a factor, the smallest factor at which the layer's alarms, every class and
 part counted, stay within the budget on each of those runs left out of the levels in turn
-(``_feature_channel``). A CUSUM adds windows as
+(``_feature_channel``). It sums the cross-checks only (``novelty.cross_checked``): a
+feature that describes the room (a sector's ranges) moves for as long as the robot drives in
+an unusual one, window after window. A CUSUM adds windows as
 independent pieces of evidence, so it reads only the features whose windows in a run of Normal
 driving are so: those whose run means carry at most ``RUN_SHARE`` of their variance there
 (``run_share``, the intraclass correlation of two windows of one run). One that is constant in
@@ -423,6 +425,7 @@ def fit_layer(
     unknown_share: float,
     novelty: np.ndarray | None = None,
     driving: list[Driving] | None = None,
+    summable: np.ndarray | None = None,
 ) -> DecisionLayer:
     """The layer for a model, from its held-out predictions on training runs (``scores``
     (n, k) of windows of held-out folds, with their ``labels``, ``run_id``, ``t_end``,
@@ -504,7 +507,7 @@ def fit_layer(
         if source == "alarm data" and driving and all(d.evidence is not None for d in driving):
             ceiling = float(np.log(len(reference) + 1.0))
             floor = (novel_windows(stride_s, window_s) - 1) * (ceiling - FEATURE_DRIFT)
-            levels, fitted["features"] = _feature_channel(layer, driving, allowed, floor)
+            levels, fitted["features"] = _feature_channel(layer, driving, allowed, floor, summable)
             layer = replace(layer, feature_levels=levels)
     total = sum(len(run_alarms(layer, d.t_end, d.scores, novelty=d.novelty,
                                evidence=d.evidence)[2]) for d in driving)  # fmt: skip
@@ -591,7 +594,11 @@ def _unknown_channel(
 
 
 def _feature_channel(
-    layer: DecisionLayer, driving: list[Driving], allowed: float, floor: float
+    layer: DecisionLayer,
+    driving: list[Driving],
+    allowed: float,
+    floor: float,
+    summable: np.ndarray | None = None,
 ) -> tuple[tuple[float | None, ...], dict]:
     """Each feature's CUSUM level from the evidence of runs of Normal driving (``driving``):
     the feature's largest excursion over the runs times the smallest of ``FEATURE_FACTORS``
@@ -603,12 +610,14 @@ def _feature_channel(
     a few hours is a sample of its tail, and an unseen hour exceeds it more often the more
     features there are; leaving a run out measures how often. A feature whose run means
     carry more than ``RUN_SHARE`` of its variance in the runs' ``values`` gets None: it is
-    not summed. None (``()``) when no factor keeps the budget, or there is a single run."""
+    not summed, and so does one ``summable`` marks False (the novelty features that do not
+    cross-check a sensor: a room's ranges, which one unusual room moves for hours). None
+    (``()``) when no factor keeps the budget, or there is a single run."""
     d = driving[0].evidence.shape[1] if driving else 0
     values = [r.values for r in driving]
-    read = np.ones(d, dtype=bool)
+    read = np.ones(d, dtype=bool) if summable is None else np.asarray(summable, dtype=bool)
     if values and all(v is not None for v in values):
-        read = run_share(values) <= RUN_SHARE
+        read = read & (run_share(values) <= RUN_SHARE)
     peaks = [_excursion_peaks(r.evidence[:, read]) for r in driving]
     largest = np.array([p.max(axis=0) if len(p) else np.zeros(read.sum()) for p in peaks])
     fitted = {"not_summed": np.flatnonzero(~read).tolist()}
@@ -739,6 +748,7 @@ def fit_from_predictions(
     clear_at: float,
     unknown_share: float,
     driving: list[Driving] | None = None,
+    summable: np.ndarray | None = None,
 ) -> DecisionLayer:
     """``fit_layer`` on one model's held-out fold predictions as an experiment stores them
     (``predictions.parquet``, split ``cv``: every window of the training part, scored by the
@@ -764,4 +774,5 @@ def fit_from_predictions(
         novelty=cv["novelty"].to_numpy(dtype=float) if "novelty" in cv else None,
         driving=driving,
         unknown_share=unknown_share,
+        summable=summable,
     )

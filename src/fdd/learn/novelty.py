@@ -55,6 +55,16 @@ def cross_checks(features: list[str], families: dict[str, str]) -> list[str]:
     ]
 
 
+def cross_checked(features: list[str]) -> np.ndarray:
+    """(d,) whether each of ``features`` (names of the pool) cross-checks a sensor
+    (``cross_checks``)."""
+    from fdd.features.pool import pool
+
+    known = pool()
+    checks = set(cross_checks(features, {f: known[f].family for f in features}))
+    return np.array([f in checks for f in features], dtype=bool)
+
+
 @dataclass(frozen=True)
 class Novelty:
     features: tuple[str, ...]  # the columns it reads, in order

@@ -36,7 +36,7 @@ from fdd.learn.evaluate import (
     stride_seconds,
 )
 from fdd.learn.models import MODELS, check_models, load_train_config
-from fdd.learn.novelty import Novelty, cross_checks
+from fdd.learn.novelty import Novelty, cross_checked
 from fdd.learn.studies import Plan, fit_all
 from fdd.learn.tune import Part
 from fdd.threads import default_workers
@@ -226,6 +226,7 @@ def train(
             normal_weight=cfg.normal_weight, budget_per_hour=cfg.alarms.false_alarms_per_hour,
             clear_at=cfg.alarms.clear_at, unknown_share=cfg.alarms.unknown_share,
             driving=_driving(alarm_table, features, keep, model, novelties[name]),
+            summable=cross_checked(list(novelties[name].features)),
         )  # fmt: skip
         decisions[name] = layer
         decision, fault, raised = alarms_by_run(
@@ -351,9 +352,7 @@ def _novelty_columns(cfg: TrainConfig, keep: np.ndarray, features: list[str]) ->
         return tuple(range(len(features)))
     read = set(np.flatnonzero(keep).tolist())
     if which == "selected_and_cross_checks":
-        known = pool()
-        checks = set(cross_checks(features, {f: known[f].family for f in features}))
-        read |= {i for i, f in enumerate(features) if f in checks}
+        read |= set(np.flatnonzero(cross_checked(features)).tolist())
     return tuple(sorted(read))
 
 
