@@ -6,9 +6,10 @@
 Per scenario of a run folder, over its runs: each residual's spread over its valid rows
 (median over the runs, from 10 s on, after AMCL and the first scans settle), and its shift:
 the mean over the rows from 10 s after the fault's first onset minus the mean of the rows
-between 10 s and the onset, median and range over the runs. A run without a fault (or one that
-ended before its onset) is cut at 100 s, the physical campaign's onset time, so Normal's
-shifts show how far a healthy run's residual wanders on its own.
+between 10 s and the onset, median and range over the runs. A run without an onset after 10 s
+(no fault, a fault from the start, or one that ended before its onset) is cut at 100 s, the
+physical campaign's onset time, so Normal's shifts show how far a healthy run's residual
+wanders on its own.
 """
 
 from __future__ import annotations

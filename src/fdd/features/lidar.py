@@ -348,7 +348,7 @@ def dead_beams(b: Batch) -> np.ndarray:
     """share of the beams without a return in every scan of the window (a healthy scanner's
     gaps are the world's, dark or distant surfaces, and move across the beams as the robot
     does; a sector blocked on the window stays)"""
-    return (b.R >= b.range_max).all(axis=1).mean(axis=1)
+    return b.invalid[b.rows].all(axis=1).mean(axis=1)
 
 
 @feature("lidar_new_gaps", F)
@@ -358,10 +358,12 @@ def new_gaps(b: Batch) -> np.ndarray:
     block lost at once; the world's gaps open a beam or two at a time, at their edges)"""
     from fdd.features.kernels import beams_in_long_runs  # numba: imported when first needed
 
-    invalid = b.R >= b.range_max
-    opened = (invalid[:, 1:] & ~invalid[:, :-1]).reshape(-1, b.B)
-    k = max(2, round(b.B * NEW_GAP_DEG / 360.0))
-    return beams_in_long_runs(opened, k).reshape(b.n, -1).mean(axis=1) / b.B
+    def per_row(_):  # each run row against the one before it, once per run (row 0: none)
+        inv = b.invalid
+        opened = np.vstack([np.zeros((1, b.B), dtype=bool), inv[1:] & ~inv[:-1]])
+        return beams_in_long_runs(opened, max(2, round(b.B * NEW_GAP_DEG / 360.0)))
+
+    return b.per_scan("lidar_new_gaps", per_row)[:, 1:].mean(axis=1) / b.B
 
 
 @feature("lidar_pca_var_exp_pc1", F, "lambda_1 / (sum lambda + 1e-10)")
